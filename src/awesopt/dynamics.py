@@ -1,0 +1,227 @@
+"""The index-1 DAE of a 6-DOF tethered rigid aircraft in pumping mode (eqs. 3 to 6), as a named
+model object.
+
+Conventions (each pinned by a test):
+
+- Earth frame north-east-down, origin at the ground station; altitude h = -p_z.
+- Body frame x forward, y right wing, z down.
+- R = [e_x, e_y, e_z]: its columns are the body axes in earth coordinates, so a vector maps to
+  body axes as a_b = R^T a_e and dR/dt = R Omega(omega_b). The paper's eq. 8 (v_b = R v_r) is
+  written for the transpose; we use v_b = R^T v_r.
+- R is stored row by row as the states R_11, R_12, ..., R_33.
+- Tether force F_t = -lambda p with lambda >= 0 when the tether pulls; tension T = lambda l.
+- The wind blows towards north: v_w = [w(h), 0, 0].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from awesopt import aerodynamics, atmosphere, ground_station
+from awesopt import tether as tether_model
+from awesopt.config import System
+from awesopt.units import QUANTITIES
+
+STATES = ("p_x", "p_y", "p_z", "v_x", "v_y", "v_z",
+          "R_11", "R_12", "R_13", "R_21", "R_22", "R_23", "R_31", "R_32", "R_33",
+          "omega_x", "omega_y", "omega_z",
+          "tether_length", "reel_speed", "reel_acceleration",
+          "aileron", "elevator", "rudder")
+ALGEBRAIC = ("lambda",)
+CONTROLS = ("aileron_rate", "elevator_rate", "rudder_rate", "reel_jerk")
+PARAMETERS = ("wind_speed_reference",)
+#: Fictitious force (earth axes) and moment (body axes) of the homotopy, zero in the true model.
+FICTITIOUS = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
+OUTPUTS = ("tension", "airspeed", "alpha", "beta", "altitude", "speed", "wind_speed",
+           "lift_coefficient", "drag_coefficient", "tether_drag_coefficient",
+           "power_mechanical", "power_electrical", "tether_constraint")
+
+
+def rotation_matrix(x):
+    """The 3x3 rotation matrix R from a state vector (stored row by row as R_11 ... R_33)."""
+    return ca.reshape(x[6:15], 3, 3).T
+
+
+def skew(w):
+    """Skew-symmetric matrix Omega(w) with Omega(w) a = w x a."""
+    return ca.vertcat(ca.horzcat(0, -w[2], w[1]),
+                      ca.horzcat(w[2], 0, -w[0]),
+                      ca.horzcat(-w[1], w[0], 0))
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A named model variable with its unit."""
+
+    name: str
+    unit: str
+    description: str
+
+
+def _variables(names):
+    return tuple(Variable(n, QUANTITIES[n].unit, QUANTITIES[n].description) for n in names)
+
+
+class TetheredAircraft:
+    """The DAE of eqs. 5 and 6 for a system configuration.
+
+    Attributes
+    ----------
+    states, algebraic, controls, parameters, outputs : tuple of Variable
+        Names and units, in vector order.
+    dae : casadi.Function
+        ``(x, z, u, w_ref) -> (xdot, g)``, with g the algebraic equation 5b (eq. 4b).
+    dae_relaxed : casadi.Function
+        ``(x, z, u, w_ref, f) -> (xdot, g)`` with a fictitious force and moment ``f`` added
+        (used by the homotopy; ``dae`` is ``dae_relaxed`` with f = 0).
+    ode : casadi.Function
+        ``(x, u, w_ref) -> xdot`` with lambda eliminated from eq. 4b (for simulation).
+    algebraic_solution : casadi.Function
+        ``(x, u, w_ref) -> lambda`` solving eq. 4b (linear in lambda).
+    output : casadi.Function
+        ``(x, z, u, w_ref) -> y``, the outputs in the order of ``outputs``.
+    """
+
+    def __init__(self, system: System):
+        self.system = system
+        self.states = _variables(STATES)
+        self.algebraic = _variables(ALGEBRAIC)
+        self.controls = _variables(CONTROLS)
+        self.parameters = _variables(PARAMETERS)
+        self.outputs = _variables(OUTPUTS)
+        x = ca.SX.sym("x", len(STATES))
+        z = ca.SX.sym("z", len(ALGEBRAIC))
+        u = ca.SX.sym("u", len(CONTROLS))
+        w_ref = ca.SX.sym("w_ref")
+        fict = ca.SX.sym("f", len(FICTITIOUS))
+        xdot, g, outputs, lam_explicit = self._equations(x, z[0], u, w_ref, fict)
+        names = dict(x=x, z=z, u=u, w_ref=w_ref)
+        self.dae_relaxed = ca.Function("dae_relaxed", [x, z, u, w_ref, fict], [xdot, g],
+                                       ["x", "z", "u", "w_ref", "f"], ["xdot", "g"])
+        zero_f = ca.DM.zeros(len(FICTITIOUS))
+        xdot0 = ca.substitute(xdot, fict, zero_f)
+        g0 = ca.substitute(g, fict, zero_f)
+        self.dae = ca.Function("dae", [x, z, u, w_ref], [xdot0, g0], list(names), ["xdot", "g"])
+        lam0 = ca.substitute(lam_explicit, fict, zero_f)
+        self.algebraic_solution = ca.Function("algebraic_solution", [x, u, w_ref], [lam0],
+                                              ["x", "u", "w_ref"], ["z"])
+        self.ode = ca.Function("ode", [x, u, w_ref], [ca.substitute(xdot0, z, lam0)],
+                               ["x", "u", "w_ref"], ["xdot"])
+        self.output = ca.Function("output", [x, z, u, w_ref], [ca.substitute(outputs, fict, zero_f)],
+                                  list(names), ["y"])
+
+    # ------------------------------------------------------------------------------------------
+    @property
+    def dimensions(self) -> dict[str, int]:
+        """Sizes of the state, algebraic, control, parameter and output vectors."""
+        return {"states": len(self.states), "algebraic": len(self.algebraic),
+                "controls": len(self.controls), "parameters": len(self.parameters),
+                "outputs": len(self.outputs)}
+
+    def index(self, group: str, name: str) -> int:
+        """Position of variable ``name`` in ``group`` ("states", "controls", "outputs", ...)."""
+        return [v.name for v in getattr(self, group)].index(name)
+
+    def _equations(self, x, lam, u, w_ref, fict):
+        """Right-hand side, algebraic equation, outputs and explicit lambda, symbolically."""
+        s = self.system
+        m, g = s.aircraft.mass, s.site.gravity
+        p, v = x[0:3], x[3:6]
+        R = rotation_matrix(x)
+        omega = x[15:18]
+        length, reel_speed, reel_accel = x[18], x[19], x[20]
+        deflections = x[21:24]
+
+        altitude = -p[2]
+        wind = atmosphere.wind_speed(s.site, altitude, w_ref)
+        rho = atmosphere.density(s.site, altitude)
+        v_air = v - ca.vertcat(wind, 0, 0)                       # eq. 7
+        v_body = R.T @ v_air                                     # eq. 8 (column convention)
+        cos2 = tether_model.cos2_from_vectors(ca.vertsplit(v_air), ca.vertsplit(p))
+        c_dt = tether_model.tether_drag_coefficient(length, s.tether.diameter,
+                                                    s.tether.drag_coefficient,
+                                                    s.aircraft.wing_area, cos2)
+        force_b, moment_b = aerodynamics.forces_and_moments(
+            s.aerodynamics, s.aircraft, rho, ca.vertsplit(v_body), ca.vertsplit(omega),
+            ca.vertsplit(deflections), c_dt)
+        force_aero = R @ ca.vertcat(*force_b)
+        weight = m * g
+        if s.tether.include_weight:
+            weight = weight + tether_model.tether_weight_at_aircraft(length, s.tether.linear_density, g)
+        force_other = force_aero + ca.vertcat(0, 0, weight) + fict[0:3]
+        accel = (force_other - lam * p) / m                       # eq. 5a, F_t = -lambda p
+        J = ca.DM(s.aircraft.inertia)
+        moment = ca.vertcat(*moment_b) + fict[3:6]
+        omega_dot = ca.solve(J, moment - ca.cross(omega, J @ omega))
+        R_dot = R @ skew(omega)
+        xdot = ca.vertcat(v, accel, ca.reshape(R_dot.T, 9, 1), omega_dot,
+                          reel_speed, reel_accel, u[3], u[0:3])
+        # eq. 4b: d2c/dt2 = a.p + v.v - ldot^2 - l lddot = 0, linear in lambda
+        rest = ca.dot(v, v) - reel_speed**2 - length * reel_accel
+        residual = ca.dot(accel, p) + rest
+        lam_explicit = (ca.dot(force_other, p) / m + rest) * m / ca.dot(p, p)
+
+        airspeed, alpha, beta = aerodynamics.aerodynamic_angles(*ca.vertsplit(v_body))
+        coeff_force = [f / (0.5 * rho * airspeed**2 * s.aircraft.wing_area) for f in force_b]
+        lift_c, drag_total = aerodynamics.wind_axis_coefficients(coeff_force, ca.vertsplit(v_body))
+        tension = lam * length
+        outputs = ca.vertcat(
+            tension, airspeed, alpha, beta, altitude, ca.norm_2(v), wind, lift_c,
+            drag_total - c_dt, c_dt,
+            ground_station.mechanical_power(tension, reel_speed),
+            ground_station.electrical_power(s.ground_station, tension, reel_speed),
+            0.5 * (ca.dot(p, p) - length**2))
+        return xdot, residual, outputs, lam_explicit
+
+    # ------------------------------------------------------------------------------------------
+    def evaluate(self, x, u, wind_speed_reference, z=None) -> dict[str, np.ndarray | float]:
+        """Numerical evaluation at one point: state derivatives and outputs by name.
+
+        Parameters
+        ----------
+        x : array of 24 floats
+            State [SI units, order of ``states``].
+        u : array of 4 floats
+            Controls.
+        wind_speed_reference : float
+            Wind speed at the reference height [m/s].
+        z : float, optional
+            lambda [N/m]; solved from eq. 4b when omitted.
+
+        Returns
+        -------
+        dict with ``"xdot"`` (array), ``"lambda"`` and every output name.
+        """
+        if z is None:
+            z = float(self.algebraic_solution(x, u, wind_speed_reference))
+        xdot, _ = self.dae(x, z, u, wind_speed_reference)
+        y = np.asarray(self.output(x, z, u, wind_speed_reference)).ravel()
+        out: dict[str, np.ndarray | float] = {"xdot": np.asarray(xdot).ravel(), "lambda": float(z)}
+        out.update({v.name: float(y[i]) for i, v in enumerate(self.outputs)})
+        return out
+
+    def describe(self) -> str:
+        """A table of the states, algebraic state, controls, parameters and outputs."""
+        lines = []
+        for title, group in (("states", self.states), ("algebraic", self.algebraic),
+                             ("controls", self.controls), ("parameters", self.parameters),
+                             ("outputs", self.outputs)):
+            lines.append(f"{title} ({len(group)}):")
+            lines.extend(f"  {v.name:<26} [{v.unit}]  {v.description}" for v in group)
+        return "\n".join(lines)
+
+
+def state_vector(position, velocity, rotation, body_rates=(0.0, 0.0, 0.0), tether_length=None,
+                 reel_speed=0.0, reel_acceleration=0.0, deflections=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Assemble a state vector from named parts (SI units; ``rotation`` as a 3x3 matrix R).
+
+    ``tether_length`` defaults to |position| (on the tether constraint).
+    """
+    position = np.asarray(position, dtype=float)
+    length = float(np.linalg.norm(position)) if tether_length is None else tether_length
+    return np.concatenate([position, np.asarray(velocity, dtype=float),
+                           np.asarray(rotation, dtype=float).reshape(9), np.asarray(body_rates, float),
+                           [length, reel_speed, reel_acceleration], np.asarray(deflections, float)])

@@ -1,0 +1,1 @@
+"""Cited parameter sets shipped as TOML files."""
