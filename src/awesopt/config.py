@@ -338,7 +338,10 @@ class Numerics(_Validated):
                                         default=0.45)
     guess_elevation_amplitude: float = _q("rad", "half-height of the guess pattern", gt=0,
                                           default=0.12)
-    guess_airspeed: float = _q("m/s", "flight speed along the guess pattern", gt=0, default=28.0)
+    guess_airspeed: float = _q("m/s", "airspeed aimed at by the guess (its ground speed follows the "
+                               "wind)", gt=0, default=27.0)
+    orthonormality_gain: float = _q("1/s", "kappa of the attitude stabilisation dR/dt = R Omega + "
+                                    "kappa/2 R (I - R^T R)", ge=0, default=1.0)
     control_weight: float = _q("-", "weight of ||u||^2 in eq. 23a, scaled by the control ranges",
                                ge=0, default=1e-2)
     sideslip_weight: float = _q("-", "weight of beta^2 in eq. 23a, relative to the power scale",
@@ -346,10 +349,10 @@ class Numerics(_Validated):
     power_scale: float = _q("W", "power normalising the objective", gt=0, default=1e4)
     max_iterations: int = _q("-", "IPOPT iteration limit per solve", ge=1, default=1000)
     tolerance: float = _q("-", "IPOPT convergence tolerance", gt=0, lt=1, default=1e-7)
-    linear_solver: Literal["mumps", "ma27", "ma57", "ma86", "ma97"] = field(
+    linear_solver: Literal["mumps", "spral", "ma27", "ma57", "ma86", "ma97"] = field(
         default="mumps", metadata={"unit": "-"})
-    check_tolerance: float = _q("-", "relative tolerance of the re-simulation check", gt=0,
-                                default=5e-2)
+    check_tolerance: float = _q("-", "allowed relative deviation of the re-simulated average power",
+                                gt=0, default=2e-2)
 
 
 # --------------------------------------------------------------------------------------------

@@ -11,6 +11,11 @@ Conventions (each pinned by a test):
 - R is stored row by row as the states R_11, R_12, ..., R_33.
 - Tether force F_t = -lambda p with lambda >= 0 when the tether pulls; tension T = lambda l.
 - The wind blows towards north: v_w = [w(h), 0, 0].
+
+Optionally (``orthonormality_gain`` kappa > 0) the attitude kinematics carry a stabilising term,
+dR/dt = R Omega + (kappa / 2) R (I - R^T R), which vanishes on SO(3) and makes a drift
+E = R^T R - I decay like exp(-kappa t) (to first order). The optimal-control problem uses it:
+collocation, like any Runge-Kutta method of this kind, does not conserve R^T R = I exactly.
 """
 
 from __future__ import annotations
@@ -68,6 +73,13 @@ def _variables(names):
 class TetheredAircraft:
     """The DAE of eqs. 5 and 6 for a system configuration.
 
+    Parameters
+    ----------
+    system : System
+        The system.
+    orthonormality_gain : float
+        kappa [1/s] of the attitude stabilisation (0: the plain kinematics dR/dt = R Omega).
+
     Attributes
     ----------
     states, algebraic, controls, parameters, outputs : tuple of Variable
@@ -85,8 +97,11 @@ class TetheredAircraft:
         ``(x, z, u, w_ref) -> y``, the outputs in the order of ``outputs``.
     """
 
-    def __init__(self, system: System):
+    def __init__(self, system: System, orthonormality_gain: float = 0.0):
+        if not (orthonormality_gain >= 0.0):
+            raise ValueError(f"orthonormality_gain = {orthonormality_gain!r}: must be >= 0 [1/s]")
         self.system = system
+        self.orthonormality_gain = float(orthonormality_gain)
         self.states = _variables(STATES)
         self.algebraic = _variables(ALGEBRAIC)
         self.controls = _variables(CONTROLS)
@@ -156,7 +171,7 @@ class TetheredAircraft:
         J = ca.DM(s.aircraft.inertia)
         moment = ca.vertcat(*moment_b) + fict[3:6]
         omega_dot = ca.solve(J, moment - ca.cross(omega, J @ omega))
-        R_dot = R @ skew(omega)
+        R_dot = R @ skew(omega) + 0.5 * self.orthonormality_gain * R @ (ca.DM.eye(3) - R.T @ R)
         xdot = ca.vertcat(v, accel, ca.reshape(R_dot.T, 9, 1), omega_dot,
                           reel_speed, reel_accel, u[3], u[0:3])
         # eq. 4b: d2c/dt2 = a.p + v.v - ldot^2 - l lddot = 0, linear in lambda

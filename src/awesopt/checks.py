@@ -1,0 +1,183 @@
+"""Verification of a solved cycle: constraint residuals, tether-constraint and orthonormality drift,
+and re-simulation of the optimal controls with an independent adaptive integrator (SciPy)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import casadi as ca
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from awesopt.dynamics import TetheredAircraft
+
+#: Pass thresholds. The principal criterion is the average power re-integrated along an
+#: independent re-simulation (within Numerics.check_tolerance); the others catch gross errors.
+#: Constraint violation is in the NLP's scaled units.
+MAX_CONSTRAINT_VIOLATION = 1e-5
+MAX_TETHER_DRIFT = 1e-3          # [-]: max | |p| - l | / max l along the collocated trajectory
+MAX_ORTHONORMALITY_DRIFT = 0.05  # [-]: max |R^T R - I| (local collocation error at sharp turns)
+MAX_INTERVAL_DEVIATION = 0.05    # [-]: per-interval re-simulation, end-of-interval position
+                                 # error over the distance flown in one interval
+
+
+@dataclass(frozen=True)
+class Checks:
+    """Results of the verification of a cycle.
+
+    Attributes
+    ----------
+    max_constraint_violation : float
+        Largest violation of any NLP constraint or bound (scaled units) [-].
+    max_tether_drift : float
+        max | |p| - l | over the trajectory [m].
+    max_tether_drift_relative : float
+        The same over the largest tether length [-].
+    max_orthonormality_drift : float
+        max |R^T R - I| over the trajectory [-].
+    max_interval_position_deviation : float
+        Largest distance between the collocated state and the re-simulation of each interval from
+        its collocated start, at the interval end [m].
+    max_interval_velocity_deviation : float
+        The same for the velocity [m/s].
+    max_interval_deviation_relative : float
+        Largest end-of-interval position deviation over the distance flown in that interval [-].
+    period_position_deviation : float
+        Distance at t = T between the collocated state and one re-simulation of the whole period
+        from x(0) [m] (reported, not a pass criterion: open-loop flight may be unstable).
+    resimulated_average_power : float
+        Average electrical power integrated along the per-interval re-simulations [W].
+    power_relative_deviation : float
+        |resimulated - collocated| / max(|collocated|, 1 kW) [-].
+    tolerance : float
+        Allowed power deviation [-].
+    passed : bool
+        Every criterion met.
+    failures : tuple of str
+        What failed, in words.
+    """
+
+    max_constraint_violation: float
+    max_tether_drift: float
+    max_tether_drift_relative: float
+    max_orthonormality_drift: float
+    max_interval_position_deviation: float
+    max_interval_velocity_deviation: float
+    max_interval_deviation_relative: float
+    period_position_deviation: float
+    resimulated_average_power: float
+    power_relative_deviation: float
+    tolerance: float
+    passed: bool
+    failures: tuple[str, ...]
+
+    def to_dict(self) -> dict:
+        out = asdict(self)
+        out["failures"] = list(self.failures)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Checks":
+        return cls(**{**data, "failures": tuple(data["failures"])})
+
+
+def _power_ode(model: TetheredAircraft) -> ca.Function:
+    """(x, u, w) -> [xdot; P_e]: the ODE form with electrical power as a quadrature state."""
+    x = ca.SX.sym("x", len(model.states))
+    u = ca.SX.sym("u", len(model.controls))
+    w = ca.SX.sym("w")
+    lam = model.algebraic_solution(x, u, w)
+    y = model.output(x, lam, u, w)
+    return ca.Function("power_ode", [x, u, w], [ca.vertcat(model.ode(x, u, w),
+                                                         y[model.index("outputs", "power_electrical")])])
+
+
+def constraint_violation(g, lbg, ubg, w, lbx, ubx) -> float:
+    """Largest violation of g in [lbg, ubg] and w in [lbx, ubx] [-]."""
+    gv = np.maximum(np.maximum(lbg - g, g - ubg), 0.0)
+    wv = np.maximum(np.maximum(lbx - w, w - ubx), 0.0)
+    return float(max(gv.max(initial=0.0), wv.max(initial=0.0)))
+
+
+def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
+           mesh_states: np.ndarray, controls: np.ndarray, trajectory_states: np.ndarray,
+           average_power: float, violation: float, tolerance: float) -> Checks:
+    """Verify a collocated cycle.
+
+    Parameters
+    ----------
+    model : TetheredAircraft
+        The model the cycle was solved with.
+    wind_speed_reference : float
+        Wind speed [m/s].
+    period : float
+        Period T [s].
+    mesh_states : ndarray, shape (N + 1, 24)
+        Collocated states at the interval boundaries t_0 = 0, ..., t_N = T.
+    controls : ndarray, shape (N, 4)
+        Piecewise-constant controls.
+    trajectory_states : ndarray, shape (M, 24)
+        Collocated states at every point of the trajectory.
+    average_power : float
+        Collocated average electrical power [W].
+    violation : float
+        Largest constraint violation of the NLP solution [-].
+    tolerance : float
+        Allowed relative deviation of the re-simulated average power [-].
+    """
+    N = controls.shape[0]
+    h = period / N
+    f = _power_ode(model)
+
+    def rhs(_t, y, u):
+        return np.asarray(f(y[:-1], u, wind_speed_reference)).ravel()
+
+    pos_dev, vel_dev, rel_dev, energy = 0.0, 0.0, 0.0, 0.0
+    for k in range(N):
+        y0 = np.append(mesh_states[k], 0.0)
+        sol = solve_ivp(rhs, (0.0, h), y0, method="DOP853", rtol=1e-9, atol=1e-9, args=(controls[k],))
+        end = sol.y[:, -1]
+        miss = float(np.linalg.norm(end[0:3] - mesh_states[k + 1][0:3]))
+        flown = float(np.sum(np.linalg.norm(np.diff(sol.y[0:3], axis=1), axis=0)))
+        pos_dev = max(pos_dev, miss)
+        rel_dev = max(rel_dev, miss / max(flown, 1.0))
+        vel_dev = max(vel_dev, float(np.linalg.norm(end[3:6] - mesh_states[k + 1][3:6])))
+        energy += end[-1]
+    resim_power = energy / period
+
+    y = np.append(mesh_states[0], 0.0)
+    for k in range(N):
+        y = solve_ivp(rhs, (0.0, h), y, method="DOP853", rtol=1e-9, atol=1e-9,
+                      args=(controls[k],)).y[:, -1]
+    period_dev = float(np.linalg.norm(y[0:3] - mesh_states[-1][0:3]))
+
+    p = trajectory_states[:, 0:3]
+    tether = float(np.max(np.abs(np.linalg.norm(p, axis=1) - trajectory_states[:, 18])))
+    tether_rel = tether / float(np.max(trajectory_states[:, 18]))
+    R = trajectory_states[:, 6:15].reshape(-1, 3, 3)
+    ortho = float(np.max(np.abs(np.einsum("kji,kjl->kil", R, R) - np.eye(3))))
+    power_dev = abs(resim_power - average_power) / max(abs(average_power), 1000.0)
+
+    failures = []
+    if violation > MAX_CONSTRAINT_VIOLATION:
+        failures.append(f"constraint violation {violation:.2e} above {MAX_CONSTRAINT_VIOLATION:.0e}")
+    if tether_rel > MAX_TETHER_DRIFT:
+        failures.append(f"tether-constraint drift {tether:.3g} m is {100 * tether_rel:.2f} % of the "
+                        f"tether length (above {100 * MAX_TETHER_DRIFT:.1f} %)")
+    if ortho > MAX_ORTHONORMALITY_DRIFT:
+        failures.append(f"orthonormality drift {ortho:.3f} above {MAX_ORTHONORMALITY_DRIFT}: "
+                        "the grid is too coarse for the attitude dynamics")
+    if rel_dev > MAX_INTERVAL_DEVIATION:
+        failures.append(f"re-simulated position deviates by {pos_dev:.3g} m within one interval, "
+                        f"{100 * rel_dev:.1f} % of the distance flown (above "
+                        f"{100 * MAX_INTERVAL_DEVIATION:.0f} %): the grid is too coarse")
+    if power_dev > tolerance:
+        failures.append(f"re-simulated average power {resim_power:.0f} W deviates from the "
+                        f"collocated {average_power:.0f} W by {100 * power_dev:.1f} % "
+                        f"(above {100 * tolerance:.1f} %)")
+    return Checks(max_constraint_violation=violation, max_tether_drift=tether,
+                  max_tether_drift_relative=tether_rel, max_orthonormality_drift=ortho,
+                  max_interval_position_deviation=pos_dev, max_interval_velocity_deviation=vel_dev,
+                  max_interval_deviation_relative=rel_dev, period_position_deviation=period_dev,
+                  resimulated_average_power=float(resim_power), power_relative_deviation=float(power_dev),
+                  tolerance=tolerance, passed=not failures, failures=tuple(failures))

@@ -1,0 +1,253 @@
+"""The power-optimal pumping cycle at one wind speed: the public solve function and its result."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from awesopt import checks as checks_module
+from awesopt import homotopy
+from awesopt.config import Configuration, Numerics, System
+from awesopt.dynamics import TetheredAircraft
+from awesopt.ocp import PeriodicOCP
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """What one homotopy step did."""
+
+    name: str
+    status: str
+    iterations: int
+    seconds: float
+
+
+#: Summary quantities of a cycle, in SI units (names from :mod:`awesopt.units`).
+SUMMARY = ("average_power_electrical", "average_power_mechanical", "period", "energy_per_cycle",
+           "reel_out_power", "reel_in_power", "reel_out_time", "reel_in_time", "tension_max",
+           "tether_length_min", "tether_length_max", "altitude_min", "altitude_max")
+
+
+@dataclass
+class CycleResult:
+    """A solved (or failed) periodic cycle.
+
+    Attributes
+    ----------
+    wind_speed_reference : float
+        Wind speed at the reference height [m/s].
+    status : str
+        ``"verified"`` (converged and every check passed), ``"unverified"`` (converged, a check
+        failed: do not quote its numbers), or ``"failed"`` (the solver did not converge).
+    message : str
+        IPOPT's return status of the last step, or the reason of the failure.
+    steps : list of StepReport
+        Homotopy steps with their iterations and times.
+    build_time, solve_time : float
+        Seconds spent building the NLP (0 when reused) and in the solves.
+    time : ndarray
+        Time grid [s]: t = 0, then every collocation point.
+    states, controls, algebraic, outputs : dict of name -> ndarray
+        Trajectories on the time grid (controls are piecewise constant per interval).
+    summary : dict of name -> float
+        The quantities of :data:`SUMMARY`, SI units.
+    checks : Checks or None
+        Verification (None for a failed solve).
+    """
+
+    wind_speed_reference: float
+    status: str
+    message: str
+    steps: list[StepReport]
+    build_time: float
+    solve_time: float
+    time: np.ndarray
+    states: dict[str, np.ndarray]
+    controls: dict[str, np.ndarray]
+    algebraic: dict[str, np.ndarray]
+    outputs: dict[str, np.ndarray]
+    summary: dict[str, float]
+    checks: checks_module.Checks | None
+    numerics: dict = field(default_factory=dict)
+
+    @property
+    def verified(self) -> bool:
+        return self.status == "verified"
+
+    @property
+    def iterations(self) -> int:
+        """Total IPOPT iterations over the homotopy steps."""
+        return sum(s.iterations for s in self.steps)
+
+    @property
+    def average_power(self) -> float:
+        """Average electrical power over the cycle [W]."""
+        return self.summary["average_power_electrical"]
+
+    @property
+    def period(self) -> float:
+        """Period [s]."""
+        return self.summary["period"]
+
+
+class CycleSolver:
+    """Builds the periodic OCP once for a system and numerics, and solves it at any wind speed.
+
+    Parameters
+    ----------
+    system : System or Configuration
+        The system (a Configuration brings its numerics too).
+    numerics : Numerics, optional
+        Overrides the configuration's numerics.
+    """
+
+    def __init__(self, system: System | Configuration, numerics: Numerics | None = None):
+        if isinstance(system, Configuration):
+            numerics = numerics or system.numerics
+            system = system.system
+        self.system = system
+        self.numerics = numerics or Numerics()
+        start = time.perf_counter()
+        self.model = TetheredAircraft(system, self.numerics.orthonormality_gain)
+        self.ocp = PeriodicOCP(self.model, self.numerics)
+        self.build_time = time.perf_counter() - start
+        self._built_reported = False
+
+    # ------------------------------------------------------------------------------------------
+    def solve(self, wind_speed_reference: float, warm_start: CycleResult | None = None) -> CycleResult:
+        """Solve the power-optimal cycle at ``wind_speed_reference`` [m/s].
+
+        From nothing, the homotopy of :mod:`awesopt.homotopy` starts at the generated guess; with
+        ``warm_start`` (a verified result, e.g. at a neighbouring wind speed) the power problem is
+        solved directly from it, and the homotopy runs only if that fails.
+        """
+        wind = float(wind_speed_reference)
+        if not (np.isfinite(wind) and wind >= 0.0):
+            raise ValueError(f"wind_speed_reference = {wind_speed_reference!r}: must be a finite "
+                             "number >= 0 [m/s]")
+        build = 0.0 if self._built_reported else self.build_time
+        self._built_reported = True
+        w0, reference = homotopy.initial_point(self.ocp, wind)
+        steps: list[StepReport] = []
+        start = time.perf_counter()
+        sol = None
+        if warm_start is not None:
+            sol = self._run(self._pack(warm_start), reference, wind, (homotopy.POWER,), steps)
+        if sol is None or not sol["success"]:
+            sol = self._run(w0, reference, wind, homotopy.DIRECT, steps)
+            if not sol["success"]:
+                track = self._run(w0, reference, wind, (homotopy.TRACK,), [])
+                sol = self._run(track["w"], reference, wind, homotopy.LADDER, steps)
+        solve_time = time.perf_counter() - start
+        return self._result(wind, sol, steps, build, solve_time, reference)
+
+    def _run(self, w0, reference, wind, sequence, steps):
+        """Run homotopy steps in order, each from the previous solution; stop at a failure."""
+        sol = {"w": w0, "success": False}
+        for step in sequence:
+            t = time.perf_counter()
+            sol = self.ocp.solve(sol["w"], self.ocp.parameters(wind, step.relaxation,
+                                                                step.power_weight, reference))
+            steps.append(StepReport(step.name, sol["status"], sol["iterations"],
+                                    time.perf_counter() - t))
+            if not sol["success"]:
+                break
+        return sol
+
+    def _pack(self, result: CycleResult) -> np.ndarray:
+        """NLP vector from a result's trajectories (the inverse of the time-grid layout)."""
+        names = [v.name for v in self.model.states]
+        n = self.numerics
+        grid = n.intervals * n.degree + 1
+        if result.time.size != grid:
+            raise ValueError(f"warm start has {result.time.size} time points; this grid has {grid}"
+                             " (intervals and degree must match)")
+        states = np.array([result.states[k] for k in names])
+        controls = np.array([result.controls[v.name][1::n.degree] for v in self.model.controls])
+        return self.ocp.pack(states[:, 0], states[:, 1:], result.algebraic["lambda"][1:], controls,
+                             np.zeros((self.ocp.nf, n.intervals)), result.period)
+
+    # ------------------------------------------------------------------------------------------
+    def _result(self, wind, sol, steps, build, solve_time, reference) -> CycleResult:
+        model, ocp, n = self.model, self.ocp, self.numerics
+        N, d = n.intervals, n.degree
+        blocks = ocp.unpack(sol["w"])
+        period = blocks["T"]
+        tau = np.concatenate([[0.0], ocp.collocation.collocation_times.reshape(-1)])
+        xs = np.column_stack([blocks["X0"], blocks["XC"]])                     # (24, M)
+        us = np.column_stack([blocks["U"][:, 0], np.repeat(blocks["U"], d, axis=1)])
+        z0 = float(model.algebraic_solution(xs[:, 0], us[:, 0], wind))
+        zs = np.concatenate([[z0], blocks["ZC"]])
+        ys = np.asarray(model.output.map(xs.shape[1])(xs, zs[None, :], us, wind))
+        out_names = [v.name for v in model.outputs]
+        outputs = {k: ys[i] for i, k in enumerate(out_names)}
+        states = {v.name: xs[i] for i, v in enumerate(model.states)}
+        controls = {v.name: us[i] for i, v in enumerate(model.controls)}
+
+        weights = np.concatenate([[0.0], ocp.collocation.weights.reshape(-1)])  # over [0, 1]
+        p_e, p_m = outputs["power_electrical"], outputs["power_mechanical"]
+        out_mask = states["reel_speed"] > 0
+        t_out = period * weights[out_mask].sum()
+        t_in = period * weights[~out_mask].sum()
+        summary = {
+            "average_power_electrical": float(weights @ p_e),
+            "average_power_mechanical": float(weights @ p_m),
+            "period": period,
+            "energy_per_cycle": float(weights @ p_e) * period,
+            "reel_out_power": float(period * weights[out_mask] @ p_e[out_mask] / t_out) if t_out > 0 else 0.0,
+            "reel_in_power": float(period * weights[~out_mask] @ p_e[~out_mask] / t_in) if t_in > 0 else 0.0,
+            "reel_out_time": float(t_out),
+            "reel_in_time": float(t_in),
+            "tension_max": float(outputs["tension"].max()),
+            "tether_length_min": float(states["tether_length"].min()),
+            "tether_length_max": float(states["tether_length"].max()),
+            "altitude_min": float(outputs["altitude"].min()),
+            "altitude_max": float(outputs["altitude"].max()),
+        }
+        message = sol["status"]
+        checks = None
+        if sol["success"]:
+            violation = checks_module.constraint_violation(sol["g"], ocp.lbg, ocp.ubg, sol["w"],
+                                                           *ocp.variable_bounds(0.0))
+            mesh = np.column_stack([xs[:, 0], xs[:, d::d]]).T                    # (N + 1, 24)
+            checks = checks_module.verify(model, wind, period, mesh, blocks["U"].T, xs.T,
+                                          summary["average_power_electrical"], violation,
+                                          n.check_tolerance)
+            status = "verified" if checks.passed else "unverified"
+        else:
+            status = "failed"
+            message = f"IPOPT did not converge: {sol['status']}"
+        return CycleResult(
+            wind_speed_reference=wind, status=status, message=message, steps=steps,
+            build_time=build, solve_time=solve_time, time=tau * period, states=states,
+            controls=controls, algebraic={"lambda": zs}, outputs=outputs, summary=summary,
+            checks=checks, numerics={"intervals": N, "degree": d})
+
+
+def solve_cycle(system: System | Configuration, wind_speed_reference: float,
+                numerics: Numerics | None = None, warm_start: CycleResult | None = None) -> CycleResult:
+    """Solve the power-optimal pumping cycle of ``system`` at one wind speed.
+
+    Parameters
+    ----------
+    system : System or Configuration
+        The system (a Configuration brings its numerics).
+    wind_speed_reference : float
+        Wind speed at the reference height [m/s].
+    numerics : Numerics, optional
+        Grid and solver options (default: the configuration's, or :class:`Numerics()`).
+    warm_start : CycleResult, optional
+        A previous result on the same grid to start from.
+
+    Returns
+    -------
+    CycleResult
+        Check ``result.status``: only ``"verified"`` results should be quoted.
+
+    Notes
+    -----
+    To solve at many wind speeds, build a :class:`CycleSolver` once and call its ``solve``.
+    """
+    return CycleSolver(system, numerics).solve(wind_speed_reference, warm_start)

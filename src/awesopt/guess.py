@@ -1,0 +1,129 @@
+"""Initial guess of a periodic crosswind pattern, generated from the system alone.
+
+The aircraft flies a lemniscate (or a circle) on the sphere of constant tether length at a constant
+ground speed chosen for a target airspeed in the wind at the pattern's mean altitude, its attitude set so that it sees a nominal angle of attack with the lift pointing
+away from the ground station.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from awesopt import atmosphere
+from awesopt.config import Numerics, System
+
+#: Angle of attack the guess attitude is built for [rad] (about C_L 1, well inside every envelope).
+GUESS_ALPHA = np.radians(5.0)
+
+
+@dataclass(frozen=True)
+class Guess:
+    """A periodic trajectory sampled at normalised times.
+
+    Attributes
+    ----------
+    period : float
+        Period [s].
+    tau : ndarray
+        Normalised times in [0, 1].
+    states : ndarray, shape (len(tau), 24)
+        States at those times (order of :data:`awesopt.dynamics.STATES`).
+    """
+
+    period: float
+    tau: np.ndarray
+    states: np.ndarray
+
+
+def _pattern(numerics: Numerics, s):
+    """Azimuth and elevation [rad] along the pattern parameter s in [0, 2 pi)."""
+    a, b, e0 = (numerics.guess_azimuth_amplitude, numerics.guess_elevation_amplitude,
+                numerics.guess_elevation)
+    if numerics.guess_shape == "circle":
+        return a * np.sin(s), e0 + b * np.cos(s)
+    return a * np.sin(s), e0 + b * np.sin(2.0 * s)
+
+
+def _position(numerics: Numerics, s):
+    """Earth-frame (NED) position on the sphere of radius guess_tether_length [m]."""
+    azimuth, elevation = _pattern(numerics, s)
+    r = numerics.guess_tether_length
+    return r * np.stack([np.cos(elevation) * np.cos(azimuth),
+                         np.cos(elevation) * np.sin(azimuth),
+                         -np.sin(elevation)], axis=-1)
+
+
+def _attitude(position, velocity_air, alpha):
+    """R with body x pitched up by ``alpha`` from the air velocity and lift away from the station."""
+    x_w = velocity_air / np.linalg.norm(velocity_air)
+    outward = position / np.linalg.norm(position)
+    z_w = -(outward - np.dot(outward, x_w) * x_w)
+    z_w /= np.linalg.norm(z_w)
+    e_x = np.cos(alpha) * x_w - np.sin(alpha) * z_w
+    e_z = np.sin(alpha) * x_w + np.cos(alpha) * z_w
+    e_y = np.cross(e_z, e_x)
+    return np.column_stack([e_x, e_y, e_z])
+
+
+def generate(system: System, numerics: Numerics, wind_speed_reference: float, tau) -> Guess:
+    """The guess trajectory at normalised times ``tau``.
+
+    Parameters
+    ----------
+    system : System
+        The system (for the wind profile).
+    numerics : Numerics
+        Guess shape, tether length, elevation, amplitudes and airspeed.
+    wind_speed_reference : float
+        Wind speed at the reference height [m/s].
+    tau : array
+        Normalised times in [0, 1] at which to sample.
+
+    Returns
+    -------
+    Guess
+    """
+    fine = np.linspace(0.0, 2.0 * np.pi, 2001)
+    pos = _position(numerics, fine)
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pos, axis=0), axis=1))])
+    length = arc[-1]
+    # ground speed: the target airspeed in crosswind flight through the wind at the mean altitude
+    wind_mean = atmosphere.wind_speed(system.site, -np.mean(pos[:, 2]), wind_speed_reference)
+    airspeed = numerics.guess_airspeed
+    speed = np.sqrt(max(airspeed**2 - wind_mean**2, (0.5 * airspeed) ** 2))
+    period = length / speed
+    # constant ground speed: s as a function of arc length
+    s_of_arc = CubicSpline(arc, fine)
+    tau = np.asarray(tau, dtype=float)
+
+    def sample(t_norm):
+        s = s_of_arc((t_norm % 1.0) * length)
+        p = _position(numerics, s)
+        ds = 1e-4
+        tangent = (_position(numerics, s + ds) - _position(numerics, s - ds)) / (2 * ds)
+        tangent /= np.linalg.norm(tangent, axis=-1, keepdims=True)
+        v = speed * tangent
+        wind = atmosphere.wind_speed(system.site, -p[..., 2], wind_speed_reference)
+        v_air = v - np.stack([wind, 0 * wind, 0 * wind], axis=-1)
+        R = np.stack([_attitude(pi, vi, GUESS_ALPHA) for pi, vi in zip(p, v_air)])
+        return p, v, R
+
+    p, v, R = sample(tau)
+    dt = 1e-4
+    _, _, R_plus = sample(tau + dt)
+    _, _, R_minus = sample(tau - dt)
+    states = np.zeros((tau.size, 24))
+    for i in range(tau.size):
+        Rdot = (R_plus[i] - R_minus[i]) / (2 * dt * period)
+        Omega = R[i].T @ Rdot
+        omega_b = np.array([Omega[2, 1] - Omega[1, 2], Omega[0, 2] - Omega[2, 0],
+                            Omega[1, 0] - Omega[0, 1]]) / 2.0
+        states[i, 0:3] = p[i]
+        states[i, 3:6] = v[i]
+        states[i, 6:15] = R[i].reshape(9)
+        states[i, 15:18] = omega_b
+        states[i, 18] = numerics.guess_tether_length
+    return Guess(period=period, tau=tau, states=states)

@@ -1,0 +1,58 @@
+"""Initialisation of the periodic OCP: the generated guess as an NLP point, and the named homotopy
+steps that lead from it to the power-optimal cycle (after Gros, Zanon and Diehl 2013, "A
+relaxation strategy for the optimization of airborne wind energy systems", ECC).
+
+Steps (each one IPOPT solve of the same NLP with other parameter values):
+
+1. ``track``: follow the generated pattern, with fictitious forces and moments allowed (they make
+   any pattern feasible; their square is penalised);
+2. ``power``: fictitious forces removed, maximise average electrical power.
+
+If ``power`` fails from ``track``, a slower ladder is tried: ``release`` (fictitious forces
+halved, still tracking), ``free`` (no fictitious forces, still tracking), then ``power``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from awesopt import guess as guess_module
+from awesopt.ocp import PeriodicOCP
+
+
+@dataclass(frozen=True)
+class Step:
+    """One homotopy step: relaxation r (fictitious forces times r) and power weight psi."""
+
+    name: str
+    relaxation: float
+    power_weight: float
+
+
+TRACK = Step("track", 1.0, 0.0)
+POWER = Step("power", 0.0, 1.0)
+DIRECT = (TRACK, POWER)
+LADDER = (Step("release", 0.5, 0.0), Step("free", 0.0, 0.0), POWER)
+
+
+def initial_point(ocp: PeriodicOCP, wind_speed_reference: float):
+    """The generated guess as a scaled NLP vector and the tracking reference.
+
+    Returns
+    -------
+    w0 : ndarray
+        NLP vector.
+    reference : ndarray, shape (15, N d)
+        Tracked states (position, velocity, attitude) of the guess at the collocation points.
+    """
+    model, col = ocp.model, ocp.collocation
+    tau = np.concatenate([[0.0], col.collocation_times.reshape(-1)])
+    g = guess_module.generate(model.system, ocp.numerics, wind_speed_reference, tau)
+    x0, xc = g.states[0], g.states[1:].T
+    u0 = np.zeros(len(model.controls))
+    zc = np.array([float(model.algebraic_solution(x, u0, wind_speed_reference)) for x in xc.T])
+    N = ocp.numerics.intervals
+    w0 = ocp.pack(x0, xc, zc, np.zeros((ocp.nu, N)), np.zeros((ocp.nf, N)), g.period)
+    return w0, xc[ocp.tracked]
