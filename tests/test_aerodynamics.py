@@ -132,3 +132,19 @@ def test_forces_work_on_casadi_symbols():
                                        (0, 0, 0), (0, 0, 0))
     np.testing.assert_allclose(np.asarray(f([30.0, 1.0, 2.0])).ravel(),
                                np.concatenate(expected), rtol=1e-12)
+
+
+def test_loyd_limit_hand_value():
+    # 2/27 * 1.225 * 3 * 10^3 * 100 = 27222 W
+    assert aero.loyd_power_limit(1.225, 3.0, 10.0, 100.0) == pytest.approx(27222.2, rel=1e-4)
+
+
+def test_glide_figure_of_merit_of_the_paper_polynomials():
+    # brute force over the Fig. 3 range directly from the polynomials of AP2.md
+    alpha = np.linspace(np.radians(-8), np.radians(22), 30001)
+    cl, cd = aero.polynomial(CL, alpha), aero.polynomial(CD, alpha)
+    expected = np.max(np.where(cl > 0, cl**3 / cd**2, 0))
+    got = aero.glide_figure_of_merit(AP2.aerodynamics, np.radians(-8), np.radians(22))
+    assert got == pytest.approx(expected, rel=1e-4)
+    # maximum at alpha = 8.5 deg: C_L = 1.218, C_D = 0.0677 -> 1.218^3 / 0.0677^2 = 394
+    assert got == pytest.approx(394.0, abs=0.5)

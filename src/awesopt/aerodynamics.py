@@ -231,3 +231,52 @@ def fit_polynomials(alpha, lift, drag, lift_degree=3, drag_degree=4) -> Polynomi
         alpha_min=float(alpha.min()), alpha_max=float(alpha.max()),
         lift_residual=float(np.max(np.abs(np.polynomial.polynomial.polyval(alpha, cl) - lift))),
         drag_residual=float(np.max(np.abs(np.polynomial.polynomial.polyval(alpha, cd) - drag))))
+
+
+def glide_figure_of_merit(aero: Aerodynamics, alpha_min: float, alpha_max: float,
+                          samples: int = 601) -> float:
+    """max over alpha of C_L^3 / C_D^2 of the wing alone, at zero side slip, rates and deflections.
+
+    Parameters
+    ----------
+    aero : Aerodynamics
+        Aerodynamic model.
+    alpha_min, alpha_max : float
+        Range of angle of attack searched [rad].
+    samples : int
+        Grid points in that range.
+    """
+    alpha = np.linspace(alpha_min, alpha_max, samples)
+    v_b = (np.cos(alpha), 0.0 * alpha, np.sin(alpha))
+    unit = (v_b[0], v_b[1], v_b[2])
+    zero = 0.0 * alpha
+    force, _ = _MODELS[aero.model](aero, alpha, zero, (zero, zero, zero), (zero, zero, zero), unit)
+    lift, drag = wind_axis_coefficients(force, v_b)
+    return float(np.max(np.where(lift > 0, lift**3 / drag**2, 0.0)))
+
+
+def loyd_power_limit(density, wing_area, wind_speed, figure_of_merit):
+    """Loyd's crosswind power limit P = (2/27) rho S w^3 C_L^3 / C_D^2 [W].
+
+    Parameters
+    ----------
+    density : float
+        Air density [kg/m^3].
+    wing_area : float
+        Wing area S [m^2].
+    wind_speed : float
+        Wind speed at the wing [m/s].
+    figure_of_merit : float
+        C_L^3 / C_D^2 [-].
+
+    Notes
+    -----
+    Reeling out at a third of the wind speed, straight downwind, with the wing's own drag only
+    (no tether drag, no gravity, no retraction): an upper bound for the average power of any
+    pumping cycle at that wind speed.
+
+    References
+    ----------
+    M. L. Loyd, "Crosswind kite power", Journal of Energy 4(3), 1980, doi:10.2514/3.48021.
+    """
+    return 2.0 / 27.0 * density * wing_area * wind_speed**3 * figure_of_merit

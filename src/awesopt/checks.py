@@ -43,8 +43,11 @@ class Checks:
     max_interval_deviation_relative : float
         Largest end-of-interval position deviation over the distance flown in that interval [-].
     period_position_deviation : float
-        Distance at t = T between the collocated state and one re-simulation of the whole period
-        from x(0) [m] (reported, not a pass criterion: open-loop flight may be unstable).
+        Distance between the collocated state and one open-loop re-simulation from x(0), at T or
+        where the re-simulation stopped [m] (reported, not a pass criterion: open-loop flight of
+        the aircraft may be unstable).
+    period_resimulated_time : float
+        How long that re-simulation stayed within a quarter tether length of the cycle [s].
     resimulated_average_power : float
         Average electrical power integrated along the per-interval re-simulations [W].
     power_relative_deviation : float
@@ -65,6 +68,7 @@ class Checks:
     max_interval_velocity_deviation: float
     max_interval_deviation_relative: float
     period_position_deviation: float
+    period_resimulated_time: float
     resimulated_average_power: float
     power_relative_deviation: float
     tolerance: float
@@ -135,7 +139,7 @@ def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
     pos_dev, vel_dev, rel_dev, energy = 0.0, 0.0, 0.0, 0.0
     for k in range(N):
         y0 = np.append(mesh_states[k], 0.0)
-        sol = solve_ivp(rhs, (0.0, h), y0, method="DOP853", rtol=1e-9, atol=1e-9, args=(controls[k],))
+        sol = solve_ivp(rhs, (0.0, h), y0, method="DOP853", rtol=1e-8, atol=1e-8, args=(controls[k],))
         end = sol.y[:, -1]
         miss = float(np.linalg.norm(end[0:3] - mesh_states[k + 1][0:3]))
         flown = float(np.sum(np.linalg.norm(np.diff(sol.y[0:3], axis=1), axis=0)))
@@ -145,11 +149,19 @@ def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
         energy += end[-1]
     resim_power = energy / period
 
+    # one open-loop re-simulation of the whole period, stopped once it has clearly diverged
+    # (an uncontrolled aircraft may be unstable: this is reported, not a pass criterion)
     y = np.append(mesh_states[0], 0.0)
+    limit = 0.25 * float(np.max(mesh_states[:, 18]))
+    period_dev, held = 0.0, 0.0
     for k in range(N):
-        y = solve_ivp(rhs, (0.0, h), y, method="DOP853", rtol=1e-9, atol=1e-9,
-                      args=(controls[k],)).y[:, -1]
-    period_dev = float(np.linalg.norm(y[0:3] - mesh_states[-1][0:3]))
+        sol = solve_ivp(rhs, (0.0, h), y, method="DOP853", rtol=1e-8, atol=1e-8,
+                        args=(controls[k],))
+        y = sol.y[:, -1]
+        period_dev = float(np.linalg.norm(y[0:3] - mesh_states[k + 1][0:3]))
+        if not sol.success or period_dev > limit:
+            break
+        held = (k + 1) * h
 
     p = trajectory_states[:, 0:3]
     tether = float(np.max(np.abs(np.linalg.norm(p, axis=1) - trajectory_states[:, 18])))
@@ -179,5 +191,6 @@ def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
                   max_tether_drift_relative=tether_rel, max_orthonormality_drift=ortho,
                   max_interval_position_deviation=pos_dev, max_interval_velocity_deviation=vel_dev,
                   max_interval_deviation_relative=rel_dev, period_position_deviation=period_dev,
+                  period_resimulated_time=held,
                   resimulated_average_power=float(resim_power), power_relative_deviation=float(power_dev),
                   tolerance=tolerance, passed=not failures, failures=tuple(failures))

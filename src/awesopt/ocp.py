@@ -15,6 +15,7 @@ power weight psi (objective psi * power + (1 - psi) * tracking), and the trackin
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import casadi as ca
@@ -23,6 +24,11 @@ import numpy as np
 from awesopt.collocation import RadauCollocation
 from awesopt.config import Numerics
 from awesopt.dynamics import FICTITIOUS, TetheredAircraft, rotation_matrix
+
+# IPOPT's MUMPS calls the OpenBLAS bundled with CasADi, whose threads on small dense fronts
+# mostly contend: on a 2-core machine they added about 10 s of system time to a 12 s solve.
+# One thread, unless the user chose otherwise; it must be set before the first solver loads it.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 #: Indices of the states that periodicity eq. 24 ties together (p_x and v_x are left free).
 PERIODIC_STATES = ("p_y", "p_z", "v_y", "v_z", "omega_x", "omega_y", "omega_z",

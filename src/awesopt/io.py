@@ -1,0 +1,116 @@
+"""Results on disk: a cycle as JSON (summary, status, checks) and CSV (trajectories), units in the
+names; power curves as CSV and awesIO YAML."""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from awesopt import __version__
+from awesopt.checks import Checks
+from awesopt.cycle import SUMMARY, CycleResult, StepReport
+from awesopt.dynamics import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
+from awesopt.units import column_name
+
+CYCLE_JSON = "cycle.json"
+TRAJECTORY_CSV = "trajectory.csv"
+
+
+def cycle_to_dict(result: CycleResult) -> dict:
+    """The JSON document of a cycle: status, summary with units in the key names, checks."""
+    doc = {
+        "awesopt_version": __version__,
+        "status": result.status,
+        "message": result.message,
+        column_name("wind_speed_reference"): result.wind_speed_reference,
+    }
+    doc.update({column_name(k): v for k, v in result.summary.items()})
+    doc.update({
+        "iterations": result.iterations,
+        "build_time_s": result.build_time,
+        "solve_time_s": result.solve_time,
+        "steps": [asdict(s) for s in result.steps],
+        "numerics": result.numerics,
+        "checks": result.checks.to_dict() if result.checks else None,
+    })
+    return doc
+
+
+def save_cycle(result: CycleResult, directory: str | Path) -> tuple[Path, Path]:
+    """Write ``cycle.json`` and ``trajectory.csv`` into ``directory`` (created if needed)."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    json_path = directory / CYCLE_JSON
+    json_path.write_text(json.dumps(cycle_to_dict(result), indent=2) + "\n")
+    columns = [("time", result.time)]
+    columns += [(n, result.states[n]) for n in STATES]
+    columns += [(n, result.algebraic[n]) for n in ALGEBRAIC]
+    columns += [(n, result.controls[n]) for n in CONTROLS]
+    columns += [(n, result.outputs[n]) for n in OUTPUTS]
+    csv_path = directory / TRAJECTORY_CSV
+    with csv_path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow([column_name(n) for n, _ in columns])
+        for row in zip(*[values for _, values in columns]):
+            writer.writerow([repr(float(v)) for v in row])
+    return json_path, csv_path
+
+
+def load_cycle(directory: str | Path) -> CycleResult:
+    """Load a cycle written by :func:`save_cycle`."""
+    directory = Path(directory)
+    doc = json.loads((directory / CYCLE_JSON).read_text())
+    with (directory / TRAJECTORY_CSV).open() as fh:
+        rows = list(csv.reader(fh))
+    header, data = rows[0], np.array(rows[1:], dtype=float)
+    column = {name: data[:, i] for i, name in enumerate(header)}
+
+    def pick(names):
+        return {n: column[column_name(n)] for n in names}
+
+    return CycleResult(
+        wind_speed_reference=doc[column_name("wind_speed_reference")],
+        status=doc["status"], message=doc["message"],
+        steps=[StepReport(**s) for s in doc["steps"]],
+        build_time=doc["build_time_s"], solve_time=doc["solve_time_s"],
+        time=column[column_name("time")], states=pick(STATES), controls=pick(CONTROLS),
+        algebraic=pick(ALGEBRAIC), outputs=pick(OUTPUTS),
+        summary={k: doc[column_name(k)] for k in SUMMARY},
+        checks=Checks.from_dict(doc["checks"]) if doc["checks"] else None,
+        numerics=doc["numerics"])
+
+
+def summary_table(result: CycleResult) -> str:
+    """A human-readable summary of a cycle (kW and kN where that reads better)."""
+    s = result.summary
+    lines = [
+        f"reference wind speed              {result.wind_speed_reference:8.2f} m/s",
+        f"status                            {result.status} ({result.message})",
+        f"average electrical power          {s['average_power_electrical'] / 1e3:8.2f} kW",
+        f"average mechanical power          {s['average_power_mechanical'] / 1e3:8.2f} kW",
+        f"period                            {s['period']:8.2f} s",
+        f"energy per cycle                  {s['energy_per_cycle'] / 3600.0:8.2f} Wh",
+        f"reel-out: power, time             {s['reel_out_power'] / 1e3:8.2f} kW, {s['reel_out_time']:.1f} s",
+        f"reel-in: power, time              {s['reel_in_power'] / 1e3:8.2f} kW, {s['reel_in_time']:.1f} s",
+        f"maximum tension                   {s['tension_max'] / 1e3:8.2f} kN",
+        f"tether length                     {s['tether_length_min']:8.1f} to {s['tether_length_max']:.1f} m",
+        f"altitude                          {s['altitude_min']:8.1f} to {s['altitude_max']:.1f} m",
+        f"IPOPT iterations                  {result.iterations:8d} "
+        + "(" + ", ".join(f"{st.name} {st.iterations}" for st in result.steps) + ")",
+        f"build / solve time                {result.build_time:8.2f} s / {result.solve_time:.2f} s",
+    ]
+    if result.checks is not None:
+        c = result.checks
+        lines.append(f"checks                            {'passed' if c.passed else 'FAILED'}: "
+                     f"re-simulated power {c.resimulated_average_power / 1e3:.2f} kW "
+                     f"({100 * c.power_relative_deviation:.2f} %), tether drift "
+                     f"{c.max_tether_drift:.3f} m, attitude drift {c.max_orthonormality_drift:.3f}")
+        lines.extend(f"  failed: {f}" for f in c.failures)
+    return "\n".join(lines)
+
+
+
