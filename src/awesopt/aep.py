@@ -1,0 +1,128 @@
+"""Annual energy production, capacity factor and households from a power curve and a wind resource
+(section IV and eq. 25 of the reference paper; bin method of IEC 61400-12-1)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from awesopt.wind_resource import WindResource
+
+HOURS_PER_YEAR = 8760.0
+#: Household consumption used by the reference paper [J per year] (3500 kWh).
+HOUSEHOLD_ENERGY = 3500.0 * 3.6e6
+
+
+def _curve(wind_speeds, power):
+    w = np.asarray(wind_speeds, dtype=float)
+    p = np.asarray(power, dtype=float)
+    if w.ndim != 1 or w.shape != p.shape or w.size < 2:
+        raise ValueError("the power curve needs at least two points, wind speeds and powers of "
+                         f"equal length (got {w.shape} and {p.shape})")
+    if np.any(np.diff(w) <= 0):
+        raise ValueError("the power curve's wind speeds must increase strictly")
+    if np.any(~np.isfinite(p)):
+        raise ValueError("the power curve has non-finite powers: drop failed points first")
+    return w, p
+
+
+def mean_power(wind_speeds, power, resource: WindResource) -> float:
+    """Expected power integral of P(w) f(w) dw [W], exact for the piecewise-linear curve.
+
+    Parameters
+    ----------
+    wind_speeds : array
+        Increasing wind speeds at the reference height [m/s].
+    power : array
+        Average electrical power at those speeds [W]; negative values count.
+    resource : WindResource
+        Weibull distribution of the reference-height wind.
+
+    Notes
+    -----
+    Outside [w_0, w_n] the power is zero (parked below the first point, nothing beyond the last,
+    i.e. beyond cut-out). On each segment P(w) = a + b w, and
+    integral (a + b w) f dw = a [F] + b A Gamma(1 + 1/k) [P(1 + 1/k, (w/A)^k)]
+    with P the regularised lower incomplete gamma function.
+    """
+    w, p = _curve(wind_speeds, power)
+    b = np.diff(p) / np.diff(w)
+    a = p[:-1] - b * w[:-1]
+    prob = resource.cdf(w[1:]) - resource.cdf(w[:-1])
+    first_moment = resource.partial_mean(w[:-1], w[1:])
+    return float(np.sum(a * prob + b * first_moment))
+
+
+def annual_energy(wind_speeds, power, resource: WindResource) -> float:
+    """AEP = 8760 h * integral of P(w) f(w) dw [J] (see :func:`mean_power`)."""
+    return HOURS_PER_YEAR * 3600.0 * mean_power(wind_speeds, power, resource)
+
+
+def annual_energy_bins(wind_speeds, power, resource: WindResource) -> float:
+    """AEP by the bin method of IEC 61400-12-1 [J]:
+    N_h sum_i [F(V_i) - F(V_i-1)] (P_i-1 + P_i) / 2 over the curve's points."""
+    w, p = _curve(wind_speeds, power)
+    prob = resource.cdf(w[1:]) - resource.cdf(w[:-1])
+    return float(HOURS_PER_YEAR * 3600.0 * np.sum(prob * 0.5 * (p[1:] + p[:-1])))
+
+
+def energy_per_bin(wind_speeds, power, resource: WindResource):
+    """Annual energy of each segment of the curve [J] (for Fig. 8-style bar charts), exact."""
+    w, p = _curve(wind_speeds, power)
+    b = np.diff(p) / np.diff(w)
+    a = p[:-1] - b * w[:-1]
+    prob = resource.cdf(w[1:]) - resource.cdf(w[:-1])
+    return HOURS_PER_YEAR * 3600.0 * (a * prob + b * resource.partial_mean(w[:-1], w[1:]))
+
+
+def capacity_factor(annual_energy_j: float, rated_power: float) -> float:
+    """c_f = E_AEP / (8760 h P_max), eq. 25 [-]."""
+    if not rated_power > 0:
+        raise ValueError(f"rated power = {rated_power!r} W: must be > 0 for a capacity factor")
+    return annual_energy_j / (HOURS_PER_YEAR * 3600.0 * rated_power)
+
+
+@dataclass(frozen=True)
+class EnergyYield:
+    """AEP and what follows from it, for one wind resource.
+
+    Attributes
+    ----------
+    resource : WindResource
+    annual_energy : float
+        Exact integral [J].
+    annual_energy_bins : float
+        IEC 61400-12-1 bin method on the curve's points [J].
+    rated_power : float
+        P_max used in the capacity factor [W].
+    capacity_factor : float
+        Eq. 25 [-].
+    households : float
+        annual_energy / household_energy [-].
+    household_energy : float
+        Consumption per household [J per year].
+    """
+
+    resource: WindResource
+    annual_energy: float
+    annual_energy_bins: float
+    rated_power: float
+    capacity_factor: float
+    households: float
+    household_energy: float
+
+
+def energy_yield(wind_speeds, power, resource: WindResource, rated_power: float | None = None,
+                 household_energy: float = HOUSEHOLD_ENERGY) -> EnergyYield:
+    """AEP (exact and bin method), capacity factor and households.
+
+    ``rated_power`` [W] defaults to the curve's maximum.
+    """
+    w, p = _curve(wind_speeds, power)
+    rated = float(np.max(p)) if rated_power is None else float(rated_power)
+    aep = annual_energy(w, p, resource)
+    return EnergyYield(resource=resource, annual_energy=aep,
+                       annual_energy_bins=annual_energy_bins(w, p, resource), rated_power=rated,
+                       capacity_factor=capacity_factor(aep, rated), households=aep / household_energy,
+                       household_energy=household_energy)
