@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from awesopt import config as cfg
 
@@ -98,6 +99,126 @@ def _cycle(args) -> None:
                            + ("; " + "; ".join(result.checks.failures) if result.checks else ""))
 
 
+def _add_resource_options(parser: argparse.ArgumentParser, default_classes) -> None:
+    parser.add_argument("--wind-class", nargs="+", metavar="CLASS", default=None,
+                        help="IEC 61400-1 classes I, II, III (1A, 2A accepted; Rayleigh)"
+                             + (f" (default: {' '.join(default_classes)})" if default_classes else ""))
+    parser.add_argument("--mean-wind", type=float, metavar="V",
+                        help="mean wind speed at the reference height [m/s]: overrides the classes' "
+                             "means, or a Rayleigh distribution on its own")
+    parser.add_argument("--weibull", nargs=2, type=float, metavar=("K", "A"),
+                        help="a Weibull distribution, shape K and scale A [m/s]")
+    parser.add_argument("--wind-data", metavar="FILE", help="measured wind speeds (CSV), fitted by "
+                        "maximum likelihood")
+    parser.add_argument("--measurement-height", type=float, default=None, metavar="H",
+                        help="height of the measured wind speeds [m] (default: the reference height)")
+    parser.add_argument("--column", metavar="NAME", help="wind-speed column of --wind-data")
+    parser.add_argument("--household-kwh", type=float, default=3500.0, metavar="E",
+                        help="consumption per household [kWh per year] (default 3500)")
+    parser.add_argument("--rated-power", type=float, metavar="P",
+                        help="P_max of the capacity factor [W] (default: the curve's maximum)")
+
+
+def _resources(args, site, default_classes):
+    from awesopt import wind_resource as wr
+
+    resources = []
+    classes = args.wind_class
+    if classes is None and args.mean_wind is None and args.weibull is None and args.wind_data is None:
+        classes = default_classes
+    for name in classes or []:
+        resources.append(wr.iec_class(name, args.mean_wind))
+    if args.mean_wind is not None and not classes:
+        resources.append(wr.rayleigh(args.mean_wind))
+    if args.weibull is not None:
+        resources.append(wr.weibull(*args.weibull))
+    if args.wind_data is not None:
+        height = args.measurement_height if args.measurement_height is not None else site.reference_height
+        resources.append(wr.from_measurements(args.wind_data, height, site, args.column))
+    if not resources:
+        raise UsageError("no wind resource: give --wind-class, --mean-wind, --weibull or --wind-data")
+    if not (args.household_kwh > 0):
+        raise UsageError(f"--household-kwh {args.household_kwh:g}: must be > 0")
+    return resources
+
+
+def _wind_speeds(args):
+    import numpy as np
+
+    if args.wind_speeds is None:
+        return None
+    start, stop, step = args.wind_speeds
+    if not (0 <= start <= stop and step > 0):
+        raise UsageError(f"--wind-speeds {start:g} {stop:g} {step:g}: need 0 <= START <= STOP and STEP > 0")
+    return np.round(np.arange(start, stop + 1e-9, step), 6)
+
+
+def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
+    parser.add_argument("--wind-speeds", nargs=3, type=float, metavar=("START", "STOP", "STEP"),
+                        help="reference wind speeds of the power curve [m/s] (default 1 25 0.5)")
+    parser.add_argument("--out", default=out_default, required=out_default is None, metavar="DIR",
+                        help="output folder" + (f" (default {out_default})" if out_default else ""))
+    _add_numerics_options(parser)
+
+
+def _print_yields(yields) -> None:
+    print(f"{'wind resource':<52} {'AEP [MWh]':>10} {'bins [MWh]':>10} {'c_f [%]':>8} "
+          f"{'P_max [kW]':>10} {'households':>10}")
+    for y in yields:
+        print(f"{y.resource.name:<52} {y.annual_energy / 3.6e9:10.2f} {y.annual_energy_bins / 3.6e9:10.2f} "
+              f"{100 * y.capacity_factor:8.1f} {y.rated_power / 1e3:10.2f} {int(y.households):10d}")
+
+
+def _power_curve(args) -> None:
+    from awesopt.power_curve import sweep, text_progress
+
+    configuration = _numerics_configuration(args)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    curve = sweep(configuration, _wind_speeds(args), store=out / "points",
+                  progress=text_progress(sys.stderr))
+    curve.to_csv(out / "power_curve.csv")
+    if not args.no_plots:
+        from awesopt.plots import plot_power_curve
+
+        ax = plot_power_curve(curve)
+        ax.figure.tight_layout()
+        ax.figure.savefig(out / "power_curve.png", dpi=120)
+    print(f"cut-in {curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
+          f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s")
+    print(f"wrote {out / 'power_curve.csv'}", file=sys.stderr)
+
+
+def _aep(args) -> None:
+    from awesopt.aep import energy_yield
+    from awesopt.power_curve import read_power_curve
+
+    configuration = _configuration(args)
+    w, p = read_power_curve(args.power_curve)
+    resources = _resources(args, configuration.system.site, None)
+    _print_yields([energy_yield(w, p, r, args.rated_power, args.household_kwh * 3.6e6)
+                   for r in resources])
+
+
+def _assess(args) -> None:
+    from awesopt.assessment import assess
+    from awesopt.power_curve import text_progress
+
+    configuration = _numerics_configuration(args)
+    resources = _resources(args, configuration.system.site, ["I", "II"])
+    print(f"assessing {configuration.name}: power curve, then AEP for "
+          + "; ".join(r.name for r in resources), file=sys.stderr)
+    study = assess(configuration, resources, args.out, _wind_speeds(args),
+                   progress=text_progress(sys.stderr), rated_power=args.rated_power,
+                   household_energy=args.household_kwh * 3.6e6)
+    pc = study.power_curve
+    print(f"cut-in {pc.cut_in:.2f} m/s, power at 10 m/s {study.summary()['power_at_10_m_s_W'] / 1e3:.2f} kW, "
+          f"rated {pc.rated_power / 1e3:.2f} kW at {pc.rated_wind_speed:.1f} m/s, "
+          f"cut-out {pc.cut_out:.1f} m/s")
+    _print_yields(study.yields)
+    print(f"report: {Path(args.out) / 'report.html'}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="awesopt",
@@ -127,6 +248,26 @@ def build_parser() -> argparse.ArgumentParser:
     _add_numerics_options(cycle)
     cycle.add_argument("--no-plots", action="store_true", help="skip the figures")
     cycle.set_defaults(func=_cycle)
+
+    curve = sub.add_parser("power-curve", help="the power curve alone (resumable sweep)")
+    _add_system_options(curve)
+    _add_sweep_options(curve, None)
+    curve.add_argument("--no-plots", action="store_true", help="skip the figure")
+    curve.set_defaults(func=_power_curve)
+
+    aep = sub.add_parser("aep", help="AEP and capacity factor of a saved power curve (any CSV)")
+    aep.add_argument("--power-curve", required=True, metavar="FILE",
+                     help="power_curve.csv of awesopt, or two columns: wind speed, power_W/_kW/_MW")
+    _add_system_options(aep)
+    _add_resource_options(aep, None)
+    aep.set_defaults(func=_aep)
+
+    assess = sub.add_parser("assess", help="the viability assessment: power curve, AEP, capacity "
+                            "factor, households, report (default: AP2, classes 1A and 2A)")
+    _add_system_options(assess)
+    _add_resource_options(assess, ["I", "II"])
+    _add_sweep_options(assess, "awesopt-results")
+    assess.set_defaults(func=_assess)
     return parser
 
 

@@ -347,7 +347,7 @@ class Numerics(_Validated):
     sideslip_weight: float = _q("-", "weight of beta^2 in eq. 23a, relative to the power scale",
                                 ge=0, default=1.0)
     power_scale: float = _q("W", "power normalising the objective", gt=0, default=1e4)
-    max_iterations: int = _q("-", "IPOPT iteration limit per solve", ge=1, default=1000)
+    max_iterations: int = _q("-", "IPOPT iteration limit per homotopy step", ge=1, default=500)
     tolerance: float = _q("-", "IPOPT convergence tolerance", gt=0, lt=1, default=1e-7)
     linear_solver: Literal["mumps", "spral", "ma27", "ma57", "ma86", "ma97"] = field(
         default="mumps", metadata={"unit": "-"})

@@ -119,9 +119,10 @@ class CycleSolver:
     def solve(self, wind_speed_reference: float, warm_start: CycleResult | None = None) -> CycleResult:
         """Solve the power-optimal cycle at ``wind_speed_reference`` [m/s].
 
-        From nothing, the homotopy of :mod:`awesopt.homotopy` starts at the generated guess; with
-        ``warm_start`` (a verified result, e.g. at a neighbouring wind speed) the power problem is
-        solved directly from it, and the homotopy runs only if that fails.
+        From nothing, the homotopy of :mod:`awesopt.homotopy` starts at the generated guess
+        (followed by a continuation in wind speed above 13 m/s); with ``warm_start`` (a verified
+        result, e.g. at a neighbouring wind speed) the power problem is solved directly from it,
+        and the homotopy runs only if that fails.
         """
         wind = float(wind_speed_reference)
         if not (np.isfinite(wind) and wind >= 0.0):
@@ -129,19 +130,31 @@ class CycleSolver:
                              "number >= 0 [m/s]")
         build = 0.0 if self._built_reported else self.build_time
         self._built_reported = True
-        w0, reference = homotopy.initial_point(self.ocp, wind)
         steps: list[StepReport] = []
         start = time.perf_counter()
         sol = None
         if warm_start is not None:
-            sol = self._run(self._pack(warm_start), reference, wind, (homotopy.POWER,), steps)
+            sol = self._run(self._pack(warm_start), None, wind, (homotopy.POWER,), steps)
         if sol is None or not sol["success"]:
-            sol = self._run(w0, reference, wind, homotopy.DIRECT, steps)
-            if not sol["success"]:
-                track = self._run(w0, reference, wind, (homotopy.TRACK,), [])
-                sol = self._run(track["w"], reference, wind, homotopy.LADDER, steps)
+            sol = self._cold(wind, steps)
         solve_time = time.perf_counter() - start
-        return self._result(wind, sol, steps, build, solve_time, reference)
+        return self._result(wind, sol, steps, build, solve_time)
+
+    def _cold(self, wind: float, steps: list[StepReport]) -> dict:
+        """From the generated guess: the homotopy at the first continuation speed, then the power
+        optimum followed in wind speed up to ``wind``."""
+        speeds = homotopy.continuation_speeds(wind)
+        w0, reference = homotopy.initial_point(self.ocp, speeds[0])
+        sol = self._run(w0, reference, speeds[0], homotopy.DIRECT, steps)
+        if not sol["success"]:
+            track = self._run(w0, reference, speeds[0], (homotopy.TRACK,), [])
+            sol = self._run(track["w"], reference, speeds[0], homotopy.LADDER, steps)
+        for speed in speeds[1:]:
+            if not sol["success"]:
+                break
+            sol = self._run(sol["w"], reference, speed,
+                            (homotopy.Step(f"power at {speed:g} m/s", 0.0, 1.0),), steps)
+        return sol
 
     def _run(self, w0, reference, wind, sequence, steps):
         """Run homotopy steps in order, each from the previous solution; stop at a failure."""
@@ -170,7 +183,7 @@ class CycleSolver:
                              np.zeros((self.ocp.nf, n.intervals)), result.period)
 
     # ------------------------------------------------------------------------------------------
-    def _result(self, wind, sol, steps, build, solve_time, reference) -> CycleResult:
+    def _result(self, wind, sol, steps, build, solve_time) -> CycleResult:
         model, ocp, n = self.model, self.ocp, self.numerics
         N, d = n.intervals, n.degree
         blocks = ocp.unpack(sol["w"])

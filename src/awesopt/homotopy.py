@@ -10,6 +10,11 @@ Steps (each one IPOPT solve of the same NLP with other parameter values):
 
 If ``power`` fails from ``track``, a slower ladder is tried: ``release`` (fictitious forces
 halved, still tracking), ``free`` (no fictitious forces, still tracking), then ``power``.
+
+Above :data:`CONTINUATION_START` the jump from tracking to the power objective is too large (the
+optimal cycle is strongly depowered: measured, the power step did not converge at 16 m/s in 5
+minutes): a cold start then solves the two steps at that wind speed and follows the power optimum
+in wind-speed steps of :data:`CONTINUATION_STEP` (the wind speed is an NLP parameter).
 """
 
 from __future__ import annotations
@@ -30,6 +35,10 @@ class Step:
     relaxation: float
     power_weight: float
 
+
+#: Highest wind speed solved directly from the generated guess [m/s], and the continuation step.
+CONTINUATION_START = 13.0
+CONTINUATION_STEP = 2.0
 
 TRACK = Step("track", 1.0, 0.0)
 POWER = Step("power", 0.0, 1.0)
@@ -56,3 +65,13 @@ def initial_point(ocp: PeriodicOCP, wind_speed_reference: float):
     N = ocp.numerics.intervals
     w0 = ocp.pack(x0, xc, zc, np.zeros((ocp.nu, N)), np.zeros((ocp.nf, N)), g.period)
     return w0, xc[ocp.tracked]
+
+
+def continuation_speeds(wind_speed_reference: float) -> list[float]:
+    """Wind speeds of a cold start: [w] up to CONTINUATION_START, else CONTINUATION_START, then
+    steps of CONTINUATION_STEP ending exactly at ``wind_speed_reference`` [m/s]."""
+    w = float(wind_speed_reference)
+    if w <= CONTINUATION_START:
+        return [w]
+    n = int(np.ceil((w - CONTINUATION_START) / CONTINUATION_STEP))
+    return [float(v) for v in np.linspace(CONTINUATION_START, w, n + 1)]

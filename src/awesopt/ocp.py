@@ -268,7 +268,12 @@ class PeriodicOCP:
         }
 
     def parameters(self, wind_speed_reference, relaxation, power_weight, reference) -> np.ndarray:
-        """NLP parameter vector; ``reference`` holds the tracked states (15, N d)."""
+        """NLP parameter vector; ``reference`` holds the tracked states (15, N d), or None when
+        the tracking term is off (power_weight = 1)."""
+        if reference is None:
+            if power_weight != 1.0:
+                raise ValueError("a tracking reference is needed unless power_weight = 1")
+            reference = np.zeros((len(TRACKED_STATES), self.numerics.intervals * self.numerics.degree))
         return np.concatenate([[wind_speed_reference, relaxation, power_weight],
                                np.asarray(reference).reshape(-1, order="F")])
 

@@ -101,3 +101,82 @@ def save_cycle_figures(result, directory) -> list[Path]:
     axes[0].figure.savefig(paths[-1], dpi=120)
     plt.close(axes[0].figure)
     return paths
+
+
+def plot_power_curve(power_curve, ax=None, paper=True):
+    """Power curve [kW] against the reference wind speed, by point status; optionally the
+    reference paper's Fig. 8 curve beside it."""
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5))
+    w, p = power_curve.verified_curve()
+    ax.plot(w, p / 1e3, "o-", ms=3, label="awesopt (verified cycles)")
+    for status, marker in (("unverified", "x"), ("failed", "v"), ("infeasible", "s")):
+        pts = [q for q in power_curve.points if q.status == status]
+        if pts:
+            ax.plot([q.wind_speed_reference for q in pts],
+                    [q.power / 1e3 if status == "unverified" else 0.0 for q in pts],
+                    marker, ls="none", label=status)
+    if paper:
+        from awesopt.data import paper_power_curve
+
+        wp, pp = paper_power_curve()
+        ax.plot(wp, pp / 1e3, "--", color="0.4", label="PC2017 Fig. 8 (digitized)")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel(QUANTITIES["wind_speed_reference"].description + " [m/s]")
+    ax.set_ylabel("average electrical power [kW]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_wind_densities(resources, wind_max=30.0, ax=None):
+    """Probability densities of the wind resources [s/m]."""
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3))
+    w = np.linspace(0, wind_max, 301)
+    for r in resources:
+        ax.plot(w, r.pdf(w), label=r.name)
+    ax.set_xlabel(QUANTITIES["wind_speed_reference"].description + " [m/s]")
+    ax.set_ylabel("probability density [s/m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_energy_per_bin(power_curve, resources, ax=None):
+    """Annual energy of each wind-speed bin [MWh] for each resource (as Fig. 8, bottom)."""
+    from awesopt.aep import energy_per_bin
+
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3))
+    w, p = power_curve.verified_curve()
+    centres = 0.5 * (w[1:] + w[:-1])
+    width = np.diff(w) / (len(resources) + 0.5)
+    for i, r in enumerate(resources):
+        ax.bar(centres + (i - (len(resources) - 1) / 2) * width, energy_per_bin(w, p, r) / 3.6e9,
+               width=width, label=r.name)
+    ax.set_xlabel(QUANTITIES["wind_speed_reference"].description + " [m/s]")
+    ax.set_ylabel("annual energy per bin [MWh]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def save_assessment_figure(study, path) -> Path:
+    """The three panels of Fig. 8: power curve, wind densities, annual energy per bin."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
+    resources = [y.resource for y in study.yields]
+    plot_power_curve(study.power_curve, axes[0])
+    plot_wind_densities(resources, axes[0].get_xlim()[1], axes[1])
+    plot_energy_per_bin(study.power_curve, resources, axes[2])
+    for ax in axes[:-1]:
+        ax.set_xlabel("")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

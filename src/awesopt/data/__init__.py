@@ -1,0 +1,18 @@
+"""Published data shipped with awesopt.
+
+- ``pc2017_fig8_power_curve.csv``: Fig. 8 (top) of Licitra et al., "Viability assessment of a rigid
+  wing airborne wind energy pumping system", IEEE PowerTech 2017, doi:10.1109/PC.2017.7976256,
+  digitized by hand (+-0.15 kW, +-0.1 m/s); used for comparison figures only.
+"""
+
+from importlib import resources
+
+import numpy as np
+
+
+def paper_power_curve() -> tuple[np.ndarray, np.ndarray]:
+    """The reference paper's power curve: wind speed at 10 m [m/s], average electrical power [W]."""
+    text = resources.files("awesopt.data").joinpath("pc2017_fig8_power_curve.csv").read_text()
+    rows = [ln for ln in text.splitlines() if ln and not ln.startswith("#")][1:]
+    data = np.array([[float(v) for v in ln.split(",")] for ln in rows])
+    return data[:, 0], data[:, 1] * 1e3

@@ -1,0 +1,382 @@
+"""The power curve: a warm-started sweep of the periodic OCP over wind speeds, durable and resumable.
+
+The sweep starts cold at a well-converged wind speed and walks outwards in both directions, each
+point warm-started from its verified neighbour. A failed point is retried from a point halfway to
+its neighbour (a smaller step) and, inside :meth:`CycleSolver.solve`, from the cold homotopy. At a
+few guard speeds a cold solve is run beside the warm one and the better verified optimum is kept
+(a warm-started sweep can lock onto a worse local optimum). Each point is written to disk the
+moment it is solved, under a fingerprint of every input, so a rerun resumes and other inputs never
+reuse stale points.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from awesopt import __version__
+from awesopt.config import Configuration, dumps
+from awesopt.cycle import SUMMARY, CycleResult, CycleSolver
+from awesopt.io import load_cycle, save_cycle
+from awesopt.units import column_name
+
+#: IPOPT statuses that mean no cycle exists at that wind speed.
+INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
+
+
+@dataclass
+class PowerCurvePoint:
+    """One wind speed of the power curve.
+
+    Attributes
+    ----------
+    wind_speed_reference : float
+        [m/s]
+    status : str
+        ``"verified"``, ``"unverified"`` (converged, failed a check), ``"infeasible"`` (no cycle
+        exists) or ``"failed"`` (the solver gave up).
+    reason : str
+        Why, for anything but verified.
+    source : str
+        How it was obtained: ``"cold"``, ``"warm from 9.5 m/s"``, ``"cold (guard)"``, ...
+    summary : dict
+        :data:`awesopt.cycle.SUMMARY` quantities [SI]; NaN without a cycle.
+    iterations : int
+        IPOPT iterations spent on this point.
+    seconds : float
+        Wall time spent on this point.
+    """
+
+    wind_speed_reference: float
+    status: str
+    reason: str
+    source: str
+    summary: dict[str, float]
+    iterations: int
+    seconds: float
+
+    @property
+    def verified(self) -> bool:
+        return self.status == "verified"
+
+    @property
+    def power(self) -> float:
+        return self.summary["average_power_electrical"]
+
+
+@dataclass
+class PowerCurve:
+    """Points sorted by wind speed, with the derived cut-in, rated and cut-out values."""
+
+    points: list[PowerCurvePoint]
+    fingerprint: str = ""
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.points = sorted(self.points, key=lambda p: p.wind_speed_reference)
+
+    @property
+    def wind_speeds(self) -> np.ndarray:
+        return np.array([p.wind_speed_reference for p in self.points])
+
+    @property
+    def power(self) -> np.ndarray:
+        """Average electrical power [W] (NaN where no verified cycle)."""
+        return np.array([p.power if p.verified else np.nan for p in self.points])
+
+    def verified_curve(self) -> tuple[np.ndarray, np.ndarray]:
+        """Wind speeds [m/s] and power [W] of the verified points only."""
+        mask = np.array([p.verified for p in self.points], dtype=bool)
+        return self.wind_speeds[mask], self.power[mask]
+
+    @property
+    def cut_in(self) -> float:
+        """Lowest wind speed of net positive power [m/s] (linear interpolation at the first
+        sign change; the first verified speed if the curve starts positive; NaN if never)."""
+        w, p = self.verified_curve()
+        for i in range(len(w)):
+            if p[i] > 0:
+                if i == 0:
+                    return float(w[0])
+                return float(w[i - 1] + (w[i] - w[i - 1]) * (0 - p[i - 1]) / (p[i] - p[i - 1]))
+        return math.nan
+
+    @property
+    def rated_power(self) -> float:
+        """Largest verified average power [W]."""
+        _, p = self.verified_curve()
+        return float(np.max(p)) if p.size else math.nan
+
+    @property
+    def rated_wind_speed(self) -> float:
+        """Lowest wind speed at which 99 % of the rated power is reached [m/s]."""
+        w, p = self.verified_curve()
+        return float(w[np.argmax(p >= 0.99 * self.rated_power)]) if p.size else math.nan
+
+    @property
+    def cut_out(self) -> float:
+        """Highest wind speed of the verified region above cut-in [m/s]: the last verified point
+        before the first point (above rated) with no verified cycle."""
+        if not self.points:
+            return math.nan
+        rated = self.rated_wind_speed
+        last = math.nan
+        for p in self.points:
+            if p.wind_speed_reference < rated:
+                continue
+            if not p.verified:
+                break
+            last = p.wind_speed_reference
+        return last
+
+    # ------------------------------------------------------------------------------------------
+    COLUMNS = ("average_power_electrical", "average_power_mechanical", "period",
+               "energy_per_cycle", "reel_out_power", "reel_in_power", "reel_out_time",
+               "reel_in_time", "tension_max", "tether_length_min", "tether_length_max",
+               "altitude_min", "altitude_max")
+
+    def to_csv(self, path: str | Path) -> Path:
+        """One row per wind speed: status, powers, period, reel-out/in, tension, tether range."""
+        path = Path(path)
+        with path.open("w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow([column_name("wind_speed_reference"), "status"]
+                            + [column_name(c) for c in self.COLUMNS]
+                            + ["iterations", "solve_time_s", "source", "reason"])
+            for p in self.points:
+                writer.writerow([p.wind_speed_reference, p.status]
+                                + [repr(float(p.summary.get(c, math.nan))) for c in self.COLUMNS]
+                                + [p.iterations, f"{p.seconds:.3f}", p.source, p.reason])
+        return path
+
+
+def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Wind speeds [m/s] and power [W] from a CSV power curve.
+
+    Either awesopt's own ``power_curve.csv`` (verified rows only) or any two-column curve, e.g. a
+    wind turbine's, whose power column names its unit: ``..._W``, ``..._kW`` or ``..._MW``.
+    Lines starting with ``#`` are comments.
+    """
+    from awesopt.config import ConfigError
+
+    path = Path(path)
+    try:
+        lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read the power curve ({exc.strerror})") from None
+    rows = list(csv.reader(lines))
+    if len(rows) < 3:
+        raise ConfigError(f"{path}: a power curve needs a header and at least two rows")
+    header = [h.strip() for h in rows[0]]
+    own_w, own_p = column_name("wind_speed_reference"), column_name("average_power_electrical")
+    try:
+        if own_w in header and own_p in header:
+            iw, ip, ist = header.index(own_w), header.index(own_p), header.index("status")
+            data = [(float(r[iw]), float(r[ip])) for r in rows[1:] if r[ist] == "verified"]
+            scale = 1.0
+        else:
+            if len(header) < 2:
+                raise ConfigError(f"{path}: expected two columns, wind speed [m/s] and power")
+            unit = header[1].rsplit("_", 1)[-1]
+            scales = {"W": 1.0, "kW": 1e3, "MW": 1e6}
+            if unit not in scales:
+                raise ConfigError(f"{path}: the power column {header[1]!r} must name its unit as a "
+                                  "suffix _W, _kW or _MW")
+            scale = scales[unit]
+            data = [(float(r[0]), float(r[1])) for r in rows[1:]]
+    except (ValueError, IndexError):
+        raise ConfigError(f"{path}: every row must hold numbers in the wind-speed and power "
+                          "columns") from None
+    w, p = np.array(data).T
+    return w, p * scale
+
+
+# --------------------------------------------------------------------------------------------
+# The sweep
+# --------------------------------------------------------------------------------------------
+
+def default_wind_speeds() -> np.ndarray:
+    """1 to 25 m/s in steps of 0.5 m/s (49 speeds)."""
+    return np.round(np.arange(1.0, 25.0 + 1e-9, 0.5), 6)
+
+
+def fingerprint(configuration: Configuration, wind_speeds, guard_speeds, start) -> str:
+    """Hash of every input of a sweep: configuration (system and numerics), speeds, plan, version."""
+    text = json.dumps({"configuration": dumps(configuration), "wind_speeds": list(map(float, wind_speeds)),
+                       "guard": list(map(float, guard_speeds)), "start": float(start),
+                       "version": __version__}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class PointStore:
+    """A folder of solved points for one fingerprint: ``DIR/<fingerprint[:16]>/w_XX.XX/``."""
+
+    def __init__(self, directory: str | Path, key: str):
+        self.root = Path(directory) / key[:16]
+        self.root.mkdir(parents=True, exist_ok=True)
+        manifest = self.root / "inputs.json"
+        if not manifest.exists():
+            manifest.write_text(json.dumps({"fingerprint": key, "awesopt_version": __version__}) + "\n")
+
+    def _dir(self, wind: float) -> Path:
+        return self.root / f"w_{wind:06.2f}"
+
+    def load(self, wind: float) -> tuple[PowerCurvePoint, CycleResult | None] | None:
+        path = self._dir(wind) / "point.json"
+        if not path.exists():
+            return None
+        point = PowerCurvePoint(**json.loads(path.read_text()))
+        cycle = load_cycle(self._dir(wind)) if point.status in ("verified", "unverified") else None
+        return point, cycle
+
+    def save(self, point: PowerCurvePoint, cycle: CycleResult | None) -> None:
+        """Write a point; ``point.json`` last, atomically, so a half-written point is never read."""
+        d = self._dir(point.wind_speed_reference)
+        d.mkdir(exist_ok=True)
+        if cycle is not None:
+            save_cycle(cycle, d)
+        tmp = d / "point.json.tmp"
+        tmp.write_text(json.dumps(asdict(point), indent=1) + "\n")
+        os.replace(tmp, d / "point.json")
+
+
+def _classify(result: CycleResult) -> tuple[str, str]:
+    if result.status in ("verified", "unverified"):
+        reason = "" if result.verified else "; ".join(result.checks.failures)
+        return result.status, reason
+    last = result.steps[-1].status if result.steps else result.message
+    if last in INFEASIBLE_STATUSES:
+        return "infeasible", f"IPOPT: {last} (no periodic cycle within the envelope)"
+    return "failed", result.message
+
+
+def _point(wind: float, result: CycleResult | None, status: str, reason: str, source: str,
+           iterations: int, seconds: float) -> PowerCurvePoint:
+    summary = dict(result.summary) if result is not None and status in ("verified", "unverified") \
+        else {k: math.nan for k in SUMMARY}
+    return PowerCurvePoint(wind, status, reason, source, summary, iterations, seconds)
+
+
+ProgressCallback = Callable[[int, int, PowerCurvePoint, bool], None]
+
+
+def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
+          guard_speeds=None, start: float = 10.0, progress: ProgressCallback | None = None,
+          solver: CycleSolver | None = None) -> PowerCurve:
+    """The power curve of ``configuration`` over ``wind_speeds`` [m/s].
+
+    Parameters
+    ----------
+    configuration : Configuration
+        System and numerics.
+    wind_speeds : array, optional
+        Reference-height wind speeds [m/s] (default :func:`default_wind_speeds`).
+    store : path, optional
+        Folder for the solved points (resumable); none: kept in memory only.
+    guard_speeds : array, optional
+        Speeds where a cold solve is compared with the warm one (default: every 5 m/s in range).
+    start : float
+        The sweep starts cold at the listed speed closest to this one [m/s].
+    progress : callable, optional
+        ``progress(done, total, point, resumed)`` after each point.
+    solver : CycleSolver, optional
+        A solver already built for this configuration.
+
+    Returns
+    -------
+    PowerCurve
+    """
+    speeds = default_wind_speeds() if wind_speeds is None else np.asarray(wind_speeds, dtype=float)
+    if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds)) or np.any(speeds < 0):
+        raise ValueError("wind speeds must be a non-empty list of finite numbers >= 0 [m/s]")
+    speeds = np.unique(np.round(speeds, 6))
+    if guard_speeds is None:
+        guard_speeds = [w for w in speeds if abs(w / 5.0 - round(w / 5.0)) < 1e-9]
+    guard = {float(w) for w in guard_speeds}
+    first = float(speeds[np.argmin(np.abs(speeds - start))])
+    key = fingerprint(configuration, speeds, sorted(guard), first)
+    points_store = PointStore(store, key) if store is not None else None
+    solver = solver or CycleSolver(configuration)
+
+    done: dict[float, PowerCurvePoint] = {}
+    cycles: dict[float, CycleResult] = {}
+    total = speeds.size
+
+    def finish(point, cycle, resumed=False):
+        done[point.wind_speed_reference] = point
+        if cycle is not None and point.verified:
+            cycles[point.wind_speed_reference] = cycle
+        if points_store is not None and not resumed:
+            points_store.save(point, cycle)
+        if progress is not None:
+            progress(len(done), total, point, resumed)
+
+    def solve_at(wind: float, neighbour: CycleResult | None):
+        t0 = time.perf_counter()
+        iterations = 0
+        source = "cold" if neighbour is None else f"warm from {neighbour.wind_speed_reference:g} m/s"
+        result = solver.solve(wind, warm_start=neighbour)
+        iterations += result.iterations
+        if not result.verified and neighbour is not None:
+            half = 0.5 * (wind + neighbour.wind_speed_reference)
+            bridge = solver.solve(half, warm_start=neighbour)
+            iterations += bridge.iterations
+            if bridge.verified:
+                retry = solver.solve(wind, warm_start=bridge)
+                iterations += retry.iterations
+                if retry.verified:
+                    result, source = retry, f"warm via {half:g} m/s"
+        if wind in guard and neighbour is not None:
+            cold = solver.solve(wind)
+            iterations += cold.iterations
+            if cold.verified and (not result.verified or cold.average_power > result.average_power * (1 + 1e-3)):
+                result, source = cold, "cold (guard: better than warm)"
+        status, reason = _classify(result)
+        return _point(wind, result, status, reason, source, iterations, time.perf_counter() - t0), result
+
+    def visit(wind: float, neighbour: CycleResult | None) -> CycleResult | None:
+        """Solve (or resume) one point; return the warm start for the next one on this side."""
+        if points_store is not None:
+            saved = points_store.load(wind)
+            if saved is not None:
+                point, cycle = saved
+                finish(point, cycle, resumed=True)
+                return cycle if point.verified else neighbour
+        point, result = solve_at(wind, neighbour)
+        finish(point, result if point.status in ("verified", "unverified") else None)
+        return result if point.verified else neighbour
+
+    anchor = visit(first, None)
+    for side in (speeds[speeds > first], speeds[speeds < first][::-1]):
+        neighbour = anchor
+        for wind in side:
+            neighbour = visit(float(wind), neighbour)
+    return PowerCurve([done[float(w)] for w in speeds], fingerprint=key,
+                      meta={"numerics": {"intervals": solver.numerics.intervals,
+                                         "degree": solver.numerics.degree}})
+
+
+def text_progress(stream) -> ProgressCallback:
+    """A progress bar on ``stream``: current wind speed, power and status, one line per point."""
+    start = time.perf_counter()
+
+    def report(done: int, total: int, point: PowerCurvePoint, resumed: bool) -> None:
+        width = 24
+        filled = int(round(width * done / total))
+        power = f"{point.power / 1e3:6.2f} kW" if point.status in ("verified", "unverified") else "    --   "
+        tag = "resumed" if resumed else f"{point.seconds:5.1f} s"
+        stream.write(f"[{'#' * filled}{'.' * (width - filled)}] {done:3d}/{total} "
+                     f"w = {point.wind_speed_reference:5.2f} m/s  P = {power}  {point.status:<10} "
+                     f"{tag}  (total {time.perf_counter() - start:6.1f} s)\n")
+        stream.flush()
+
+    return report

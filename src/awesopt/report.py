@@ -1,0 +1,78 @@
+"""A self-contained HTML report of a study: summary table, figures (embedded), assumptions."""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+from pathlib import Path
+
+from awesopt.assessment import MWH, Assessment
+
+_STYLE = """body{font-family:sans-serif;max-width:60em;margin:2em auto;color:#222}
+table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.3em .6em;text-align:right}
+th{background:#eee}td:first-child,th:first-child{text-align:left}.bad{color:#a00}"""
+
+
+def _fmt(value, digits=2):
+    return "&ndash;" if value is None or (isinstance(value, float) and not math.isfinite(value)) \
+        else f"{value:.{digits}f}"
+
+
+def write_report(study: Assessment, path: str | Path, figure: str | Path) -> Path:
+    """Write ``report.html`` with the figure embedded (a single file to send to anybody)."""
+    cfg, pc = study.configuration, study.power_curve
+    s = study.summary()
+    env, site, gs = cfg.system.envelope, cfg.system.site, cfg.system.ground_station
+    image = base64.b64encode(Path(figure).read_bytes()).decode()
+    rows = "".join(
+        f"<tr><td>{html.escape(y.resource.name)}</td><td>{_fmt(y.annual_energy / MWH, 1)}</td>"
+        f"<td>{_fmt(y.annual_energy_bins / MWH, 1)}</td><td>{_fmt(100 * y.capacity_factor, 1)}</td>"
+        f"<td>{_fmt(y.rated_power / 1e3)}</td><td>{int(y.households)}</td></tr>" for y in study.yields)
+    points = "".join(
+        f"<tr><td>{p.wind_speed_reference:g}</td><td class=\"{'' if p.verified else 'bad'}\">"
+        f"{p.status}</td><td>{_fmt(p.power / 1e3 if p.status in ('verified', 'unverified') else math.nan)}</td>"
+        f"<td>{_fmt(p.summary['period'], 1)}</td><td>{_fmt(p.summary['tension_max'] / 1e3)}</td>"
+        f"<td>{p.iterations}</td><td>{html.escape(p.source)}</td>"
+        f"<td style=\"text-align:left\">{html.escape(p.reason)}</td></tr>" for p in pc.points)
+    counts = ", ".join(f"{v} {k}" for k, v in s["points"].items())
+    text = f"""<!DOCTYPE html><html><head><meta charset="utf-8">
+<title>awesopt assessment: {html.escape(cfg.name)}</title><style>{_STYLE}</style></head><body>
+<h1>Viability assessment: {html.escape(cfg.name)}</h1>
+<p>{html.escape(cfg.description)}. awesopt {s['awesopt_version']}.</p>
+<h2>Summary</h2>
+<table><tr><th>quantity</th><th>value</th></tr>
+<tr><td>net cut-in wind speed (10 m)</td><td>{_fmt(pc.cut_in)} m/s</td></tr>
+<tr><td>power at 10 m/s</td><td>{_fmt(s['power_at_10_m_s_W'] / 1e3)} kW</td></tr>
+<tr><td>rated power (curve maximum)</td><td>{_fmt(pc.rated_power / 1e3)} kW at {_fmt(pc.rated_wind_speed, 1)} m/s</td></tr>
+<tr><td>cut-out wind speed (last verified point)</td><td>{_fmt(pc.cut_out, 1)} m/s</td></tr>
+<tr><td>power-curve points</td><td>{counts}</td></tr></table>
+<table><tr><th>wind resource</th><th>AEP [MWh]</th><th>AEP, IEC bin method [MWh]</th>
+<th>capacity factor [%]</th><th>P_max [kW]</th><th>households</th></tr>{rows}</table>
+<img alt="power curve, wind densities and energy per bin" style="max-width:100%"
+ src="data:image/png;base64,{image}">
+<h2>Assumptions</h2><ul>
+<li>Power curve: average electrical power of the power-optimal periodic pumping cycle at each wind
+speed (6-DOF tethered-aircraft DAE, Radau collocation with {s['numerics'].get('intervals')} intervals
+of degree {s['numerics'].get('degree')}, IPOPT). Only cycles that passed verification (constraint
+residuals, tether and attitude drift, re-simulation with an independent integrator) are used.</li>
+<li>Wind profile: {site.wind_profile} law, reference height {site.reference_height:g} m, roughness
+{site.roughness_length:g} m; air density {site.air_density:g} kg/m&sup3; ({site.density_model}).</li>
+<li>Ground station: {gs.efficiency_model} efficiency {gs.efficiency:g} (generating; P<sub>m</sub>/&eta;
+when motoring).</li>
+<li>Envelope: airspeed {env.airspeed_min:g} to {env.airspeed_max:g} m/s, tension up to
+{env.tension_max:g} N, reel speed {env.reel_speed_min:g} to {env.reel_speed_max:g} m/s, tether
+{env.tether_length_min:g} to {env.tether_length_max:g} m, altitude from {env.altitude_min:g} m,
+period {env.period_min:g} to {env.period_max:g} s.</li>
+<li>AEP = 8760 h &times; &int; P(w) f(w) dw, exact for the piecewise-linear curve through the verified
+points; negative power counts; zero below the first point and beyond the last (cut-out). Capacity
+factor c<sub>f</sub> = AEP / (8760 h P<sub>max</sub>); households at
+{study.yields[0].household_energy / 3.6e6:g} kWh per year.</li></ul>
+<h2>Points</h2>
+<table><tr><th>w<sub>ref</sub> [m/s]</th><th>status</th><th>P [kW]</th><th>T [s]</th>
+<th>max tension [kN]</th><th>iterations</th><th>source</th><th>reason</th></tr>{points}</table>
+</body></html>
+"""
+    path = Path(path)
+    path.write_text(text)
+    return path

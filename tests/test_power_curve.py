@@ -1,0 +1,155 @@
+"""Power-curve sweep (durable, resumable) and the assessment outputs, on a short sweep."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from awesopt import load_preset, wind_resource as wr
+from awesopt.assessment import assess
+from awesopt.config import replace
+from awesopt.cycle import CycleSolver
+from awesopt.power_curve import PowerCurve, PowerCurvePoint, read_power_curve, sweep
+
+pytestmark = pytest.mark.slow
+
+CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
+SPEEDS = [9.5, 10.0, 10.5]
+SCHEMA = Path(__file__).parent / "data" / "power_curves_schema.yml"
+
+
+class Interrupt(Exception):
+    pass
+
+
+class CountingSolver(CycleSolver):
+    """A CycleSolver that counts its solves per wind speed."""
+
+    calls: list
+
+    def solve(self, wind_speed_reference, warm_start=None):
+        self.calls.append(float(wind_speed_reference))
+        return super().solve(wind_speed_reference, warm_start)
+
+
+@pytest.fixture(scope="module")
+def solver():
+    s = CountingSolver(CONFIG)
+    s.calls = []
+    return s
+
+
+@pytest.fixture(scope="module")
+def study(solver, tmp_path_factory):
+    """Interrupt a sweep after two points, then resume it inside a full assessment."""
+    out = tmp_path_factory.mktemp("study")
+    seen = []
+
+    def stop_after_two(done, total, point, resumed):
+        seen.append((point.wind_speed_reference, resumed))
+        if done == 2:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        sweep(CONFIG, SPEEDS, store=out / "points", guard_speeds=[10.0], progress=stop_after_two,
+              solver=solver)
+    before = list(solver.calls)
+    resumed = []
+    import awesopt.assessment as assessment_module
+
+    original = assessment_module.sweep
+    assessment_module.sweep = lambda *a, **k: original(
+        *a, **{**k, "solver": solver, "guard_speeds": [10.0],
+               "progress": lambda d, t, p, r: resumed.append((p.wind_speed_reference, r))})
+    try:
+        result = assess(CONFIG, [wr.iec_class("I"), wr.iec_class("II")], out, SPEEDS)
+    finally:
+        assessment_module.sweep = original
+    return {"out": out, "result": result, "first": seen, "before": before,
+            "after": solver.calls[len(before):], "resumed": resumed}
+
+
+def test_sweep_starts_cold_near_10_and_walks_outwards(study):
+    assert [w for w, _ in study["first"]] == [10.0, 10.5]
+    points = {p.wind_speed_reference: p for p in study["result"].power_curve.points}
+    assert points[10.0].source == "cold"
+    assert points[9.5].source.startswith("warm from 10")
+    assert all(p.verified for p in points.values())
+
+
+def test_resume_re_solves_nothing_already_saved(study):
+    # the two saved points come back from disk; only 9.5 m/s is solved after the interruption
+    assert study["resumed"][:2] == [(10.0, True), (10.5, True)]
+    assert study["resumed"][2] == (9.5, False)
+    assert set(study["after"]) == {9.5}
+
+
+def test_each_point_is_on_disk_the_moment_it_is_solved(study):
+    root = next((study["out"] / "points").iterdir())
+    names = sorted(p.name for p in root.iterdir() if p.is_dir())
+    assert names == ["w_009.50", "w_010.00", "w_010.50"]
+    assert json.loads((root / "w_010.00" / "point.json").read_text())["status"] == "verified"
+
+
+def test_other_inputs_never_reuse_stale_points(study, tmp_path):
+    other = replace(CONFIG, aircraft={"mass": 40.0})
+    store = study["out"] / "points"
+    from awesopt.power_curve import PointStore, fingerprint
+
+    key_same = fingerprint(CONFIG, np.array(SPEEDS), [10.0], 10.0)
+    key_other = fingerprint(other, np.array(SPEEDS), [10.0], 10.0)
+    assert key_same != key_other
+    assert PointStore(store, key_same).load(10.0) is not None
+    assert PointStore(store, key_other).load(10.0) is None
+
+
+def test_power_curve_csv_round_trip(study):
+    w, p = read_power_curve(study["out"] / "power_curve.csv")
+    np.testing.assert_allclose(w, SPEEDS)
+    np.testing.assert_allclose(p, study["result"].power_curve.power)
+    header = (study["out"] / "power_curve.csv").read_text().splitlines()[0]
+    for column in ("wind_speed_reference_m_s", "status", "average_power_electrical_W",
+                   "average_power_mechanical_W", "period_s", "reel_out_power_W", "reel_in_time_s",
+                   "tension_max_N", "tether_length_min_m", "tether_length_max_m"):
+        assert column in header
+
+
+def test_awesio_export_validates_against_the_schema(study):
+    jsonschema = pytest.importorskip("jsonschema")
+    doc = yaml.safe_load((study["out"] / "power_curve.awesio.yml").read_text())
+    jsonschema.validate(doc, yaml.safe_load(SCHEMA.read_text()))
+    assert doc["reference_wind_speeds_m_s"] == SPEEDS
+    assert doc["power_curves"][0]["cycle_power_w"] == pytest.approx(
+        list(study["result"].power_curve.power))
+
+
+def test_summary_and_report(study):
+    s = json.loads((study["out"] / "summary.json").read_text())
+    assert s["points"]["verified"] == 3
+    assert [r["name"][:14] for r in s["wind_resources"]] == ["IEC class I (R", "IEC class II ("]
+    # each AEP equals 8760 h times an independent quadrature of the verified curve
+    from scipy import integrate
+
+    w, p = study["result"].power_curve.verified_curve()
+    for entry, resource in zip(s["wind_resources"], (wr.iec_class("I"), wr.iec_class("II"))):
+        expected = 8760 * integrate.quad(lambda x: np.interp(x, w, p) * resource.pdf(x), w[0], w[-1])[0]
+        assert entry["annual_energy_MWh"] == pytest.approx(expected / 1e6, rel=1e-6)
+    report = (study["out"] / "report.html").read_text()
+    assert "data:image/png;base64," in report and "Assumptions" in report
+    assert (study["out"] / "assessment.png").stat().st_size > 10000
+
+
+def point(w, status, power):
+    return PowerCurvePoint(w, status, "", "", {"average_power_electrical": power}, 0, 0.0)
+
+
+def test_cut_in_rated_cut_out_from_classified_points():
+    curve = PowerCurve([point(1, "verified", -500), point(2, "verified", -100), point(3, "verified", 300),
+                        point(10, "verified", 9000), point(11, "verified", 10000),
+                        point(20, "verified", 9990), point(21, "failed", np.nan),
+                        point(22, "infeasible", np.nan)])
+    assert curve.cut_in == pytest.approx(2.25)       # -100 -> 300 between 2 and 3 m/s
+    assert curve.rated_power == 10000 and curve.rated_wind_speed == 11
+    assert curve.cut_out == 20
