@@ -116,13 +116,14 @@ class CycleSolver:
         self._built_reported = False
 
     # ------------------------------------------------------------------------------------------
-    def solve(self, wind_speed_reference: float, warm_start: CycleResult | None = None) -> CycleResult:
+    def solve(self, wind_speed_reference: float, warm_start: CycleResult | None = None,
+              fallback: bool = True) -> CycleResult:
         """Solve the power-optimal cycle at ``wind_speed_reference`` [m/s].
 
         From nothing, the homotopy of :mod:`awesopt.homotopy` starts at the generated guess
         (followed by a continuation in wind speed above 13 m/s); with ``warm_start`` (a verified
         result, e.g. at a neighbouring wind speed) the power problem is solved directly from it,
-        and the homotopy runs only if that fails.
+        and the homotopy runs only if that fails and ``fallback`` is true.
         """
         wind = float(wind_speed_reference)
         if not (np.isfinite(wind) and wind >= 0.0):
@@ -135,7 +136,7 @@ class CycleSolver:
         sol = None
         if warm_start is not None:
             sol = self._run(self._pack(warm_start), None, wind, (homotopy.POWER,), steps)
-        if sol is None or not sol["success"]:
+        if sol is None or (not sol["success"] and fallback):
             sol = self._cold(wind, steps)
         solve_time = time.perf_counter() - start
         return self._result(wind, sol, steps, build, solve_time)

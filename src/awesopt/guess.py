@@ -1,8 +1,8 @@
 """Initial guess of a periodic crosswind pattern, generated from the system alone.
 
-The aircraft flies a lemniscate (or a circle) on the sphere of constant tether length at a constant
-ground speed chosen for a target airspeed in the wind at the pattern's mean altitude, its attitude set so that it sees a nominal angle of attack with the lift pointing
-away from the ground station.
+The aircraft flies a lemniscate (or a circle) on the sphere of constant tether length, at a constant
+ground speed chosen for a target airspeed in the wind at the pattern's mean altitude, its attitude
+set so that it sees a nominal angle of attack with the lift pointing away from the ground station.
 """
 
 from __future__ import annotations

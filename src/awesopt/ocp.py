@@ -44,7 +44,7 @@ PATH_OUTPUTS = ("airspeed", "alpha", "beta", "tension", "speed")
 class Layout:
     """Where each block of variables sits in the NLP vector (used only by this module)."""
 
-    X: slice
+    X0: slice
     XC: slice
     ZC: slice
     U: slice
@@ -186,10 +186,10 @@ class PeriodicOCP:
         self.n_constraints = g.numel()
         self.n_parameters = params.numel()
         self.tracked = tracked
-        self.average_power = ca.Function("average_power", [w, params], [-power_terms * self.power_scale])
         opts = {
             "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.max_iter": numerics.max_iterations, "ipopt.tol": numerics.tolerance,
+            "ipopt.max_wall_time": numerics.max_step_seconds,
             "ipopt.linear_solver": numerics.linear_solver,
             "ipopt.mu_strategy": "adaptive",
         }
@@ -228,8 +228,8 @@ class PeriodicOCP:
         L = self.layout
         self.lbx = np.zeros(L.size)
         self.ubx = np.zeros(L.size)
-        self.lbx[L.X] = lo / self.x_scale
-        self.ubx[L.X] = hi / self.x_scale
+        self.lbx[L.X0] = lo / self.x_scale
+        self.ubx[L.X0] = hi / self.x_scale
         self.lbx[L.XC] = np.tile(lo / self.x_scale, N * d)
         self.ubx[L.XC] = np.tile(hi / self.x_scale, N * d)
         self.lbx[L.ZC], self.ubx[L.ZC] = -np.inf, np.inf
@@ -245,7 +245,7 @@ class PeriodicOCP:
         U (4, N), F (6, N), T."""
         L = self.layout
         w = np.zeros(L.size)
-        w[L.X] = np.asarray(X0).ravel() / self.x_scale
+        w[L.X0] = np.asarray(X0).ravel() / self.x_scale
         w[L.XC] = (np.asarray(XC) / self.x_scale[:, None]).reshape(-1, order="F")
         w[L.ZC] = np.asarray(ZC).reshape(-1) / self.z_scale[0]
         w[L.U] = (np.asarray(U) / self.u_scale[:, None]).reshape(-1, order="F")
@@ -259,7 +259,7 @@ class PeriodicOCP:
         L = self.layout
         N, d = self.numerics.intervals, self.numerics.degree
         return {
-            "X0": w[L.X] * self.x_scale,
+            "X0": w[L.X0] * self.x_scale,
             "XC": w[L.XC].reshape(self.nx, N * d, order="F") * self.x_scale[:, None],
             "ZC": w[L.ZC] * self.z_scale[0],
             "U": w[L.U].reshape(self.nu, N, order="F") * self.u_scale[:, None],

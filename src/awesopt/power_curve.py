@@ -2,7 +2,8 @@
 
 The sweep starts cold at a well-converged wind speed and walks outwards in both directions, each
 point warm-started from its verified neighbour. A failed point is retried from a point halfway to
-its neighbour (a smaller step) and, inside :meth:`CycleSolver.solve`, from the cold homotopy. At a
+its neighbour (a smaller step), then from the cold homotopy; every homotopy step has a wall-time
+limit (Numerics.max_step_seconds), so a hard point costs bounded time. At a
 few guard speeds a cold solve is run beside the warm one and the better verified optimum is kept
 (a warm-started sweep can lock onto a worse local optimum). Each point is written to disk the
 moment it is solved, under a fingerprint of every input, so a rerun resumes and other inputs never
@@ -209,6 +210,15 @@ def default_wind_speeds() -> np.ndarray:
     return np.round(np.arange(1.0, 25.0 + 1e-9, 0.5), 6)
 
 
+def default_guard_speeds(speeds) -> list[float]:
+    """Multiples of 2.5 m/s from 2.5 to 20 m/s among ``speeds``.
+
+    Measured on the AP2: at 13 m/s the warm-started sweep reached 8.33 kW where a cold solve found
+    9.97 kW; cold solves above 20 m/s need a long wind-speed continuation.
+    """
+    return [float(w) for w in speeds if 2.5 <= w <= 20.0 and abs(w / 2.5 - round(w / 2.5)) < 1e-9]
+
+
 def fingerprint(configuration: Configuration, wind_speeds, guard_speeds, start) -> str:
     """Hash of every input of a sweep: configuration (system and numerics), speeds, plan, version."""
     text = json.dumps({"configuration": dumps(configuration), "wind_speeds": list(map(float, wind_speeds)),
@@ -283,7 +293,8 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     store : path, optional
         Folder for the solved points (resumable); none: kept in memory only.
     guard_speeds : array, optional
-        Speeds where a cold solve is compared with the warm one (default: every 5 m/s in range).
+        Speeds where a cold solve is compared with the warm one (default
+        :func:`default_guard_speeds`).
     start : float
         The sweep starts cold at the listed speed closest to this one [m/s].
     progress : callable, optional
@@ -300,7 +311,7 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         raise ValueError("wind speeds must be a non-empty list of finite numbers >= 0 [m/s]")
     speeds = np.unique(np.round(speeds, 6))
     if guard_speeds is None:
-        guard_speeds = [w for w in speeds if abs(w / 5.0 - round(w / 5.0)) < 1e-9]
+        guard_speeds = default_guard_speeds(speeds)
     guard = {float(w) for w in guard_speeds}
     first = float(speeds[np.argmin(np.abs(speeds - start))])
     key = fingerprint(configuration, speeds, sorted(guard), first)
@@ -324,18 +335,26 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         t0 = time.perf_counter()
         iterations = 0
         source = "cold" if neighbour is None else f"warm from {neighbour.wind_speed_reference:g} m/s"
-        result = solver.solve(wind, warm_start=neighbour)
+        result = solver.solve(wind, warm_start=neighbour, fallback=False)
         iterations += result.iterations
         if not result.verified and neighbour is not None:
+            # a smaller step: halfway from the neighbour, then on from there
             half = 0.5 * (wind + neighbour.wind_speed_reference)
-            bridge = solver.solve(half, warm_start=neighbour)
+            bridge = solver.solve(half, warm_start=neighbour, fallback=False)
             iterations += bridge.iterations
             if bridge.verified:
-                retry = solver.solve(wind, warm_start=bridge)
+                retry = solver.solve(wind, warm_start=bridge, fallback=False)
                 iterations += retry.iterations
                 if retry.verified:
                     result, source = retry, f"warm via {half:g} m/s"
-        if wind in guard and neighbour is not None:
+        tried_cold = neighbour is None
+        if not result.verified and not tried_cold:
+            cold = solver.solve(wind)   # the homotopy from the generated guess, last resort
+            iterations += cold.iterations
+            tried_cold = True
+            if cold.verified or not result.checks:
+                result, source = cold, "cold (warm start failed)"
+        if wind in guard and not tried_cold:
             cold = solver.solve(wind)
             iterations += cold.iterations
             if cold.verified and (not result.verified or cold.average_power > result.average_power * (1 + 1e-3)):
