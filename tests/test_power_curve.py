@@ -29,9 +29,9 @@ class CountingSolver(CycleSolver):
 
     calls: list
 
-    def solve(self, wind_speed_reference, warm_start=None):
+    def solve(self, wind_speed_reference, *args, **kwargs):
         self.calls.append(float(wind_speed_reference))
-        return super().solve(wind_speed_reference, warm_start)
+        return super().solve(wind_speed_reference, *args, **kwargs)
 
 
 @pytest.fixture(scope="module")
