@@ -26,7 +26,8 @@ def main():
     print(f"{'N':>4} {'d':>2} {'vars':>6} {'build s':>8} {'cold s':>7} {'total s':>8} {'iters':>6} "
           f"{'warm s':>7} {'warm it':>7} {'P kW':>7} {'status':>10}  steps")
     for n in args.intervals:
-        cfg = replace(load_preset(args.preset), numerics={"intervals": n, "degree": args.degree})
+        cfg = replace(load_preset(args.preset), numerics={"intervals": n, "degree": args.degree,
+                                                          "max_step_seconds": 900.0})
         t = time.perf_counter()
         solver = CycleSolver(cfg)
         build = time.perf_counter() - t

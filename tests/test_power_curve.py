@@ -153,3 +153,39 @@ def test_cut_in_rated_cut_out_from_classified_points():
     assert curve.cut_in == pytest.approx(2.25)       # -100 -> 300 between 2 and 3 m/s
     assert curve.rated_power == 10000 and curve.rated_wind_speed == 11
     assert curve.cut_out == 20
+
+
+class StubSolver:
+    """Verified cycles up to 12 m/s, IPOPT failures above (no optimisation is run)."""
+
+    from awesopt.config import Numerics
+
+    numerics = Numerics()
+
+    def __init__(self):
+        self.calls = []
+
+    def solve(self, wind, warm_start=None, fallback=True):
+        from awesopt.cycle import SUMMARY, CycleResult, StepReport
+
+        self.calls.append(wind)
+        ok = wind <= 12.0
+        status = "Solve_Succeeded" if ok else ("Infeasible_Problem_Detected" if wind >= 14 else
+                                               "Maximum_Iterations_Exceeded")
+        return CycleResult(wind, "verified" if ok else "failed", status,
+                           [StepReport("power", status, 10, 0.1)], 0.0, 0.1, np.zeros(1), {}, {},
+                           {}, {}, {k: 1000.0 * wind for k in SUMMARY}, None)
+
+
+
+def test_a_side_stops_after_two_consecutive_failures_and_says_so():
+    stub = StubSolver()
+    curve = sweep(CONFIG, [10, 11, 12, 13, 14, 15, 16], guard_speeds=[], solver=stub)
+    status = {p.wind_speed_reference: (p.status, p.reason) for p in curve.points}
+    assert [status[w][0] for w in (10, 11, 12)] == ["verified"] * 3
+    assert status[13][0] == "failed" and "Maximum_Iterations_Exceeded" in status[13][1]
+    assert status[14][0] == "infeasible" and "no periodic cycle" in status[14][1]
+    assert status[15] == ("failed", "not attempted: the 2 preceding wind speeds on this side gave "
+                                    "no verified cycle")
+    assert 15 not in stub.calls and 16 not in stub.calls
+    assert curve.cut_out == 12

@@ -146,10 +146,12 @@ class CycleSolver:
         optimum followed in wind speed up to ``wind``."""
         speeds = homotopy.continuation_speeds(wind)
         w0, reference = homotopy.initial_point(self.ocp, speeds[0])
-        sol = self._run(w0, reference, speeds[0], homotopy.DIRECT, steps)
-        if not sol["success"]:
-            track = self._run(w0, reference, speeds[0], (homotopy.TRACK,), [])
-            sol = self._run(track["w"], reference, speeds[0], homotopy.LADDER, steps)
+        track = self._run(w0, reference, speeds[0], (homotopy.TRACK,), steps)
+        sol = track
+        if track["success"]:
+            sol = self._run(track["w"], reference, speeds[0], (homotopy.POWER,), steps)
+            if not sol["success"]:
+                sol = self._run(track["w"], reference, speeds[0], homotopy.LADDER, steps)
         for speed in speeds[1:]:
             if not sol["success"]:
                 break
@@ -233,6 +235,9 @@ class CycleSolver:
         else:
             status = "failed"
             message = f"IPOPT did not converge: {sol['status']}"
+            if sol["status"] == "Maximum_WallTime_Exceeded":
+                message += (f" (a homotopy step took over numerics.max_step_seconds = "
+                            f"{n.max_step_seconds:g} s; raise it for fine grids)")
         return CycleResult(
             wind_speed_reference=wind, status=status, message=message, steps=steps,
             build_time=build, solve_time=solve_time, time=tau * period, states=states,

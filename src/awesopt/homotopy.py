@@ -42,7 +42,6 @@ CONTINUATION_STEP = 2.0
 
 TRACK = Step("track", 1.0, 0.0)
 POWER = Step("power", 0.0, 1.0)
-DIRECT = (TRACK, POWER)
 LADDER = (Step("release", 0.5, 0.0), Step("free", 0.0, 0.0), POWER)
 
 

@@ -147,7 +147,6 @@ class PeriodicOCP:
                     (XC[tracked, c] - ref[:, c]) / self.x_scale[tracked])
             defect = self.collocation.defects(starts[k], XC[:, cols], ca.horzcat(*rates))
             add(ca.diag(1.0 / self.x_scale) @ defect * self.collocation.step, 0.0, 0.0)
-        self.n_dynamics = sum(e.numel() for e, _, _ in constraints)
 
         # ---- path constraints (eqs. 23e, 23f, 23h) ------------------------------------------
         path = ca.horzcat(*path)

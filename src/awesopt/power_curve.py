@@ -1,7 +1,8 @@
 """The power curve: a warm-started sweep of the periodic OCP over wind speeds, durable and resumable.
 
 The sweep starts cold at a well-converged wind speed and walks outwards in both directions, each
-point warm-started from its verified neighbour. A failed point is retried from a point halfway to
+point warm-started from its verified neighbour, until two consecutive speeds give no verified
+cycle (the rest of that side is reported as not attempted). A failed point is retried from a point halfway to
 its neighbour (a smaller step), then from the cold homotopy; every homotopy step has a wall-time
 limit (Numerics.max_step_seconds), so a hard point costs bounded time. At a
 few guard speeds a cold solve is run beside the warm one and the better verified optimum is kept
@@ -29,6 +30,10 @@ from awesopt.config import Configuration, dumps
 from awesopt.cycle import SUMMARY, CycleResult, CycleSolver
 from awesopt.io import load_cycle, save_cycle
 from awesopt.units import column_name
+
+#: After this many consecutive wind speeds without a verified cycle, a sweep direction stops; the
+#: remaining speeds are reported as not attempted.
+GIVE_UP_AFTER = 2
 
 #: IPOPT statuses that mean no cycle exists at that wind speed.
 INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
@@ -376,9 +381,15 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
 
     anchor = visit(first, None)
     for side in (speeds[speeds > first], speeds[speeds < first][::-1]):
-        neighbour = anchor
+        neighbour, misses = anchor, 0
         for wind in side:
+            if misses >= GIVE_UP_AFTER:
+                finish(_point(float(wind), None, "failed",
+                              f"not attempted: the {GIVE_UP_AFTER} preceding wind speeds on this side "
+                              "gave no verified cycle", "skipped", 0, 0.0), None, resumed=True)
+                continue
             neighbour = visit(float(wind), neighbour)
+            misses = 0 if done[float(wind)].verified else misses + 1
     return PowerCurve([done[float(w)] for w in speeds], fingerprint=key,
                       meta={"numerics": {"intervals": solver.numerics.intervals,
                                          "degree": solver.numerics.degree}})

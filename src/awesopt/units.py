@@ -99,9 +99,3 @@ def column_name(name: str) -> str:
     """
     tag = QUANTITIES[name].unit_tag
     return f"{name}_{tag}" if tag else name
-
-
-def label(name: str) -> str:
-    """Axis label with unit, e.g. ``tension`` -> ``tension [N]``."""
-    q = QUANTITIES[name]
-    return f"{q.description} [{q.unit}]"
