@@ -38,8 +38,10 @@ def main():
         print(f"{n:4d} {args.degree:2d} {solver.ocp.n_variables:6d} {build:8.2f} {cold.solve_time:7.2f} "
               f"{total:8.2f} {cold.iterations:6d} {warm.solve_time:7.2f} {warm.iterations:7d} "
               f"{cold.average_power / 1e3:7.2f} {cold.status:>10}  {steps}", flush=True)
-        print(f"      ratio to the anchor's 130 s: {ANCHOR_TOTAL_S / total:.1f}x faster; "
-              f"verification {cold.checks.passed if cold.checks else None}")
+        if cold.verified:
+            print(f"      ratio to the anchor's 130 s: {ANCHOR_TOTAL_S / total:.1f}x faster")
+        else:
+            print(f"      no ratio: the cycle is {cold.status} ({cold.message})")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak memory (whole run): {peak:.0f} MB")
 

@@ -29,8 +29,9 @@ def main():
     per_point = [p.seconds for p in curve.points]
     print(f"total {total:.1f} s for {len(curve.points)} points ({counts}); "
           f"per point: mean {total / len(curve.points):.1f} s, max {max(per_point):.1f} s")
-    print(f"ratio to the anchor's {ANCHOR_PER_POINT_S:.0f} s per point: "
-          f"{ANCHOR_PER_POINT_S / (total / len(curve.points)):.1f}x faster")
+    attempted = [p for p in curve.points if p.source != "skipped"]
+    print(f"ratio to the anchor's {ANCHOR_PER_POINT_S:.0f} s per point (over the {len(attempted)} "
+          f"points attempted): {ANCHOR_PER_POINT_S / (total / len(attempted)):.1f}x faster")
     print(f"cut-in {curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
           f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s")
     verified_in_range = all(p.verified for p in curve.points
