@@ -160,3 +160,27 @@ def test_describe_lists_every_variable_with_its_unit(model):
     for name in ("p_x", "R_33", "lambda", "reel_jerk", "power_electrical"):
         assert name in text
     assert "[N/m]" in text
+
+
+def test_attitude_stabilisation_vanishes_on_so3_and_damps_drift():
+    plain = TetheredAircraft(AP2.system)
+    stabilised = TetheredAircraft(AP2.system, orthonormality_gain=2.0)
+    rng = np.random.default_rng(4)
+    x = random_state(rng)
+    u = np.zeros(4)
+    # on SO(3) the term is zero: both models agree exactly
+    np.testing.assert_allclose(np.asarray(stabilised.ode(x, u, 8.0)), np.asarray(plain.ode(x, u, 8.0)),
+                               rtol=1e-12, atol=1e-12)
+    # a drifted attitude, R (1 + e): d/dt (R^T R - I) = -kappa (R^T R - I) to first order
+    e = 1e-3
+    drifted = x.copy()
+    drifted[6:15] *= 1.0 + e
+    R = drifted[6:15].reshape(3, 3)
+    rdot_s = np.asarray(stabilised.ode(drifted, u, 8.0)).ravel()[6:15].reshape(3, 3)
+    rdot_p = np.asarray(plain.ode(drifted, u, 8.0)).ravel()[6:15].reshape(3, 3)
+    extra = rdot_s - rdot_p
+    d_error = extra.T @ R + R.T @ extra
+    error = R.T @ R - np.eye(3)
+    np.testing.assert_allclose(d_error, -2.0 * error, rtol=1e-2, atol=1e-9)
+    with pytest.raises(ValueError, match="orthonormality_gain"):
+        TetheredAircraft(AP2.system, orthonormality_gain=-1.0)

@@ -85,7 +85,7 @@ class Checks:
         return cls(**{**data, "failures": tuple(data["failures"])})
 
 
-def _power_ode(model: TetheredAircraft) -> ca.Function:
+def power_ode(model: TetheredAircraft) -> ca.Function:
     """(x, u, w) -> [xdot; P_e]: the ODE form with electrical power as a quadrature state."""
     x = ca.SX.sym("x", len(model.states))
     u = ca.SX.sym("u", len(model.controls))
@@ -105,7 +105,8 @@ def constraint_violation(g, lbg, ubg, w, lbx, ubx) -> float:
 
 def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
            mesh_states: np.ndarray, controls: np.ndarray, trajectory_states: np.ndarray,
-           average_power: float, violation: float, tolerance: float) -> Checks:
+           average_power: float, violation: float, tolerance: float,
+           ode: ca.Function | None = None) -> Checks:
     """Verify a collocated cycle.
 
     Parameters
@@ -128,10 +129,12 @@ def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
         Largest constraint violation of the NLP solution [-].
     tolerance : float
         Allowed relative deviation of the re-simulated average power [-].
+    ode : casadi.Function, optional
+        :func:`power_ode` of the model, built once by the caller for repeated checks.
     """
     N = controls.shape[0]
     h = period / N
-    f = _power_ode(model)
+    f = ode if ode is not None else power_ode(model)
 
     def rhs(_t, y, u):
         return np.asarray(f(y[:-1], u, wind_speed_reference)).ravel()

@@ -112,6 +112,9 @@ class CycleSolver:
         start = time.perf_counter()
         self.model = TetheredAircraft(system, self.numerics.orthonormality_gain)
         self.ocp = PeriodicOCP(self.model, self.numerics)
+        points = self.numerics.intervals * self.numerics.degree + 1
+        self._outputs_on_grid = self.model.output.map(points)
+        self._power_ode = checks_module.power_ode(self.model)
         self.build_time = time.perf_counter() - start
         self._built_reported = False
 
@@ -196,7 +199,7 @@ class CycleSolver:
         us = np.column_stack([blocks["U"][:, 0], np.repeat(blocks["U"], d, axis=1)])
         z0 = float(model.algebraic_solution(xs[:, 0], us[:, 0], wind))
         zs = np.concatenate([[z0], blocks["ZC"]])
-        ys = np.asarray(model.output.map(xs.shape[1])(xs, zs[None, :], us, wind))
+        ys = np.asarray(self._outputs_on_grid(xs, zs[None, :], us, wind))
         out_names = [v.name for v in model.outputs]
         outputs = {k: ys[i] for i, k in enumerate(out_names)}
         states = {v.name: xs[i] for i, v in enumerate(model.states)}
@@ -230,7 +233,7 @@ class CycleSolver:
             mesh = np.column_stack([xs[:, 0], xs[:, d::d]]).T                    # (N + 1, 24)
             checks = checks_module.verify(model, wind, period, mesh, blocks["U"].T, xs.T,
                                           summary["average_power_electrical"], violation,
-                                          n.check_tolerance)
+                                          n.check_tolerance, self._power_ode)
             status = "verified" if checks.passed else "unverified"
         else:
             status = "failed"
