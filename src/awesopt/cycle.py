@@ -239,8 +239,9 @@ class CycleSolver:
             status = "failed"
             message = f"IPOPT did not converge: {sol['status']}"
             if sol["status"] == "Maximum_WallTime_Exceeded":
-                message += (f" (a homotopy step took over numerics.max_step_seconds = "
-                            f"{n.max_step_seconds:g} s; raise it for fine grids)")
+                message += (f" (a homotopy step did not converge within numerics.max_step_seconds = "
+                            f"{n.max_step_seconds:g} s; on grids much finer than the default, "
+                            "raise it)")
         return CycleResult(
             wind_speed_reference=wind, status=status, message=message, steps=steps,
             build_time=build, solve_time=solve_time, time=tau * period, states=states,
