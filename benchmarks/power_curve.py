@@ -25,7 +25,7 @@ def main():
     t = time.perf_counter()
     curve = sweep(load_preset(args.preset), store=out, progress=text_progress(sys.stdout))
     total = time.perf_counter() - t
-    counts = {s: sum(p.status == s for p in curve.points) for s in ("verified", "unverified", "infeasible", "failed")}
+    counts = curve.status_counts
     per_point = [p.seconds for p in curve.points]
     print(f"total {total:.1f} s for {len(curve.points)} points ({counts}); "
           f"per point: mean {total / len(curve.points):.1f} s, max {max(per_point):.1f} s")

@@ -184,3 +184,14 @@ def test_attitude_stabilisation_vanishes_on_so3_and_damps_drift():
     np.testing.assert_allclose(d_error, -2.0 * error, rtol=1e-2, atol=1e-9)
     with pytest.raises(ValueError, match="orthonormality_gain"):
         TetheredAircraft(AP2.system, orthonormality_gain=-1.0)
+
+
+def test_optional_tether_weight_pulls_down_by_half_the_tether_weight():
+    with_weight = TetheredAircraft(replace(AP2, tether={"include_weight": True}).system)
+    plain = TetheredAircraft(AP2.system)
+    x = state_vector([300.0, 0.0, -200.0], [0.0, 25.0, 0.0], np.eye(3))
+    a1 = with_weight.evaluate(x, np.zeros(4), 8.0, z=1.0)["xdot"][3:6]
+    a0 = plain.evaluate(x, np.zeros(4), 8.0, z=1.0)["xdot"][3:6]
+    # 0.5 * 0.0046 kg/m * 360.6 m * 9.81 m/s^2 / 36.8 kg, downwards (+z in NED)
+    np.testing.assert_allclose(a1 - a0, [0.0, 0.0, 0.5 * 0.0046 * np.sqrt(130000.0) * 9.81 / 36.8],
+                               atol=1e-12)

@@ -27,6 +27,15 @@ def _curve(wind_speeds, power):
     return w, p
 
 
+def _segment_means(wind_speeds, power, resource: WindResource):
+    """integral of P(w) f(w) dw over each segment of the piecewise-linear curve [W]."""
+    w, p = _curve(wind_speeds, power)
+    b = np.diff(p) / np.diff(w)
+    a = p[:-1] - b * w[:-1]
+    prob = resource.cdf(w[1:]) - resource.cdf(w[:-1])
+    return a * prob + b * resource.partial_mean(w[:-1], w[1:])
+
+
 def mean_power(wind_speeds, power, resource: WindResource) -> float:
     """Expected power integral of P(w) f(w) dw [W], exact for the piecewise-linear curve.
 
@@ -46,12 +55,7 @@ def mean_power(wind_speeds, power, resource: WindResource) -> float:
     integral (a + b w) f dw = a [F] + b A Gamma(1 + 1/k) [P(1 + 1/k, (w/A)^k)]
     with P the regularised lower incomplete gamma function.
     """
-    w, p = _curve(wind_speeds, power)
-    b = np.diff(p) / np.diff(w)
-    a = p[:-1] - b * w[:-1]
-    prob = resource.cdf(w[1:]) - resource.cdf(w[:-1])
-    first_moment = resource.partial_mean(w[:-1], w[1:])
-    return float(np.sum(a * prob + b * first_moment))
+    return float(np.sum(_segment_means(wind_speeds, power, resource)))
 
 
 def annual_energy(wind_speeds, power, resource: WindResource) -> float:
@@ -69,11 +73,7 @@ def annual_energy_bins(wind_speeds, power, resource: WindResource) -> float:
 
 def energy_per_bin(wind_speeds, power, resource: WindResource):
     """Annual energy of each segment of the curve [J] (for Fig. 8-style bar charts), exact."""
-    w, p = _curve(wind_speeds, power)
-    b = np.diff(p) / np.diff(w)
-    a = p[:-1] - b * w[:-1]
-    prob = resource.cdf(w[1:]) - resource.cdf(w[:-1])
-    return HOURS_PER_YEAR * 3600.0 * (a * prob + b * resource.partial_mean(w[:-1], w[1:]))
+    return HOURS_PER_YEAR * 3600.0 * _segment_means(wind_speeds, power, resource)
 
 
 def capacity_factor(annual_energy_j: float, rated_power: float) -> float:

@@ -40,8 +40,6 @@ class Assessment:
     def summary(self) -> dict:
         """The study's figures, SI units in the key names (also ``summary.json``)."""
         pc = self.power_curve
-        counts = {s: sum(p.status == s for p in pc.points)
-                  for s in ("verified", "unverified", "infeasible", "failed")}
         return {
             "awesopt_version": __version__,
             "system": self.configuration.name,
@@ -51,7 +49,7 @@ class Assessment:
             "rated_wind_speed_m_s": pc.rated_wind_speed,
             "cut_out_wind_speed_m_s": pc.cut_out,
             "power_at_10_m_s_W": _power_at(pc, 10.0),
-            "points": counts,
+            "points": pc.status_counts,
             "numerics": pc.meta.get("numerics", {}),
             "wind_resources": [{
                 "name": y.resource.name,

@@ -284,7 +284,7 @@ class PeriodicOCP:
             lbx[self.layout.F] = ubx[self.layout.F] = 0.0
         return lbx, ubx
 
-    def solve(self, w0, params, lam_x0=None, lam_g0=None) -> dict:
+    def solve(self, w0, params) -> dict:
         """One IPOPT solve from ``w0``; returns the solution and IPOPT's statistics.
 
         Without relaxation (params[1] == 0) the fictitious forces are fixed at zero, and IPOPT
@@ -293,12 +293,9 @@ class PeriodicOCP:
         lbx, ubx = self.variable_bounds(params[1])
         args = dict(x0=np.clip(w0, lbx, ubx) if params[1] == 0.0 else w0, p=params,
                     lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
-        if lam_x0 is not None:
-            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
         sol = self.solver(**args)
         stats = self.solver.stats()
         return {"w": np.asarray(sol["x"]).ravel(), "f": float(sol["f"]),
                 "g": np.asarray(sol["g"]).ravel(),
-                "lam_x": np.asarray(sol["lam_x"]).ravel(), "lam_g": np.asarray(sol["lam_g"]).ravel(),
                 "success": bool(stats["success"]), "status": stats["return_status"],
                 "iterations": int(stats["iter_count"])}

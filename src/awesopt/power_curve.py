@@ -105,6 +105,12 @@ class PowerCurve:
         return self.wind_speeds[mask], self.power[mask]
 
     @property
+    def status_counts(self) -> dict[str, int]:
+        """How many points have each status."""
+        return {s: sum(p.status == s for p in self.points)
+                for s in ("verified", "unverified", "infeasible", "failed")}
+
+    @property
     def cut_in(self) -> float:
         """Lowest wind speed of net positive power [m/s] (linear interpolation at the first
         sign change; the first verified speed if the curve starts positive; NaN if never)."""
