@@ -74,6 +74,25 @@ def test_periodicity_eq24(cycle10):
     np.testing.assert_allclose([rel[0, 1], rel[0, 2], rel[1, 2]], 0.0, atol=1e-7)
     # the rest follows up to the attitude drift at T (measured 3e-4)
     assert np.abs(rel).max() < 2e-3
+    # p_x and v_x are free in eq. 24 but follow from |p| = l and p.v = l dl/dt, with the sign
+    # fixed by p_x(0) >= 0: the path closes
+    length = st["tether_length"].max()
+    assert st["p_x"][-1] == pytest.approx(st["p_x"][0], abs=1e-3 * length)
+    assert st["v_x"][-1] == pytest.approx(st["v_x"][0], abs=0.05)
+    assert cycle10.checks.closure < 1e-3 * length
+
+
+def test_a_path_that_ends_at_the_mirror_image_of_its_start_fails_verification(solver, cycle10):
+    from awesopt import checks
+
+    model, n = solver.model, solver.numerics
+    names = [v.name for v in model.states]
+    xs = np.array([cycle10.states[k] for k in names]).T
+    xs[0, 0], xs[0, 3] = -xs[0, 0], -xs[0, 3]          # p_x(0) -> -p_x(0), v_x(0) likewise
+    mesh = np.vstack([xs[0], xs[n.degree::n.degree]])
+    u = np.array([cycle10.controls[v.name][1::n.degree] for v in model.controls]).T
+    c = checks.verify(model, 10.0, cycle10.period, mesh, u, xs, cycle10.average_power, 0.0, 0.02)
+    assert not c.passed and any("does not close" in f for f in c.failures)
 
 
 def test_power_is_positive_and_below_loyds_limit(cycle10):
@@ -144,3 +163,12 @@ def test_cli_bad_grid_option(tmp_path, capsys):
     code = main(["cycle", "--wind", "10", "--out", str(tmp_path), "--intervals", "2"])
     assert code == 2
     assert "numerics.intervals = 2: allowed range is >= 4" in capsys.readouterr().err
+
+
+def test_a_re_simulation_that_cannot_finish_fails_the_check(solver, cycle10, monkeypatch):
+    from awesopt import checks
+
+    monkeypatch.setattr(checks, "RESIMULATION_BUDGET", 2)     # 60 evaluations on 30 intervals
+    again = solver.solve(10.0, warm_start=cycle10)
+    assert again.status == "unverified"
+    assert "did not finish within 60 evaluations" in again.checks.failures[0]

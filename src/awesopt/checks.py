@@ -3,6 +3,7 @@ and re-simulation of the optimal controls with an independent adaptive integrato
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import casadi as ca
@@ -16,9 +17,18 @@ from awesopt.dynamics import TetheredAircraft
 #: Constraint violation is in the NLP's scaled units.
 MAX_CONSTRAINT_VIOLATION = 1e-5
 MAX_TETHER_DRIFT = 1e-3          # [-]: max | |p| - l | / max l along the collocated trajectory
+MAX_CLOSURE = 1e-3               # [-]: |p(T) - p(0)| / max l, over all three coordinates
 MAX_ORTHONORMALITY_DRIFT = 0.05  # [-]: max |R^T R - I| (local collocation error at sharp turns)
 MAX_INTERVAL_DEVIATION = 0.05    # [-]: per-interval re-simulation, end-of-interval position
                                  # error over the distance flown in one interval
+#: Right-hand-side evaluations allowed to each of the two re-simulations, per interval. A verified
+#: AP2 cycle needs about 230; a stiff or diverging trajectory would otherwise make the adaptive
+#: integrator crawl for minutes.
+RESIMULATION_BUDGET = 2500
+
+
+class _OverBudget(Exception):
+    pass
 
 
 @dataclass(frozen=True)
@@ -58,6 +68,8 @@ class Checks:
         Every criterion met.
     failures : tuple of str
         What failed, in words.
+    closure : float
+        |p(T) - p(0)|, all three coordinates (eq. 24 ties p_x only through |p| = l) [m].
     """
 
     max_constraint_violation: float
@@ -74,6 +86,7 @@ class Checks:
     tolerance: float
     passed: bool
     failures: tuple[str, ...]
+    closure: float = math.nan          # absent from files written before awesopt 0.2
 
     def to_dict(self) -> dict:
         out = asdict(self)
@@ -136,13 +149,31 @@ def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
     h = period / N
     f = ode if ode is not None else power_ode(model)
 
+    evaluations = [0]
+    budget = RESIMULATION_BUDGET * N
+
     def rhs(_t, y, u):
+        evaluations[0] += 1
+        if evaluations[0] > budget:
+            raise _OverBudget
         return np.asarray(f(y[:-1], u, wind_speed_reference)).ravel()
 
+    def integrate(y0, u):
+        """One interval; None if the integrator failed or ran out of its budget."""
+        try:
+            sol = solve_ivp(rhs, (0.0, h), y0, method="DOP853", rtol=1e-8, atol=1e-8, args=(u,))
+        except _OverBudget:
+            return None
+        return sol if sol.success else None
+
     pos_dev, vel_dev, rel_dev, energy = 0.0, 0.0, 0.0, 0.0
+    unfinished = None
     for k in range(N):
-        y0 = np.append(mesh_states[k], 0.0)
-        sol = solve_ivp(rhs, (0.0, h), y0, method="DOP853", rtol=1e-8, atol=1e-8, args=(controls[k],))
+        sol = integrate(np.append(mesh_states[k], 0.0), controls[k])
+        if sol is None:
+            unfinished = k
+            pos_dev = vel_dev = rel_dev = energy = math.nan
+            break
         end = sol.y[:, -1]
         miss = float(np.linalg.norm(end[0:3] - mesh_states[k + 1][0:3]))
         flown = float(np.sum(np.linalg.norm(np.diff(sol.y[0:3], axis=1), axis=0)))
@@ -157,12 +188,14 @@ def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
     y = np.append(mesh_states[0], 0.0)
     limit = 0.25 * float(np.max(mesh_states[:, 18]))
     period_dev, held = 0.0, 0.0
+    evaluations[0] = 0
     for k in range(N):
-        sol = solve_ivp(rhs, (0.0, h), y, method="DOP853", rtol=1e-8, atol=1e-8,
-                        args=(controls[k],))
+        sol = integrate(y, controls[k])
+        if sol is None:
+            break
         y = sol.y[:, -1]
         period_dev = float(np.linalg.norm(y[0:3] - mesh_states[k + 1][0:3]))
-        if not sol.success or period_dev > limit:
+        if period_dev > limit:
             break
         held = (k + 1) * h
 
@@ -171,22 +204,28 @@ def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
     tether_rel = tether / float(np.max(trajectory_states[:, 18]))
     R = trajectory_states[:, 6:15].reshape(-1, 3, 3)
     ortho = float(np.max(np.abs(np.einsum("kji,kjl->kil", R, R) - np.eye(3))))
+    closure = float(np.linalg.norm(p[-1] - p[0]))
     power_dev = abs(resim_power - average_power) / max(abs(average_power), 1000.0)
 
     failures = []
+    if unfinished is not None:
+        failures.append(f"the re-simulation of interval {unfinished} did not finish within "
+                        f"{budget} evaluations (stiff or diverging dynamics)")
     if violation > MAX_CONSTRAINT_VIOLATION:
         failures.append(f"constraint violation {violation:.2e} above {MAX_CONSTRAINT_VIOLATION:.0e}")
+    if closure > MAX_CLOSURE * float(np.max(trajectory_states[:, 18])):
+        failures.append(f"the path does not close: |p(T) - p(0)| = {closure:.3g} m")
     if tether_rel > MAX_TETHER_DRIFT:
         failures.append(f"tether-constraint drift {tether:.3g} m is {100 * tether_rel:.2f} % of the "
                         f"tether length (above {100 * MAX_TETHER_DRIFT:.1f} %)")
     if ortho > MAX_ORTHONORMALITY_DRIFT:
         failures.append(f"orthonormality drift {ortho:.3f} above {MAX_ORTHONORMALITY_DRIFT}: "
                         "the grid is too coarse for the attitude dynamics")
-    if rel_dev > MAX_INTERVAL_DEVIATION:
+    if rel_dev > MAX_INTERVAL_DEVIATION:   # False for NaN: an unfinished run is reported above
         failures.append(f"re-simulated position deviates by {pos_dev:.3g} m within one interval, "
                         f"{100 * rel_dev:.1f} % of the distance flown (above "
                         f"{100 * MAX_INTERVAL_DEVIATION:.0f} %): the grid is too coarse")
-    if power_dev > tolerance:
+    if power_dev > tolerance:              # likewise
         failures.append(f"re-simulated average power {resim_power:.0f} W deviates from the "
                         f"collocated {average_power:.0f} W by {100 * power_dev:.1f} % "
                         f"(above {100 * tolerance:.1f} %)")
@@ -196,4 +235,5 @@ def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
                   max_interval_deviation_relative=rel_dev, period_position_deviation=period_dev,
                   period_resimulated_time=held,
                   resimulated_average_power=float(resim_power), power_relative_deviation=float(power_dev),
-                  tolerance=tolerance, passed=not failures, failures=tuple(failures))
+                  tolerance=tolerance, passed=not failures, failures=tuple(failures),
+                  closure=closure)

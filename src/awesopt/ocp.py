@@ -190,7 +190,10 @@ class PeriodicOCP:
             "ipopt.max_iter": numerics.max_iterations, "ipopt.tol": numerics.tolerance,
             "ipopt.max_wall_time": numerics.max_step_seconds,
             "ipopt.linear_solver": numerics.linear_solver,
-            "ipopt.mu_strategy": "adaptive",
+            # a small initial barrier keeps a warm start near its active bounds: measured at
+            # 18 -> 18.5 m/s, the adaptive strategy (mu_init 0.1) drove mu up to 1e3 and stalled;
+            # monotone from 1e-4 converged, and the cold homotopy got faster too (6.7 against 8.2 s)
+            "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-4,
         }
         opts.update({f"ipopt.{k}": v for k, v in (ipopt_options or {}).items()})
         self.solver = ca.nlpsol("periodic_ocp", "ipopt", {"x": w, "p": params, "f": objective, "g": g},
@@ -227,7 +230,12 @@ class PeriodicOCP:
         L = self.layout
         self.lbx = np.zeros(L.size)
         self.ubx = np.zeros(L.size)
-        self.lbx[L.X0] = lo / self.x_scale
+        # p_x(0) >= 0: periodicity leaves p_x free (it follows from |p| = l), but only up to its
+        # sign; without this a "cycle" may end at the mirror image of its start (measured at
+        # 15 to 21 m/s before the bound: p_x(0) = -p_x(T), about 10 % spurious power)
+        lo0 = lo.copy()
+        lo0[self.model.index("states", "p_x")] = 0.0
+        self.lbx[L.X0] = lo0 / self.x_scale
         self.ubx[L.X0] = hi / self.x_scale
         self.lbx[L.XC] = np.tile(lo / self.x_scale, N * d)
         self.ubx[L.XC] = np.tile(hi / self.x_scale, N * d)
