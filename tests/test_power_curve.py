@@ -61,7 +61,7 @@ def study(solver, tmp_path_factory):
 
     original = assessment_module.sweep
     assessment_module.sweep = lambda *a, **k: original(
-        *a, **{**k, "solver": solver, "guard_speeds": [10.0],
+        *a, **{**k, "solver": solver, "guard_speeds": [10.0], "workers": 1,
                "progress": lambda d, t, p, r: resumed.append((p.wind_speed_reference, r))})
     try:
         result = assess(CONFIG, [wr.iec_class("I"), wr.iec_class("II")], out, SPEEDS)
@@ -161,6 +161,7 @@ class StubSolver:
     from awesopt.config import Numerics
 
     numerics = Numerics()
+    system = CONFIG.system
 
     def __init__(self):
         self.calls = []
@@ -189,3 +190,73 @@ def test_a_side_stops_after_two_consecutive_failures_and_says_so():
                                     "no verified cycle")
     assert 15 not in stub.calls and 16 not in stub.calls
     assert curve.cut_out == 12
+
+
+class TwoFamilySolver:
+    """Two families of local optima (no optimisation is run): warm starts stay in the family of
+    their start; a cold solve finds family B at 11 m/s and above, A below. B is 10 % better than
+    A from 11 m/s up and 10 % worse below."""
+
+    from awesopt.config import Numerics
+
+    numerics = Numerics()
+    system = CONFIG.system
+
+    def __init__(self, better_from=11.0, log=None):
+        self.calls = []
+        self.better_from = better_from
+        self.log = log           # a file that also collects the calls of forked processes
+
+    def solve(self, wind, warm_start=None, fallback=True):
+        from awesopt.cycle import SUMMARY, CycleResult, StepReport
+        from awesopt.dynamics import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
+
+        self.calls.append((wind, None if warm_start is None else warm_start.message))
+        if self.log is not None:
+            with open(self.log, "a") as fh:
+                fh.write(f"{wind}\n")
+        family = warm_start.message if warm_start is not None else ("B" if wind >= 11 else "A")
+        factor = 1.0 if family == "A" else (1.1 if wind >= self.better_from else 0.9)
+        one = {n: np.zeros(1) for n in (*STATES, *CONTROLS, *OUTPUTS, *ALGEBRAIC)}
+        return CycleResult(wind, "verified", family, [StepReport("power", "Solve_Succeeded", 10, 0.1)],
+                           0.0, 0.1, np.zeros(1), one, one, one, one,
+                           {k: 1000.0 * wind * factor for k in SUMMARY}, None)
+
+
+def test_a_better_guard_optimum_is_carried_back_until_it_stops_improving(tmp_path):
+    stub = TwoFamilySolver()
+    speeds = [10, 10.5, 11, 11.5, 12, 12.5]
+    curve = sweep(CONFIG, speeds, store=tmp_path, guard_speeds=[12], solver=stub)
+    by_speed = {p.wind_speed_reference: p for p in curve.points}
+    assert by_speed[12].source == "cold (guard: better than warm)"
+    for w in (11.5, 11):       # B carried back: 10 % more power
+        assert by_speed[w].power == pytest.approx(1100 * w)
+        assert "carried back from 12 m/s" in by_speed[w].source
+    for w in (10.5, 10):       # B is worse there: the attempt at 10.5 is declined, and it stops
+        assert by_speed[w].power == pytest.approx(1000 * w)
+    assert by_speed[12.5].power == pytest.approx(1100 * 12.5)   # warm from the better 12 m/s
+    assert (10, "B") not in stub.calls and (10.5, "B") in stub.calls
+    # a rerun resumes everything: neither the carried-back points nor the declined attempt again
+    stub.calls.clear()
+    again = sweep(CONFIG, speeds, store=tmp_path, guard_speeds=[12], solver=stub)
+    assert stub.calls == []
+    assert [p.power for p in again.points] == [p.power for p in curve.points]
+
+
+def test_two_processes_carry_an_improvement_across_the_start(tmp_path):
+    log = tmp_path / "calls.txt"
+    stub = TwoFamilySolver(better_from=9.5, log=log)
+    speeds = [9, 9.5, 10, 10.5, 11]
+    seen = []
+    curve = sweep(CONFIG, speeds, store=tmp_path / "points", guard_speeds=[11], solver=stub,
+                  workers=2, progress=lambda d, t, p, r: seen.append(p.wind_speed_reference))
+    power = {p.wind_speed_reference: p.power for p in curve.points}
+    # B from the guard at 11, carried back to 10.5 in its process, then across the start to 10
+    # and on to 9.5; at 9 m/s B is worse, so that attempt is declined
+    assert power == pytest.approx({9: 9000, 9.5: 10450, 10: 11000, 10.5: 11550, 11: 12100})
+    assert set(seen) == set(speeds)                 # every point reported once at least
+    log.write_text("")
+    again = sweep(CONFIG, speeds, store=tmp_path / "points", guard_speeds=[11], solver=stub,
+                  workers=2)
+    assert log.read_text() == ""                    # a rerun solves nothing, in no process
+    assert [p.power for p in again.points] == [p.power for p in curve.points]

@@ -86,7 +86,8 @@ def yields_of(power_curve: PowerCurve, resources: list[WindResource], rated_powe
 
 def assess(configuration: Configuration, resources: list[WindResource], out: str | Path,
            wind_speeds=None, progress: ProgressCallback | None = None, rated_power=None,
-           household_energy: float = HOUSEHOLD_ENERGY, figures: bool = True) -> Assessment:
+           household_energy: float = HOUSEHOLD_ENERGY, figures: bool = True,
+           workers: int = 1) -> Assessment:
     """Run the whole study and write its outputs into ``out``.
 
     Parameters
@@ -108,10 +109,13 @@ def assess(configuration: Configuration, resources: list[WindResource], out: str
         Consumption per household [J per year] (default 3500 kWh).
     figures : bool
         Write the figures and the report.
+    workers : int
+        Processes of the sweep (1 or 2, see :func:`awesopt.power_curve.sweep`).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    curve = sweep(configuration, wind_speeds, store=out / "points", progress=progress)
+    curve = sweep(configuration, wind_speeds, store=out / "points", progress=progress,
+                  workers=workers)
     study = Assessment(configuration, curve, yields_of(curve, resources, rated_power, household_energy))
     curve.to_csv(out / "power_curve.csv")
     write_awesio(study, out / "power_curve.awesio.yml")

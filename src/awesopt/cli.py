@@ -7,10 +7,15 @@ exits with status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
 from awesopt import config as cfg
+
+
+#: Processes of a sweep: the two sides at once where there are two cores.
+DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
 
 
 class UsageError(Exception):
@@ -79,14 +84,17 @@ def _model_info(args) -> None:
 
 
 def _cycle(args) -> None:
-    from awesopt.cycle import solve_cycle
+    from awesopt.cycle import NoCycleExists, solve_cycle
     from awesopt.io import save_cycle, summary_table
 
     configuration = _numerics_configuration(args)
     print(f"solving the power-optimal cycle of {configuration.name} at w_ref = {args.wind:g} m/s "
           f"({configuration.numerics.intervals} intervals, degree {configuration.numerics.degree})",
           file=sys.stderr)
-    result = solve_cycle(configuration, args.wind)
+    try:
+        result = solve_cycle(configuration, args.wind)
+    except NoCycleExists as exc:
+        raise SolveFailure(str(exc)) from None
     print(summary_table(result))
     paths = list(save_cycle(result, args.out))
     if not args.no_plots:
@@ -158,6 +166,9 @@ def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
                         help="reference wind speeds of the power curve [m/s] (default 1 25 0.5)")
     parser.add_argument("--out", default=out_default, required=out_default is None, metavar="DIR",
                         help="output folder" + (f" (default {out_default})" if out_default else ""))
+    parser.add_argument("--workers", type=int, choices=(1, 2), default=DEFAULT_WORKERS,
+                        help="processes: 2 runs the two sides of the sweep at once "
+                             f"(default {DEFAULT_WORKERS})")
     _add_numerics_options(parser)
 
 
@@ -176,7 +187,7 @@ def _power_curve(args) -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     curve = sweep(configuration, _wind_speeds(args), store=out / "points",
-                  progress=text_progress(sys.stderr))
+                  progress=text_progress(sys.stderr), workers=args.workers)
     curve.to_csv(out / "power_curve.csv")
     if not args.no_plots:
         from awesopt.plots import plot_power_curve
@@ -210,7 +221,7 @@ def _assess(args) -> None:
           + "; ".join(r.name for r in resources), file=sys.stderr)
     study = assess(configuration, resources, args.out, _wind_speeds(args),
                    progress=text_progress(sys.stderr), rated_power=args.rated_power,
-                   household_energy=args.household_kwh * 3.6e6)
+                   household_energy=args.household_kwh * 3.6e6, workers=args.workers)
     pc = study.power_curve
     print(f"cut-in {pc.cut_in:.2f} m/s, power at 10 m/s {study.summary()['power_at_10_m_s_W'] / 1e3:.2f} kW, "
           f"rated {pc.rated_power / 1e3:.2f} kW at {pc.rated_wind_speed:.1f} m/s, "

@@ -2,13 +2,19 @@
 
 The sweep starts cold at a well-converged wind speed and walks outwards in both directions, each
 point warm-started from its verified neighbour, until two consecutive speeds give no verified
-cycle (the rest of that side is reported as not attempted). A failed point is retried from a point halfway to
-its neighbour (a smaller step), then from the cold homotopy; every homotopy step has a wall-time
-limit (Numerics.max_step_seconds), so a hard point costs bounded time. At a
-few guard speeds a cold solve is run beside the warm one and the better verified optimum is kept
-(a warm-started sweep can lock onto a worse local optimum). Each point is written to disk the
-moment it is solved, under a fingerprint of every input, so a rerun resumes and other inputs never
-reuse stale points.
+cycle (the rest of that side is reported as not attempted). A failed point is retried from a
+point halfway to its neighbour (a smaller step), then from the cold homotopy; every homotopy step
+has a wall-time limit (Numerics.max_step_seconds), so a hard point costs bounded time.
+
+The problem is non-convex, and a warm-started chain can follow a family of local optima that
+another start beats by 15 % (measured on the AP2). Two defences: at a few guard speeds a cold
+solve runs beside the warm one and the better verified optimum is kept; and whenever a point's
+optimum did not come from its inner neighbour (a guard or a recovery found it), it is carried
+back: the inner points are re-solved warm from it, for as long as that raises their power.
+
+Speeds above :func:`awesopt.cycle.highest_feasible_wind_speed` are classified infeasible without
+a solve (no periodic cycle exists there). Each point is written to disk the moment it is solved,
+under a fingerprint of every input, so a rerun resumes and other inputs never reuse stale points.
 """
 
 from __future__ import annotations
@@ -17,7 +23,10 @@ import csv
 import hashlib
 import json
 import math
+import multiprocessing
 import os
+import queue
+import tempfile
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -27,13 +36,17 @@ import numpy as np
 
 from awesopt import __version__
 from awesopt.config import Configuration, dumps
-from awesopt.cycle import SUMMARY, CycleResult, CycleSolver
+from awesopt.cycle import SUMMARY, CycleResult, CycleSolver, infeasibility
 from awesopt.io import load_cycle, save_cycle
 from awesopt.units import column_name
 
 #: After this many consecutive wind speeds without a verified cycle, a sweep direction stops; the
 #: remaining speeds are reported as not attempted.
 GIVE_UP_AFTER = 2
+
+#: A cold guard or a carried-back solution replaces a point when its power is higher by this
+#: fraction.
+IMPROVEMENT = 1e-3
 
 #: IPOPT statuses that mean no cycle exists at that wind speed.
 INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
@@ -224,8 +237,9 @@ def default_wind_speeds() -> np.ndarray:
 def default_guard_speeds(speeds) -> list[float]:
     """Multiples of 2.5 m/s from 2.5 to 20 m/s among ``speeds``.
 
-    Measured on the AP2: at 13 m/s the warm-started sweep reached 8.33 kW where a cold solve found
-    9.97 kW; cold solves above 20 m/s need a long wind-speed continuation.
+    Measured on the AP2 (40 x 4): at 15 m/s a cold solve found 8.81 kW where the warm-started
+    chain had reached 7.94 kW at 14.5 m/s; cold solves above 20 m/s need a long wind-speed
+    continuation.
     """
     return [float(w) for w in speeds if 2.5 <= w <= 20.0 and abs(w / 2.5 - round(w / 2.5)) < 1e-9]
 
@@ -259,6 +273,19 @@ class PointStore:
         cycle = load_cycle(self._dir(wind)) if point.status in ("verified", "unverified") else None
         return point, cycle
 
+    def tried(self, wind: float, attempt: str) -> bool:
+        """Whether ``attempt`` (a re-solve that did not improve the point) was made before."""
+        path = self._dir(wind) / "attempts.json"
+        return path.exists() and attempt in json.loads(path.read_text())
+
+    def record_attempt(self, wind: float, attempt: str) -> None:
+        """Remember a re-solve that did not improve the point, so a resume does not repeat it."""
+        path = self._dir(wind) / "attempts.json"
+        attempts = json.loads(path.read_text()) if path.exists() else []
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(attempts + [attempt]) + "\n")
+        os.replace(tmp, path)
+
     def save(self, point: PowerCurvePoint, cycle: CycleResult | None) -> None:
         """Write a point; ``point.json`` last, atomically, so a half-written point is never read."""
         d = self._dir(point.wind_speed_reference)
@@ -287,12 +314,15 @@ def _point(wind: float, result: CycleResult | None, status: str, reason: str, so
     return PowerCurvePoint(wind, status, reason, source, summary, iterations, seconds)
 
 
+#: Source of a point where the guard's cold solve beat the warm-started one.
+GUARD_WON = "cold (guard: better than warm)"
+
 ProgressCallback = Callable[[int, int, PowerCurvePoint, bool], None]
 
 
 def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
           guard_speeds=None, start: float = 10.0, progress: ProgressCallback | None = None,
-          solver: CycleSolver | None = None) -> PowerCurve:
+          solver: CycleSolver | None = None, workers: int = 1) -> PowerCurve:
     """The power curve of ``configuration`` over ``wind_speeds`` [m/s].
 
     Parameters
@@ -312,6 +342,11 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         ``progress(done, total, point, resumed)`` after each point.
     solver : CycleSolver, optional
         A solver already built for this configuration.
+    workers : int
+        1, or 2: after the start point the two sides run in two processes (forked, so the
+        built problem is shared; where fork is unavailable the sides run one after the other).
+        Both sides see the same points, guards and recoveries; an improvement found at the
+        start's neighbour is carried across the start afterwards.
 
     Returns
     -------
@@ -321,6 +356,13 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds)) or np.any(speeds < 0):
         raise ValueError("wind speeds must be a non-empty list of finite numbers >= 0 [m/s]")
     speeds = np.unique(np.round(speeds, 6))
+    if workers not in (1, 2):
+        raise ValueError(f"workers = {workers!r}: must be 1 or 2")
+    parallel = workers == 2 and "fork" in multiprocessing.get_all_start_methods()
+    scratch = None
+    if parallel and store is None:       # the processes exchange their cycles through a store
+        scratch = tempfile.TemporaryDirectory(prefix="awesopt-sweep-")
+        store = scratch.name
     if guard_speeds is None:
         guard_speeds = default_guard_speeds(speeds)
     guard = {float(w) for w in guard_speeds}
@@ -332,6 +374,7 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     done: dict[float, PowerCurvePoint] = {}
     cycles: dict[float, CycleResult] = {}
     total = speeds.size
+    outbox = []           # in a forked side process: the queue to the parent
 
     def finish(point, cycle, resumed=False):
         done[point.wind_speed_reference] = point
@@ -339,7 +382,9 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
             cycles[point.wind_speed_reference] = cycle
         if points_store is not None and not resumed:
             points_store.save(point, cycle)
-        if progress is not None:
+        if outbox:
+            outbox[0].put((point, resumed))
+        elif progress is not None:
             progress(len(done), total, point, resumed)
 
     def solve_at(wind: float, neighbour: CycleResult | None):
@@ -368,10 +413,38 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         if wind in guard and not tried_cold:
             cold = solver.solve(wind)
             iterations += cold.iterations
-            if cold.verified and (not result.verified or cold.average_power > result.average_power * (1 + 1e-3)):
-                result, source = cold, "cold (guard: better than warm)"
+            if cold.verified and (not result.verified
+                                  or cold.average_power > result.average_power * (1 + IMPROVEMENT)):
+                result, source = cold, GUARD_WON
         status, reason = _classify(result)
         return _point(wind, result, status, reason, source, iterations, time.perf_counter() - t0), result
+
+    def carry_back(wind: float, inner) -> None:
+        """The optimum at ``wind`` did not come from its inner neighbour (a cold guard or a
+        recovery found it): re-solve the points between it and the start (``inner``, nearest
+        first) warm from it, as long as that improves them. Resumable: carried-back points and
+        declined attempts are on disk."""
+        neighbour = cycles[wind]
+        tag = f"carried back from {wind:g} m/s"
+        for w in map(float, inner):
+            old = done[w]
+            if tag in old.source:                      # resumed, carried back before
+                neighbour = cycles[w]
+                continue
+            if points_store is not None and points_store.tried(w, tag):
+                return
+            t0 = time.perf_counter()
+            result = solver.solve(w, warm_start=neighbour, fallback=False)
+            seconds = old.seconds + time.perf_counter() - t0
+            if not (result.verified and (not old.verified
+                                         or result.average_power > old.power * (1 + IMPROVEMENT))):
+                if points_store is not None:
+                    points_store.record_attempt(w, tag)
+                return
+            finish(_point(w, result, "verified", "",
+                          f"warm from {neighbour.wind_speed_reference:g} m/s ({tag})",
+                          old.iterations + result.iterations, seconds), result)
+            neighbour = result
 
     def visit(wind: float, neighbour: CycleResult | None) -> CycleResult | None:
         """Solve (or resume) one point; return the warm start for the next one on this side."""
@@ -381,24 +454,90 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
                 point, cycle = saved
                 finish(point, cycle, resumed=True)
                 return cycle if point.verified else neighbour
+        reason = infeasibility(solver.system, wind)
+        if reason is not None:
+            finish(_point(wind, None, "infeasible", reason, "envelope bound", 0, 0.0), None)
+            return neighbour
         point, result = solve_at(wind, neighbour)
         finish(point, result if point.status in ("verified", "unverified") else None)
         return result if point.verified else neighbour
 
-    anchor = visit(first, None)
-    for side in (speeds[speeds > first], speeds[speeds < first][::-1]):
-        neighbour, misses = anchor, 0
-        for wind in side:
-            if misses >= GIVE_UP_AFTER:
-                finish(_point(float(wind), None, "failed",
+    def walk(side, through_start: bool) -> None:
+        """One side, outwards from the start; carry-backs reach the start if ``through_start``."""
+        neighbour, misses = cycles.get(first), 0
+        for i, wind in enumerate(map(float, side)):
+            if misses >= GIVE_UP_AFTER and infeasibility(solver.system, wind) is None:
+                finish(_point(wind, None, "failed",
                               f"not attempted: the {GIVE_UP_AFTER} preceding wind speeds on this side "
                               "gave no verified cycle", "skipped", 0, 0.0), None, resumed=True)
                 continue
-            neighbour = visit(float(wind), neighbour)
-            misses = 0 if done[float(wind)].verified else misses + 1
+            neighbour = visit(wind, neighbour)
+            misses = 0 if done[wind].verified else misses + 1
+            if done[wind].verified and not done[wind].source.startswith("warm from"):
+                # a cold solve or a detour found this optimum: it may beat the inner points' too
+                carry_back(wind, [*side[:i][::-1], *([first] if through_start else [])])
+
+    visit(first, None)
+    sides = [side for side in (speeds[speeds > first], speeds[speeds < first][::-1]) if side.size]
+    if not parallel:
+        for side in sides:
+            walk(side, through_start=True)
+    else:
+        _walk_in_parallel(walk, sides, outbox, done, total, progress)
+        for w in speeds:
+            if done[float(w)].verified and float(w) not in cycles:
+                cycles[float(w)] = points_store.load(float(w))[1]
+        # the sides ran from the same start: carry an improvement at its neighbour across it
+        for side, other in zip(sides, sides[::-1]):
+            near = float(side[0])
+            if done[near].verified and not done[near].source.startswith(f"warm from {first:g} m/s"):
+                carry_back(near, [first])
+                if other is not side and "carried back" in done[first].source:
+                    carry_back(first, other)
+    if scratch is not None:
+        scratch.cleanup()
     return PowerCurve([done[float(w)] for w in speeds], fingerprint=key,
                       meta={"numerics": {"intervals": solver.numerics.intervals,
                                          "degree": solver.numerics.degree}})
+
+
+def _walk_in_parallel(walk, sides, outbox, done, total, progress) -> None:
+    """Run ``walk(side, through_start=False)`` for each side in a forked process; the parent
+    records the finished points they send and reports progress."""
+    context = multiprocessing.get_context("fork")
+    channel = context.Queue()
+
+    def child(side):
+        outbox.append(channel)
+        walk(side, through_start=False)
+
+    processes = [context.Process(target=child, args=(side,), daemon=True) for side in sides]
+    try:
+        for process in processes:
+            process.start()
+        while True:
+            try:
+                point, resumed = channel.get(timeout=0.2)
+            except queue.Empty:
+                if any(p.is_alive() for p in processes):
+                    continue
+                try:                                 # a last message may still be in the pipe
+                    point, resumed = channel.get(timeout=1.0)
+                except queue.Empty:
+                    break
+            done[point.wind_speed_reference] = point
+            if progress is not None:
+                progress(len(done), total, point, resumed)
+        for process in processes:
+            process.join()
+        failed = [p.exitcode for p in processes if p.exitcode != 0]
+        if failed:
+            raise RuntimeError(f"a sweep process stopped with exit code {failed[0]} (its message "
+                               "is above); the points it solved are saved, rerun to resume")
+    finally:
+        for process in processes:
+            if process.is_alive():
+                process.terminate()
 
 
 def text_progress(stream) -> ProgressCallback:
@@ -410,6 +549,8 @@ def text_progress(stream) -> ProgressCallback:
         filled = int(round(width * done / total))
         power = f"{point.power / 1e3:6.2f} kW" if point.status in ("verified", "unverified") else "    --   "
         tag = "resumed" if resumed else f"{point.seconds:5.1f} s"
+        if "carried back" in point.source:
+            tag += " improved: " + point.source[point.source.index("carried back"):].rstrip(")")
         stream.write(f"[{'#' * filled}{'.' * (width - filled)}] {done:3d}/{total} "
                      f"w = {point.wind_speed_reference:5.2f} m/s  P = {power}  {point.status:<10} "
                      f"{tag}  (total {time.perf_counter() - start:6.1f} s)\n")
