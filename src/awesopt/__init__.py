@@ -22,7 +22,7 @@ from awesopt.config import (  # noqa: E402
     preset_names,
 )
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = ["ConfigError", "Configuration", "Numerics", "System", "load", "load_preset", "loads",
            "preset_names", "__version__"]

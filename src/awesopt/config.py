@@ -328,7 +328,7 @@ class System(_Validated):
 class Numerics(_Validated):
     """Transcription, initial guess, homotopy and solver options of the optimal-control problem."""
 
-    intervals: int = _q("-", "number of collocation intervals N", ge=4, le=2000, default=30)
+    intervals: int = _q("-", "number of collocation intervals N", ge=4, le=2000, default=40)
     degree: int = _q("-", "degree of the Radau collocation polynomial", ge=1, le=9, default=4)
     guess_shape: Literal["lemniscate", "circle"] = field(default="lemniscate", metadata={"unit": "-"})
     guess_tether_length: float = _q("m", "tether length of the initial guess", gt=0, default=420.0)
