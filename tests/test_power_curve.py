@@ -243,20 +243,21 @@ def test_a_better_guard_optimum_is_carried_back_until_it_stops_improving(tmp_pat
     assert [p.power for p in again.points] == [p.power for p in curve.points]
 
 
-def test_two_processes_carry_an_improvement_across_the_start(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_an_improvement_is_carried_across_the_start(tmp_path, workers):
     log = tmp_path / "calls.txt"
     stub = TwoFamilySolver(better_from=9.5, log=log)
     speeds = [9, 9.5, 10, 10.5, 11]
     seen = []
     curve = sweep(CONFIG, speeds, store=tmp_path / "points", guard_speeds=[11], solver=stub,
-                  workers=2, progress=lambda d, t, p, r: seen.append(p.wind_speed_reference))
+                  workers=workers, progress=lambda d, t, p, r: seen.append(p.wind_speed_reference))
     power = {p.wind_speed_reference: p.power for p in curve.points}
-    # B from the guard at 11, carried back to 10.5 in its process, then across the start to 10
-    # and on to 9.5; at 9 m/s B is worse, so that attempt is declined
+    # B from the guard at 11, carried back to 10.5 on its side, then across the start to 10 and
+    # on to 9.5; at 9 m/s B is worse, so that attempt is declined
     assert power == pytest.approx({9: 9000, 9.5: 10450, 10: 11000, 10.5: 11550, 11: 12100})
     assert set(seen) == set(speeds)                 # every point reported once at least
     log.write_text("")
     again = sweep(CONFIG, speeds, store=tmp_path / "points", guard_speeds=[11], solver=stub,
-                  workers=2)
+                  workers=workers)
     assert log.read_text() == ""                    # a rerun solves nothing, in no process
     assert [p.power for p in again.points] == [p.power for p in curve.points]

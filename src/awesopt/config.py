@@ -347,9 +347,11 @@ class Numerics(_Validated):
     sideslip_weight: float = _q("-", "weight of beta^2 in eq. 23a, relative to the power scale",
                                 ge=0, default=1.0)
     power_scale: float = _q("W", "power normalising the objective", gt=0, default=1e4)
-    max_iterations: int = _q("-", "IPOPT iteration limit per homotopy step", ge=1, default=500)
-    max_step_seconds: float = _q("s", "wall-time limit of one homotopy step (IPOPT max_wall_time); "
-                                 "raise it for grids much finer than the default", gt=0, default=30.0)
+    max_iterations: int = _q("-", "IPOPT iteration limit per homotopy step: it bounds the cost of a "
+                             "hard point and, unlike a time limit, does not depend on how busy "
+                             "the machine is", ge=1, default=400)
+    max_step_seconds: float = _q("s", "wall-time limit of one homotopy step (IPOPT max_wall_time), a "
+                                 "safety net behind max_iterations", gt=0, default=60.0)
     tolerance: float = _q("-", "IPOPT convergence tolerance", gt=0, lt=1, default=1e-7)
     linear_solver: Literal["mumps", "spral", "ma27", "ma57", "ma86", "ma97"] = field(
         default="mumps", metadata={"unit": "-"})

@@ -273,6 +273,9 @@ class CycleSolver:
                 message += (f" (a homotopy step did not converge within numerics.max_step_seconds = "
                             f"{n.max_step_seconds:g} s; on grids much finer than the default, "
                             "raise it)")
+            elif sol["status"] == "Maximum_Iterations_Exceeded":
+                message += (f" (a homotopy step did not converge within numerics.max_iterations = "
+                            f"{n.max_iterations} iterations)")
         return CycleResult(
             wind_speed_reference=wind, status=status, message=message, steps=steps,
             build_time=build, solve_time=solve_time, time=tau * period, states=states,

@@ -4,7 +4,8 @@ The sweep starts cold at a well-converged wind speed and walks outwards in both 
 point warm-started from its verified neighbour, until two consecutive speeds give no verified
 cycle (the rest of that side is reported as not attempted). A failed point is retried from a
 point halfway to its neighbour (a smaller step), then from the cold homotopy; every homotopy step
-has a wall-time limit (Numerics.max_step_seconds), so a hard point costs bounded time.
+has an iteration limit (Numerics.max_iterations, with a wall-time limit behind it as a safety
+net), so a hard point costs bounded time.
 
 The problem is non-convex, and a warm-started chain can follow a family of local optima that
 another start beats by 15 % (measured on the AP2). Two defences: at a few guard speeds a cold
@@ -345,8 +346,8 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     workers : int
         1, or 2: after the start point the two sides run in two processes (forked, so the
         built problem is shared; where fork is unavailable the sides run one after the other).
-        Both sides see the same points, guards and recoveries; an improvement found at the
-        start's neighbour is carried across the start afterwards.
+        The algorithm is the same either way: each side walks outwards from the start, then an
+        improvement that reached the start's neighbour is carried across the start.
 
     Returns
     -------
@@ -462,8 +463,8 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         finish(point, result if point.status in ("verified", "unverified") else None)
         return result if point.verified else neighbour
 
-    def walk(side, through_start: bool) -> None:
-        """One side, outwards from the start; carry-backs reach the start if ``through_start``."""
+    def walk(side) -> None:
+        """One side, outwards from the start (carry-backs stop short of the start)."""
         neighbour, misses = cycles.get(first), 0
         for i, wind in enumerate(map(float, side)):
             if misses >= GIVE_UP_AFTER and infeasibility(solver.system, wind) is None:
@@ -475,25 +476,25 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
             misses = 0 if done[wind].verified else misses + 1
             if done[wind].verified and not done[wind].source.startswith("warm from"):
                 # a cold solve or a detour found this optimum: it may beat the inner points' too
-                carry_back(wind, [*side[:i][::-1], *([first] if through_start else [])])
+                carry_back(wind, side[:i][::-1])
 
     visit(first, None)
     sides = [side for side in (speeds[speeds > first], speeds[speeds < first][::-1]) if side.size]
-    if not parallel:
-        for side in sides:
-            walk(side, through_start=True)
-    else:
+    if parallel:
         _walk_in_parallel(walk, sides, outbox, done, total, progress)
         for w in speeds:
             if done[float(w)].verified and float(w) not in cycles:
                 cycles[float(w)] = points_store.load(float(w))[1]
-        # the sides ran from the same start: carry an improvement at its neighbour across it
-        for side, other in zip(sides, sides[::-1]):
-            near = float(side[0])
-            if done[near].verified and not done[near].source.startswith(f"warm from {first:g} m/s"):
-                carry_back(near, [first])
-                if other is not side and "carried back" in done[first].source:
-                    carry_back(first, other)
+    else:
+        for side in sides:
+            walk(side)
+    # both sides ran from the same start: carry an improvement at its neighbour across it
+    for side, other in zip(sides, sides[::-1]):
+        near = float(side[0])
+        if done[near].verified and not done[near].source.startswith(f"warm from {first:g} m/s"):
+            carry_back(near, [first])
+            if other is not side and "carried back" in done[first].source:
+                carry_back(first, other)
     if scratch is not None:
         scratch.cleanup()
     return PowerCurve([done[float(w)] for w in speeds], fingerprint=key,
@@ -502,14 +503,14 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
 
 
 def _walk_in_parallel(walk, sides, outbox, done, total, progress) -> None:
-    """Run ``walk(side, through_start=False)`` for each side in a forked process; the parent
-    records the finished points they send and reports progress."""
+    """Run ``walk(side)`` for each side in a forked process; the parent records the finished
+    points they send and reports progress."""
     context = multiprocessing.get_context("fork")
     channel = context.Queue()
 
     def child(side):
         outbox.append(channel)
-        walk(side, through_start=False)
+        walk(side)
 
     processes = [context.Process(target=child, args=(side,), daemon=True) for side in sides]
     try:
