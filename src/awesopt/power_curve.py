@@ -8,10 +8,11 @@ has an iteration limit (Numerics.max_iterations, with a wall-time limit behind i
 net), so a hard point costs bounded time.
 
 The problem is non-convex, and a warm-started chain can follow a family of local optima that
-another start beats by 15 % (measured on the AP2). Two defences: at a few guard speeds a cold
-solve runs beside the warm one and the better verified optimum is kept; and whenever a point's
-optimum did not come from its inner neighbour (a guard or a recovery found it), it is carried
-back: the inner points are re-solved warm from it, for as long as that raises their power.
+another start beats by up to 15 % (measured on the AP2). Two defences: at a few guard speeds a
+cold solve runs beside the warm one and the better verified optimum is kept; and whenever a
+point's optimum did not come from its inner neighbour (a guard or a recovery found it), it is
+carried back: the inner points are re-solved warm from it, for as long as that raises their
+power, and an improvement that reaches the start crosses into the other side.
 
 Speeds above :func:`awesopt.cycle.highest_feasible_wind_speed` are classified infeasible without
 a solve (no periodic cycle exists there). Each point is written to disk the moment it is solved,
