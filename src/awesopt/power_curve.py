@@ -254,6 +254,13 @@ def fingerprint(configuration: Configuration, wind_speeds, guard_speeds, start) 
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def _write_json_atomically(path: Path, data) -> None:
+    """Write JSON through a temporary file, so a reader never sees a half-written one."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    os.replace(tmp, path)
+
+
 class PointStore:
     """A folder of solved points for one fingerprint: ``DIR/<fingerprint[:16]>/w_XX.XX/``."""
 
@@ -284,9 +291,7 @@ class PointStore:
         """Remember a re-solve that did not improve the point, so a resume does not repeat it."""
         path = self._dir(wind) / "attempts.json"
         attempts = json.loads(path.read_text()) if path.exists() else []
-        tmp = path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(attempts + [attempt]) + "\n")
-        os.replace(tmp, path)
+        _write_json_atomically(path, attempts + [attempt])
 
     def save(self, point: PowerCurvePoint, cycle: CycleResult | None) -> None:
         """Write a point; ``point.json`` last, atomically, so a half-written point is never read."""
@@ -294,9 +299,7 @@ class PointStore:
         d.mkdir(exist_ok=True)
         if cycle is not None:
             save_cycle(cycle, d)
-        tmp = d / "point.json.tmp"
-        tmp.write_text(json.dumps(asdict(point), indent=1) + "\n")
-        os.replace(tmp, d / "point.json")
+        _write_json_atomically(d / "point.json", asdict(point))
 
 
 def _classify(result: CycleResult) -> tuple[str, str]:
