@@ -75,10 +75,13 @@ def test_bin_method_agrees_within_the_bin_error():
     assert aep.annual_energy_bins(fine, np.interp(fine, w, p), r) == pytest.approx(exact, rel=1e-5)
 
 
-def test_energy_per_bin_sums_to_the_aep():
+def test_energy_per_bin_matches_a_quadrature_of_each_bin():
     w, p = fig8()
     r = wr.rayleigh(10.0)
-    assert aep.energy_per_bin(w, p, r).sum() == pytest.approx(aep.annual_energy(w, p, r))
+    bins = aep.energy_per_bin(w, p, r)
+    expected = [8760 * 3600 * integrate.quad(lambda x: np.interp(x, w, p) * r.pdf(x), a, b)[0]
+                for a, b in zip(w[:-1], w[1:])]
+    np.testing.assert_allclose(bins, expected, rtol=1e-7, atol=1e3)
 
 
 def test_rated_power_defaults_to_the_curve_maximum_and_households():

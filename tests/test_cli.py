@@ -19,12 +19,18 @@ def test_preset_list(capsys):
     assert "ap2 " in out and "ap2-malz2019" in out
 
 
-def test_preset_export_round_trips(capsys, tmp_path):
+def test_preset_export_is_an_editable_file_with_the_published_values(capsys, tmp_path):
     code, out, _ = run(capsys, "preset", "export", "ap2")
     assert code == 0
+    # the AP2's published mass and geometry (AP2.md: OCAM2019 Table A1, Malz2019 Table 1)
+    for line in ("mass = 36.8 ", "wing_area = 3.0 ", "wing_span = 5.5 ", "chord = 0.55 "):
+        assert line in out
+    # a user edits one value of the exported file: that value changes, nothing else does
     path = tmp_path / "my.toml"
-    path.write_text(out)
-    assert cfg.load(path) == cfg.load_preset("ap2")
+    path.write_text(out.replace("mass = 36.8 ", "mass = 40.0 "))
+    edited = cfg.load(path)
+    assert edited.system.aircraft.mass == 40.0
+    assert edited == cfg.replace(cfg.load_preset("ap2"), aircraft={"mass": 40.0})
 
 
 def test_preset_show_unknown_name(capsys):

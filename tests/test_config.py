@@ -98,7 +98,7 @@ def test_malformed_file():
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(ConfigError, match="cannot read the file"):
+    with pytest.raises(ConfigError, match=r"nope\.toml: cannot read the configuration \(No such file"):
         cfg.load(tmp_path / "nope.toml")
 
 

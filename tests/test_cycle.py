@@ -29,8 +29,8 @@ def cycle10(solver):
 def test_converges_from_the_generated_guess_and_is_verified(cycle10):
     assert cycle10.status == "verified", cycle10.checks.failures if cycle10.checks else cycle10.message
     assert [s.name for s in cycle10.steps] == ["track", "power"]
-    assert cycle10.checks.power_relative_deviation < 0.02
-    assert cycle10.checks.max_constraint_violation < 1e-5
+    assert cycle10.checks.value("power") < 5e-3
+    assert cycle10.checks.value("constraint_violation") < 1e-5
     # regression guard on solver effort (measured: 135 iterations)
     assert cycle10.iterations < 250
 
@@ -79,20 +79,71 @@ def test_periodicity_eq24(cycle10):
     length = st["tether_length"].max()
     assert st["p_x"][-1] == pytest.approx(st["p_x"][0], abs=1e-3 * length)
     assert st["v_x"][-1] == pytest.approx(st["v_x"][0], abs=0.05)
-    assert cycle10.checks.closure < 1e-3 * length
+    assert cycle10.checks.value("closure") < 1e-3
+
+
+def collocated(cycle, solver, states=None, jerk_offset=0.0):
+    """The verification input of a solved cycle, optionally with its states or controls altered."""
+    from awesopt.checks import Collocated
+
+    model, d = solver.model, solver.numerics.degree
+    xs = np.array([cycle.states[v.name] for v in model.states]).T if states is None else states
+    u = np.array([cycle.controls[v.name][1::d] for v in model.controls]).T
+    u[:, model.index("controls", "reel_jerk")] += jerk_offset
+    return Collocated(cycle.wind_speed_reference, cycle.period, np.vstack([xs[0], xs[d::d]]), u, xs,
+                      cycle.average_power)
+
+
+def states_of(cycle, solver):
+    return np.array([cycle.states[v.name] for v in solver.model.states]).T
+
+
+def failed(checks):
+    return {c.name for c in checks.items if not c.passed}
+
+
+def test_the_unaltered_cycle_passes_every_check_with_a_margin(solver, cycle10):
+    checks = solver.verifier.verify(collocated(cycle10, solver), 0.0, 5e-3)
+    assert failed(checks) == set()
+    # measured on this cycle (30 x 4, 10 m/s): power 0.10 %, interval position 0.7 %, velocity 1.3 %
+    assert checks.value("power") < 2.5e-3
+    assert checks.value("interval_position") < 0.5 * 0.03
+    assert checks.value("interval_velocity") < 0.5 * 0.06
 
 
 def test_a_path_that_ends_at_the_mirror_image_of_its_start_fails_verification(solver, cycle10):
-    from awesopt import checks
-
-    model, n = solver.model, solver.numerics
-    names = [v.name for v in model.states]
-    xs = np.array([cycle10.states[k] for k in names]).T
+    xs = states_of(cycle10, solver)
     xs[0, 0], xs[0, 3] = -xs[0, 0], -xs[0, 3]          # p_x(0) -> -p_x(0), v_x(0) likewise
-    mesh = np.vstack([xs[0], xs[n.degree::n.degree]])
-    u = np.array([cycle10.controls[v.name][1::n.degree] for v in model.controls]).T
-    c = checks.verify(model, 10.0, cycle10.period, mesh, u, xs, cycle10.average_power, 0.0, 0.02)
-    assert not c.passed and any("does not close" in f for f in c.failures)
+    c = solver.verifier.verify(collocated(cycle10, solver, xs), 0.0, 5e-3)
+    assert "closure" in failed(c) and any("does not close" in f for f in c.failures)
+
+
+def test_a_reel_jerk_error_fails_verification(solver, cycle10):
+    # +0.5 m/s^3 on every reel-jerk control: passed the 2 % power and 5 % position checks before
+    c = solver.verifier.verify(collocated(cycle10, solver, jerk_offset=0.5), 0.0, 5e-3)
+    assert {"power", "interval_velocity"} <= failed(c)
+    assert c.value("power") > 0.01
+
+
+def test_an_attitude_turned_by_pi_fails_verification(solver, cycle10):
+    # R(T) = R(0) diag(1, -1, -1) satisfies eq. 24's three entries of R(0)^T R(T) - I = 0
+    xs = states_of(cycle10, solver)
+    xs[-1, 6:15] = (xs[0, 6:15].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])).reshape(9)
+    rel = xs[0, 6:15].reshape(3, 3).T @ xs[-1, 6:15].reshape(3, 3) - np.eye(3)
+    assert abs(rel[0, 1]) + abs(rel[0, 2]) + abs(rel[1, 2]) < 1e-8    # to R(0)'s own drift
+    c = solver.verifier.verify(collocated(cycle10, solver, xs), 0.0, 5e-3)
+    assert failed(c) == {"attitude_closure"}
+    assert c.value("attitude_closure") == pytest.approx(np.pi, abs=0.01)
+
+
+def test_a_mass_error_fails_verification(solver, cycle10):
+    from awesopt.checks import Verifier
+    from awesopt.dynamics import TetheredAircraft
+
+    heavier = replace(AP2, aircraft={"mass": AP2.system.aircraft.mass * 1.05}).system
+    c = Verifier(TetheredAircraft(heavier, AP2.numerics.orthonormality_gain)).verify(
+        collocated(cycle10, solver), 0.0, 5e-3)
+    assert {"interval_position", "interval_velocity"} <= failed(c)
 
 
 def test_power_is_positive_and_below_loyds_limit(cycle10):
@@ -148,27 +199,11 @@ def test_cli_end_to_end(tmp_path, capsys):
     assert {"time_s", "tension_N", "reel_speed_m_s", "power_electrical_W", "alpha_rad"} <= set(header)
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--wind", "-3"], "outside the allowed range 0 to 60 m/s"),
-    (["--wind", "ten"], "'ten' is not a number"),
-])
-def test_cli_bad_wind_option(tmp_path, capsys, argv, message):
-    with pytest.raises(SystemExit) as exc:
-        main(["cycle", *argv, "--out", str(tmp_path)])
-    assert exc.value.code == 2
-    assert message in capsys.readouterr().err
-
-
-def test_cli_bad_grid_option(tmp_path, capsys):
-    code = main(["cycle", "--wind", "10", "--out", str(tmp_path), "--intervals", "2"])
-    assert code == 2
-    assert "numerics.intervals = 2: allowed range is >= 4" in capsys.readouterr().err
-
-
 def test_a_re_simulation_that_cannot_finish_fails_the_check(solver, cycle10, monkeypatch):
     from awesopt import checks
 
     monkeypatch.setattr(checks, "RESIMULATION_BUDGET", 2)     # 60 evaluations on 30 intervals
     again = solver.solve(10.0, warm_start=cycle10)
     assert again.status == "unverified"
-    assert "did not finish within 60 evaluations" in again.checks.failures[0]
+    assert again.checks.failures == ("the re-simulation of interval 0 did not finish within 60 "
+                                     "evaluations (stiff or diverging dynamics)",)

@@ -13,7 +13,7 @@ from awesopt.config import replace
 from awesopt.cycle import CycleSolver
 from awesopt.power_curve import PowerCurve, PowerCurvePoint, read_power_curve, sweep
 
-pytestmark = pytest.mark.slow
+slow = pytest.mark.slow
 
 CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
 SPEEDS = [9.5, 10.0, 10.5]
@@ -71,6 +71,7 @@ def study(solver, tmp_path_factory):
             "after": solver.calls[len(before):], "resumed": resumed}
 
 
+@slow
 def test_sweep_starts_cold_near_10_and_walks_outwards(study):
     assert [w for w, _ in study["first"]] == [10.0, 10.5]
     points = {p.wind_speed_reference: p for p in study["result"].power_curve.points}
@@ -79,6 +80,7 @@ def test_sweep_starts_cold_near_10_and_walks_outwards(study):
     assert all(p.verified for p in points.values())
 
 
+@slow
 def test_resume_re_solves_nothing_already_saved(study):
     # the two saved points come back from disk; only 9.5 m/s is solved after the interruption
     assert study["resumed"][:2] == [(10.0, True), (10.5, True)]
@@ -86,25 +88,35 @@ def test_resume_re_solves_nothing_already_saved(study):
     assert set(study["after"]) == {9.5}
 
 
+@slow
 def test_each_point_is_on_disk_the_moment_it_is_solved(study):
     root = next((study["out"] / "points").iterdir())
     names = sorted(p.name for p in root.iterdir() if p.is_dir())
     assert names == ["w_009.50", "w_010.00", "w_010.50"]
-    assert json.loads((root / "w_010.00" / "point.json").read_text())["status"] == "verified"
+    record = json.loads((root / "w_010.00" / "point.json").read_text())
+    assert record["point"]["status"] == "verified"
+    # the record names its cycle files by their content's digest, and nothing else is there
+    assert sorted(record["files"]) == sorted(p.name for p in (root / "w_010.00").iterdir()
+                                             if p.name != "point.json")
+    assert all(name.split("-")[1].split(".")[0] == digest[:16]
+               for name, digest in record["files"].items())
 
 
-def test_other_inputs_never_reuse_stale_points(study, tmp_path):
+@slow
+def test_other_inputs_never_reuse_stale_points(study):
+    # the same store folder, another mass: nothing saved is reused, every speed is solved again
     other = replace(CONFIG, aircraft={"mass": 40.0})
-    store = study["out"] / "points"
-    from awesopt.power_curve import PointStore, fingerprint
+    stub = TwoFamilySolver()
+    sweep(other, SPEEDS, store=study["out"] / "points", guard_speeds=[10.0], solver=stub)
+    assert sorted({w for w, _ in stub.calls}) == SPEEDS
+    # and the original inputs still find all their points without solving
+    again = TwoFamilySolver()
+    curve = sweep(CONFIG, SPEEDS, store=study["out"] / "points", guard_speeds=[10.0], solver=again)
+    assert again.calls == []
+    assert [p.power for p in curve.points] == [p.power for p in study["result"].power_curve.points]
 
-    key_same = fingerprint(CONFIG, np.array(SPEEDS), [10.0], 10.0)
-    key_other = fingerprint(other, np.array(SPEEDS), [10.0], 10.0)
-    assert key_same != key_other
-    assert PointStore(store, key_same).load(10.0) is not None
-    assert PointStore(store, key_other).load(10.0) is None
 
-
+@slow
 def test_power_curve_csv_round_trip(study):
     w, p = read_power_curve(study["out"] / "power_curve.csv")
     np.testing.assert_allclose(w, SPEEDS)
@@ -116,6 +128,7 @@ def test_power_curve_csv_round_trip(study):
         assert column in header
 
 
+@slow
 def test_awesio_export_validates_against_the_schema(study):
     jsonschema = pytest.importorskip("jsonschema")
     doc = yaml.safe_load((study["out"] / "power_curve.awesio.yml").read_text())
@@ -125,6 +138,7 @@ def test_awesio_export_validates_against_the_schema(study):
         list(study["result"].power_curve.power))
 
 
+@slow
 def test_summary_and_report(study):
     s = json.loads((study["out"] / "summary.json").read_text())
     assert s["points"]["verified"] == 3

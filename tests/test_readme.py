@@ -8,24 +8,33 @@ import pytest
 
 from awesopt.cli import main
 
-README = Path(__file__).parent.parent / "README.md"
+ROOT = Path(__file__).parent.parent
+README = ROOT / "README.md"
 
-pytestmark = pytest.mark.slow
-
-
-def test_readme_quick_start_names_the_real_commands():
-    text = README.read_text()
-    blocks = re.findall(r"```\n(.*?)```", text, re.S)
-    assert "pip install . && awesopt assess\n" in blocks
-    assert 'pip install ".[test]" && python -m pytest -q\n' in blocks
+MAIN_JOB = "pip install . && awesopt assess"
+TESTS = 'pip install ".[test]" && python -m pytest -q'
 
 
+def test_ci_runs_the_readme_quick_start_in_order():
+    blocks = re.findall(r"```\n(.*?)```", README.read_text(), re.S)
+    assert MAIN_JOB + "\n" in blocks and TESTS + "\n" in blocks
+    # CI runs the same two commands, the main job first (from the base install, on a small case)
+    lines = [ln.strip() for ln in (ROOT / ".ci" / "run").read_text().splitlines()]
+    main_job = [i for i, ln in enumerate(lines) if ln.startswith(MAIN_JOB + " ")]
+    tests = [i for i, ln in enumerate(lines) if ln == TESTS]
+    assert len(main_job) == 1 and len(tests) == 1 and main_job[0] < tests[0]
+    # and nothing installs an extra before the main job has run
+    assert not any("[" in ln and "pip install" in ln for ln in lines[:main_job[0]])
+
+
+@pytest.mark.slow
 def test_readme_python_example_runs(capsys):
     code = re.search(r"```python\n(.*?)```", README.read_text(), re.S).group(1)
     exec(compile(code, "README.md", "exec"), {})
     assert "EnergyYield(" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_assess_command_on_a_short_range(tmp_path, capsys):
     out = tmp_path / "results"
     code = main(["assess", "--wind-speeds", "9.5", "10.5", "0.5", "--out", str(out),

@@ -6,6 +6,7 @@ from scipy import integrate
 
 from awesopt import atmosphere, load_preset
 from awesopt.config import ConfigError
+from awesopt.errors import DataError
 from awesopt import wind_resource as wr
 
 
@@ -65,11 +66,15 @@ def test_measured_series_errors(tmp_path):
     site = load_preset("ap2").system.site
     path = tmp_path / "two.csv"
     path.write_text("a,b\n1,2\n3,4\n")
-    with pytest.raises(ConfigError, match="found 2 numeric columns"):
+    with pytest.raises(DataError, match="found 2 numeric columns"):
         wr.from_measurements(path, 10.0, site)
-    with pytest.raises(ConfigError, match="no column 'c'"):
+    with pytest.raises(DataError, match="no column 'c'"):
         wr.from_measurements(path, 10.0, site, column="c")
-    with pytest.raises(ConfigError, match="at least 10"):
+    with pytest.raises(DataError, match="at least 10"):
         wr.from_measurements(path, 10.0, site, column="a")
-    with pytest.raises(ConfigError, match="cannot read"):
+    with pytest.raises(DataError, match="cannot read"):
         wr.from_measurements(tmp_path / "none.csv", 10.0, site)
+    latin1 = tmp_path / "latin1.csv"
+    latin1.write_bytes("v\u00e9nt_m_s\n5.0\n6.0\n".encode("latin-1"))
+    with pytest.raises(DataError, match=r"latin1\.csv: the wind data is not UTF-8 text \(byte 0xe9"):
+        wr.from_measurements(latin1, 10.0, site)

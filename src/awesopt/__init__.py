@@ -21,8 +21,9 @@ from awesopt.config import (  # noqa: E402
     loads,
     preset_names,
 )
+from awesopt.errors import AwesoptWarning, DataError, InputError  # noqa: E402
 
 __version__ = "0.2.0"
 
-__all__ = ["ConfigError", "Configuration", "Numerics", "System", "load", "load_preset", "loads",
+__all__ = ["AwesoptWarning", "ConfigError", "DataError", "InputError", "Configuration", "Numerics", "System", "load", "load_preset", "loads",
            "preset_names", "__version__"]

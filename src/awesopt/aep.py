@@ -3,15 +3,21 @@
 
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from awesopt.errors import AwesoptWarning, InputError
 from awesopt.wind_resource import WindResource
 
 HOURS_PER_YEAR = 8760.0
 #: Household consumption used by the reference paper [J per year] (3500 kWh).
 HOUSEHOLD_ENERGY = 3500.0 * 3.6e6
+#: A rated power below this fraction of the curve's maximum gets a warning (ratings are rounded:
+#: the paper rates its 10.31 kW curve at 10.3 kW).
+RATED_POWER_SLACK = 0.99
 
 
 def _curve(wind_speeds, power):
@@ -117,10 +123,20 @@ def energy_yield(wind_speeds, power, resource: WindResource, rated_power: float 
                  household_energy: float = HOUSEHOLD_ENERGY) -> EnergyYield:
     """AEP (exact and bin method), capacity factor and households.
 
-    ``rated_power`` [W] defaults to the curve's maximum.
+    ``rated_power`` [W] defaults to the curve's maximum; one more than 1 % below it gets a warning (the capacity
+    factor then exceeds what the system can deliver at its rating).
     """
     w, p = _curve(wind_speeds, power)
     rated = float(np.max(p)) if rated_power is None else float(rated_power)
+    if rated_power is None and not rated > 0:
+        raise InputError(f"the power curve's maximum is {rated:g} W: with no net power anywhere "
+                         "there is no rating for a capacity factor (give one)")
+    if not (math.isfinite(rated) and rated > 0):
+        raise InputError(f"rated power = {rated_power!r} W: must be a finite number > 0")
+    if rated < RATED_POWER_SLACK * float(np.max(p)):
+        warnings.warn(f"rated power {rated:g} W is more than 1 % below the power curve's maximum "
+                      f"{float(np.max(p)):g} W: the capacity factor is relative to that smaller "
+                      "rating", AwesoptWarning, stacklevel=2)
     aep = annual_energy(w, p, resource)
     return EnergyYield(resource=resource, annual_energy=aep,
                        annual_energy_bins=annual_energy_bins(w, p, resource), rated_power=rated,

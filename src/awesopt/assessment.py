@@ -15,10 +15,20 @@ import yaml
 from awesopt import __version__, atmosphere
 from awesopt.aep import HOUSEHOLD_ENERGY, EnergyYield, energy_yield
 from awesopt.config import Configuration
+from awesopt.io import write_atomically
 from awesopt.power_curve import PowerCurve, ProgressCallback, sweep
 from awesopt.wind_resource import WindResource
 
 MWH = 3.6e9
+
+
+class AssessmentIncomplete(RuntimeError):
+    """The sweep ran but gave too few verified points for an energy yield; every output that
+    does not need one was written. ``study`` holds what there is."""
+
+    def __init__(self, message: str, study: "Assessment"):
+        super().__init__(message)
+        self.study = study
 
 
 @dataclass
@@ -30,12 +40,17 @@ class Assessment:
     configuration : Configuration
     power_curve : PowerCurve
     yields : list of EnergyYield
-        One per wind resource.
+        One per wind resource (empty when the curve has fewer than two verified points).
     """
 
     configuration: Configuration
     power_curve: PowerCurve
     yields: list[EnergyYield]
+
+    @property
+    def complete(self) -> bool:
+        """Whether there is an energy yield (at least two verified points)."""
+        return bool(self.yields)
 
     def summary(self) -> dict:
         """The study's figures, SI units in the key names (also ``summary.json``)."""
@@ -84,6 +99,16 @@ def yields_of(power_curve: PowerCurve, resources: list[WindResource], rated_powe
     return [energy_yield(w, p, r, rated_power, household_energy) for r in resources]
 
 
+def _too_few_points(curve: PowerCurve) -> str | None:
+    """Why the curve cannot give an energy yield, or None."""
+    verified = curve.status_counts["verified"]
+    if verified >= 2:
+        return None
+    reasons = sorted({p.reason for p in curve.points if not p.verified and p.reason})
+    return (f"{verified} of {len(curve.points)} wind speeds gave a verified cycle; an energy yield "
+            "needs at least 2" + (f" (first reason: {reasons[0]})" if reasons else ""))
+
+
 def assess(configuration: Configuration, resources: list[WindResource], out: str | Path,
            wind_speeds=None, progress: ProgressCallback | None = None, rated_power=None,
            household_energy: float = HOUSEHOLD_ENERGY, figures: bool = True,
@@ -116,15 +141,20 @@ def assess(configuration: Configuration, resources: list[WindResource], out: str
     out.mkdir(parents=True, exist_ok=True)
     curve = sweep(configuration, wind_speeds, store=out / "points", progress=progress,
                   workers=workers)
-    study = Assessment(configuration, curve, yields_of(curve, resources, rated_power, household_energy))
+    problem = _too_few_points(curve)
+    yields = [] if problem else yields_of(curve, resources, rated_power, household_energy)
+    study = Assessment(configuration, curve, yields)
     curve.to_csv(out / "power_curve.csv")
     write_awesio(study, out / "power_curve.awesio.yml")
-    (out / "summary.json").write_text(json.dumps(study.summary(), indent=2) + "\n")
+    write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n")
     if figures:
         from awesopt import plots, report
 
         plots.save_assessment_figure(study, out / "assessment.png")
-        report.write_report(study, out / "report.html", out / "assessment.png")
+        report.write_report(study, out / "report.html", out / "assessment.png", problem)
+    if problem:
+        raise AssessmentIncomplete(f"no energy yield: {problem}; the points and their reasons are "
+                                   f"in {out / 'power_curve.csv'} and {out / 'report.html'}", study)
     return study
 
 
@@ -199,6 +229,4 @@ def awesio_document(study: Assessment) -> dict:
 
 def write_awesio(study: Assessment, path: str | Path) -> Path:
     """Write :func:`awesio_document` as YAML."""
-    path = Path(path)
-    path.write_text(yaml.safe_dump(awesio_document(study), sort_keys=False))
-    return path
+    return write_atomically(path, yaml.safe_dump(awesio_document(study), sort_keys=False))

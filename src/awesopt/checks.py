@@ -1,5 +1,12 @@
-"""Verification of a solved cycle: constraint residuals, tether-constraint and orthonormality drift,
-and re-simulation of the optimal controls with an independent adaptive integrator (SciPy)."""
+"""Verification of a solved cycle, one named check each: constraint residuals, closure of the path
+and of the attitude, tether-constraint and orthonormality drift, and a re-simulation of the
+optimal controls with an independent adaptive integrator (SciPy's DOP853) that must reproduce the
+collocated states, the average power and the envelope's path bounds.
+
+Every limit below was set from measurement on verified AP2 cycles (40 intervals of degree 4, 2 to
+21 m/s) and from cycles with a planted error (a reel-jerk offset, a mass error, an attitude
+flipped by pi), so that a verified cycle passes with a margin and each planted error fails.
+"""
 
 from __future__ import annotations
 
@@ -12,19 +19,40 @@ from scipy.integrate import solve_ivp
 
 from awesopt.dynamics import TetheredAircraft
 
-#: Pass thresholds. The principal criterion is the average power re-integrated along an
-#: independent re-simulation (within Numerics.check_tolerance); the others catch gross errors.
-#: Constraint violation is in the NLP's scaled units.
+#: Largest violation of any NLP constraint or bound, in the NLP's scaled units [-].
 MAX_CONSTRAINT_VIOLATION = 1e-5
-MAX_TETHER_DRIFT = 1e-3          # [-]: max | |p| - l | / max l along the collocated trajectory
-MAX_CLOSURE = 1e-3               # [-]: |p(T) - p(0)| / max l, over all three coordinates
-MAX_ORTHONORMALITY_DRIFT = 0.05  # [-]: max |R^T R - I| (local collocation error at sharp turns)
-MAX_INTERVAL_DEVIATION = 0.05    # [-]: per-interval re-simulation, end-of-interval position
-                                 # error over the distance flown in one interval
+#: max | |p| - l | over the largest tether length, along the collocated trajectory [-].
+MAX_TETHER_DRIFT = 1e-3
+#: |p(T) - p(0)| over the largest tether length, all three coordinates [-].
+MAX_CLOSURE = 1e-3
+#: Rotation angle of R(0)^T R(T), both projected onto SO(3) [rad]: eq. 24 ties only three
+#: entries of R(0)^T R(T) - I, which a rotation by pi about a body axis also satisfies.
+MAX_ATTITUDE_CLOSURE = 1e-2
+#: max |R^T R - I| along the collocated trajectory [-] (local collocation error at sharp turns).
+MAX_ORTHONORMALITY_DRIFT = 0.05
+#: Per-interval re-simulation from the collocated interval start: end-of-interval position error
+#: over the distance flown in that interval [-].
+MAX_INTERVAL_DEVIATION = 0.03
+#: The same for the velocity: end-of-interval velocity error over the speed there [-].
+MAX_INTERVAL_VELOCITY_DEVIATION = 0.06
+#: Samples per interval at which the re-simulated arcs are checked against the path bounds.
+PATH_SAMPLES = 8
 #: Right-hand-side evaluations allowed to each of the two re-simulations, per interval. A verified
 #: AP2 cycle needs about 230; a stiff or diverging trajectory would otherwise make the adaptive
 #: integrator crawl for minutes.
 RESIMULATION_BUDGET = 2500
+#: Outputs checked along the re-simulated arcs (R projected onto SO(3)): their envelope bounds
+#: (names of :class:`awesopt.config.Envelope`; ``speed`` has no lower bound) and how far beyond a
+#: bound the arcs may go between collocation points, where the NLP does not bound them [SI].
+#: Measured on verified and converged AP2 cycles (40 x 4, 2 to 18 m/s): airspeed up to 1.16 m/s
+#: above 32 m/s, alpha 0.042 rad above 22 deg, beta 0.020 rad, tension 34 N below its 10 N floor
+#: (a tether briefly slack), altitude 0.5 m below 100 m; the allowances are about twice that.
+PATH_BOUNDS = {"airspeed": ("airspeed_min", "airspeed_max", 2.0),
+               "alpha": ("alpha_min", "alpha_max", 0.07),
+               "beta": ("beta_min", "beta_max", 0.05),
+               "tension": ("tension_min", "tension_max", 70.0),
+               "altitude": ("altitude_min", "altitude_max", 1.0),
+               "speed": (None, "speed_max", 2.0)}
 
 
 class _OverBudget(Exception):
@@ -32,81 +60,332 @@ class _OverBudget(Exception):
 
 
 @dataclass(frozen=True)
-class Checks:
-    """Results of the verification of a cycle.
+class Check:
+    """One verification criterion.
 
     Attributes
     ----------
-    max_constraint_violation : float
-        Largest violation of any NLP constraint or bound (scaled units) [-].
-    max_tether_drift : float
-        max | |p| - l | over the trajectory [m].
-    max_tether_drift_relative : float
-        The same over the largest tether length [-].
-    max_orthonormality_drift : float
-        max |R^T R - I| over the trajectory [-].
-    max_interval_position_deviation : float
-        Largest distance between the collocated state and the re-simulation of each interval from
-        its collocated start, at the interval end [m].
-    max_interval_velocity_deviation : float
-        The same for the velocity [m/s].
-    max_interval_deviation_relative : float
-        Largest end-of-interval position deviation over the distance flown in that interval [-].
-    period_position_deviation : float
-        Distance between the collocated state and one open-loop re-simulation from x(0), at T or
-        where the re-simulation stopped [m] (reported, not a pass criterion: open-loop flight of
-        the aircraft may be unstable).
-    period_resimulated_time : float
-        How long that re-simulation stayed within a quarter tether length of the cycle [s].
-    resimulated_average_power : float
-        Average electrical power integrated along the per-interval re-simulations [W].
-    power_relative_deviation : float
-        |resimulated - collocated| / max(|collocated|, 1 kW) [-].
-    tolerance : float
-        Allowed power deviation [-].
+    name : str
+        What is checked, e.g. ``"power"``.
+    value : float
+        The measured value (NaN when it could not be measured) [unit].
+    limit : float
+        The largest value that passes [unit].
+    unit : str
+        Unit of value and limit.
     passed : bool
-        Every criterion met.
-    failures : tuple of str
-        What failed, in words.
-    closure : float
-        |p(T) - p(0)|, all three coordinates (eq. 24 ties p_x only through |p| = l) [m].
+        ``value <= limit``.
+    detail : str
+        The failure in words ("" when passed).
     """
 
-    max_constraint_violation: float
-    max_tether_drift: float
-    max_tether_drift_relative: float
-    max_orthonormality_drift: float
-    max_interval_position_deviation: float
-    max_interval_velocity_deviation: float
-    max_interval_deviation_relative: float
+    name: str
+    value: float
+    limit: float
+    unit: str
+    passed: bool
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class Checks:
+    """The verification of a cycle.
+
+    Attributes
+    ----------
+    items : tuple of Check
+        Every criterion, in order.
+    resimulated_average_power : float
+        Average electrical power integrated along the per-interval re-simulations [W].
+    period_position_deviation : float
+        Distance between the collocated state and one open-loop re-simulation of the whole period
+        from x(0), at T or where it stopped [m] (reported, not a criterion: the uncontrolled
+        aircraft may be unstable).
+    period_resimulated_time : float
+        How long that re-simulation stayed within a quarter tether length of the cycle [s].
+    """
+
+    items: tuple[Check, ...]
+    resimulated_average_power: float
     period_position_deviation: float
     period_resimulated_time: float
-    resimulated_average_power: float
-    power_relative_deviation: float
-    tolerance: float
-    passed: bool
-    failures: tuple[str, ...]
-    closure: float = math.nan          # absent from files written before awesopt 0.2
+
+    @property
+    def passed(self) -> bool:
+        """Every criterion met."""
+        return all(c.passed for c in self.items)
+
+    @property
+    def failures(self) -> tuple[str, ...]:
+        """What failed, in words."""
+        return tuple(c.detail for c in self.items if not c.passed)
+
+    def __getitem__(self, name: str) -> Check:
+        for c in self.items:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+    def value(self, name: str) -> float:
+        """The measured value of check ``name``."""
+        return self[name].value
 
     def to_dict(self) -> dict:
         out = asdict(self)
-        out["failures"] = list(self.failures)
+        out["items"] = [asdict(c) for c in self.items]
         return out
 
     @classmethod
     def from_dict(cls, data: dict) -> "Checks":
-        return cls(**{**data, "failures": tuple(data["failures"])})
+        return cls(**{**data, "items": tuple(Check(**c) for c in data["items"])})
 
 
-def power_ode(model: TetheredAircraft) -> ca.Function:
-    """(x, u, w) -> [xdot; P_e]: the ODE form with electrical power as a quadrature state."""
-    x = ca.SX.sym("x", len(model.states))
-    u = ca.SX.sym("u", len(model.controls))
-    w = ca.SX.sym("w")
-    lam = model.algebraic_solution(x, u, w)
-    y = model.output(x, lam, u, w)
-    return ca.Function("power_ode", [x, u, w], [ca.vertcat(model.ode(x, u, w),
-                                                         y[model.index("outputs", "power_electrical")])])
+@dataclass(frozen=True)
+class Collocated:
+    """What verification needs of a collocated cycle.
+
+    Attributes
+    ----------
+    wind_speed_reference : float
+        [m/s]
+    period : float
+        T [s].
+    mesh_states : ndarray, shape (N + 1, 24)
+        States at the interval boundaries t_0 = 0, ..., t_N = T.
+    controls : ndarray, shape (N, 4)
+        Piecewise-constant controls.
+    states : ndarray, shape (M, 24)
+        States at every point of the trajectory.
+    average_power : float
+        Collocated average electrical power [W].
+    """
+
+    wind_speed_reference: float
+    period: float
+    mesh_states: np.ndarray
+    controls: np.ndarray
+    states: np.ndarray
+    average_power: float
+
+
+def _check(name, value, limit, unit, detail) -> Check:
+    passed = bool(value <= limit)            # False for NaN
+    return Check(name, float(value), float(limit), unit, passed, "" if passed else detail)
+
+
+def project_to_rotation(R: np.ndarray) -> np.ndarray:
+    """The nearest rotation matrices (polar decomposition) to ``R``, shape (..., 3, 3)."""
+    U, _, Vt = np.linalg.svd(R)
+    return U @ Vt
+
+
+def rotation_angle(R0: np.ndarray, R1: np.ndarray) -> float:
+    """Angle of the rotation R0^T R1 between two rotation matrices [rad]."""
+    c = (np.trace(R0.T @ R1) - 1.0) / 2.0
+    return float(np.arccos(np.clip(c, -1.0, 1.0)))
+
+
+class Verifier:
+    """Verification of cycles of one model; its CasADi functions are built once.
+
+    Parameters
+    ----------
+    model : TetheredAircraft
+        The model the cycles were solved with (or, to test the checks, another one).
+    """
+
+    def __init__(self, model: TetheredAircraft):
+        self.model = model
+        x = ca.SX.sym("x", len(model.states))
+        u = ca.SX.sym("u", len(model.controls))
+        w = ca.SX.sym("w")
+        lam = model.algebraic_solution(x, u, w)
+        y = model.output(x, lam, u, w)
+        self.power_ode = ca.Function("power_ode", [x, u, w], [ca.vertcat(
+            model.ode(x, u, w), y[model.index("outputs", "power_electrical")])])
+        path = ca.vertcat(*[y[model.index("outputs", n)] for n in PATH_BOUNDS])
+        self.path_outputs = ca.Function("path_outputs", [x, u, w], [path])
+
+    # ------------------------------------------------------------------------------------------
+    def verify(self, cycle: Collocated, violation: float, tolerance: float) -> Checks:
+        """Every check of a collocated cycle.
+
+        Parameters
+        ----------
+        cycle : Collocated
+            The cycle.
+        violation : float
+            Largest constraint violation of the NLP solution [-].
+        tolerance : float
+            Allowed relative deviation of the re-simulated average power [-].
+        """
+        arcs = self._resimulate_intervals(cycle)
+        items = [
+            _check("constraint_violation", violation, MAX_CONSTRAINT_VIOLATION, "-",
+                   f"constraint violation {violation:.2e} above {MAX_CONSTRAINT_VIOLATION:.0e}"),
+            self._closure(cycle), self._attitude_closure(cycle), self._tether_drift(cycle),
+            self._orthonormality(cycle), arcs["finished"], arcs["position"], arcs["velocity"],
+            self._power(cycle, arcs["energy"], tolerance), self._path_bounds(cycle, arcs["samples"]),
+        ]
+        period_dev, held = self._resimulate_period(cycle)
+        return Checks(items=tuple(items), resimulated_average_power=arcs["energy"] / cycle.period,
+                      period_position_deviation=period_dev, period_resimulated_time=held)
+
+    # ---- the collocated trajectory -----------------------------------------------------------
+    @staticmethod
+    def _length(cycle: Collocated) -> float:
+        return float(np.max(cycle.states[:, 18]))
+
+    def _closure(self, cycle: Collocated) -> Check:
+        closure = float(np.linalg.norm(cycle.states[-1, 0:3] - cycle.states[0, 0:3]))
+        return _check("closure", closure / self._length(cycle), MAX_CLOSURE, "-",
+                      f"the path does not close: |p(T) - p(0)| = {closure:.3g} m")
+
+    def _attitude_closure(self, cycle: Collocated) -> Check:
+        R = project_to_rotation(cycle.states[[0, -1], 6:15].reshape(2, 3, 3))
+        angle = rotation_angle(R[0], R[1])
+        return _check("attitude_closure", angle, MAX_ATTITUDE_CLOSURE, "rad",
+                      f"the attitude does not close: R(T) is R(0) turned by {np.degrees(angle):.1f}"
+                      f" deg (above {np.degrees(MAX_ATTITUDE_CLOSURE):.2f} deg)")
+
+    def _tether_drift(self, cycle: Collocated) -> Check:
+        p = cycle.states[:, 0:3]
+        drift = float(np.max(np.abs(np.linalg.norm(p, axis=1) - cycle.states[:, 18])))
+        rel = drift / self._length(cycle)
+        return _check("tether_drift", rel, MAX_TETHER_DRIFT, "-",
+                      f"tether-constraint drift {drift:.3g} m is {100 * rel:.2f} % of the tether "
+                      f"length (above {100 * MAX_TETHER_DRIFT:.1f} %)")
+
+    def _orthonormality(self, cycle: Collocated) -> Check:
+        R = cycle.states[:, 6:15].reshape(-1, 3, 3)
+        drift = float(np.max(np.abs(np.einsum("kji,kjl->kil", R, R) - np.eye(3))))
+        return _check("orthonormality_drift", drift, MAX_ORTHONORMALITY_DRIFT, "-",
+                      f"orthonormality drift {drift:.3f} above {MAX_ORTHONORMALITY_DRIFT}: the grid "
+                      "is too coarse for the attitude dynamics")
+
+    # ---- re-simulation -----------------------------------------------------------------------
+    def _integrator(self, wind: float, h: float, budget: int):
+        """A one-interval integrator with a shared evaluation budget; None when it fails."""
+        evaluations = [0]
+
+        def rhs(_t, y, u):
+            evaluations[0] += 1
+            if evaluations[0] > budget:
+                raise _OverBudget
+            return np.asarray(self.power_ode(y[:-1], u, wind)).ravel()
+
+        def integrate(y0, u, dense=False):
+            try:
+                sol = solve_ivp(rhs, (0.0, h), y0, method="DOP853", rtol=1e-8, atol=1e-8,
+                                args=(u,), dense_output=dense)
+            except _OverBudget:
+                return None
+            return sol if sol.success else None
+
+        return integrate
+
+    def _resimulate_intervals(self, cycle: Collocated) -> dict:
+        """Each interval re-simulated from its collocated start with its control."""
+        N = cycle.controls.shape[0]
+        h = cycle.period / N
+        budget = RESIMULATION_BUDGET * N
+        integrate = self._integrator(cycle.wind_speed_reference, h, budget)
+        mesh = cycle.mesh_states
+        rel_pos, rel_vel, pos, vel, energy = 0.0, 0.0, 0.0, 0.0, 0.0
+        samples, unfinished = [], None
+        inner = np.linspace(0.0, h, PATH_SAMPLES + 1)[1:]
+        for k in range(N):
+            sol = integrate(np.append(mesh[k], 0.0), cycle.controls[k], dense=True)
+            if sol is None:
+                unfinished = k
+                rel_pos = rel_vel = pos = vel = energy = math.nan
+                samples = []
+                break
+            end = sol.y[:, -1]
+            miss = float(np.linalg.norm(end[0:3] - mesh[k + 1, 0:3]))
+            flown = float(np.sum(np.linalg.norm(np.diff(sol.y[0:3], axis=1), axis=0)))
+            miss_v = float(np.linalg.norm(end[3:6] - mesh[k + 1, 3:6]))
+            speed = float(np.linalg.norm(mesh[k + 1, 3:6]))
+            pos, vel = max(pos, miss), max(vel, miss_v)
+            rel_pos = max(rel_pos, miss / max(flown, 1.0))
+            rel_vel = max(rel_vel, miss_v / max(speed, 1.0))
+            energy += end[-1]
+            samples.append((sol.sol(inner)[:-1].T, cycle.controls[k]))
+        finished = _check(
+            "resimulation_finished", 0.0 if unfinished is None else 1.0, 0.0, "-",
+            f"the re-simulation of interval {unfinished} did not finish within {budget} "
+            "evaluations (stiff or diverging dynamics)")
+        position = _check(
+            "interval_position", rel_pos, MAX_INTERVAL_DEVIATION, "-",
+            f"re-simulated position deviates by {pos:.3g} m within one interval, "
+            f"{100 * rel_pos:.1f} % of the distance flown (above {100 * MAX_INTERVAL_DEVIATION:.0f}"
+            " %): the grid is too coarse or the dynamics differ")
+        velocity = _check(
+            "interval_velocity", rel_vel, MAX_INTERVAL_VELOCITY_DEVIATION, "-",
+            f"re-simulated velocity deviates by {vel:.3g} m/s at an interval end, "
+            f"{100 * rel_vel:.1f} % of the speed there (above "
+            f"{100 * MAX_INTERVAL_VELOCITY_DEVIATION:.0f} %)")
+        if unfinished is not None:          # reported once, by the finished check
+            position = Check(position.name, math.nan, position.limit, position.unit, True)
+            velocity = Check(velocity.name, math.nan, velocity.limit, velocity.unit, True)
+        return {"finished": finished, "position": position, "velocity": velocity,
+                "energy": energy, "samples": samples, "unfinished": unfinished}
+
+    def _power(self, cycle: Collocated, energy: float, tolerance: float) -> Check:
+        resim = energy / cycle.period
+        dev = abs(resim - cycle.average_power) / max(abs(cycle.average_power), 1000.0)
+        if math.isnan(dev):                 # the unfinished re-simulation is reported already
+            return Check("power", math.nan, tolerance, "-", True)
+        return _check("power", dev, tolerance, "-",
+                      f"re-simulated average power {resim:.0f} W deviates from the collocated "
+                      f"{cycle.average_power:.0f} W by {100 * dev:.2f} % (above "
+                      f"{100 * tolerance:.2f} %)")
+
+    def _path_bounds(self, cycle: Collocated, samples) -> Check:
+        """The envelope's path bounds along the re-simulated arcs, with R projected onto SO(3)
+        (a drifted R would misstate the airspeed and the angles). The value is the largest excess
+        beyond a bound over its allowance in :data:`PATH_BOUNDS` (passes up to 1)."""
+        if not samples:
+            return Check("path_bounds", math.nan, 1.0, "-", True)
+        env = self.model.system.envelope
+        states = np.vstack([s for s, _ in samples])
+        controls = np.vstack([np.tile(u, (len(s), 1)) for s, u in samples])
+        states[:, 6:15] = project_to_rotation(states[:, 6:15].reshape(-1, 3, 3)).reshape(-1, 9)
+        values = np.asarray(self.path_outputs.map(len(states))(
+            states.T, controls.T, cycle.wind_speed_reference))
+        worst, what = 0.0, ""
+        for row, (name, (lo_name, hi_name, allowance)) in zip(values, PATH_BOUNDS.items()):
+            sides = [("above", getattr(env, hi_name), row.max() - getattr(env, hi_name), row.max())]
+            if lo_name is not None:
+                lo = getattr(env, lo_name)
+                sides.append(("below", lo, lo - row.min(), row.min()))
+            for side, bound, excess, extreme in sides:
+                if excess / allowance > worst:
+                    worst = excess / allowance
+                    what = (f"{name} reaches {extreme:.4g}, {excess:.3g} {side} its bound {bound:.4g} "
+                            f"(allowed {allowance:g} between collocation points)")
+        return _check("path_bounds", worst, 1.0, "-",
+                      f"along the re-simulated arcs the {what}")
+
+    def _resimulate_period(self, cycle: Collocated) -> tuple[float, float]:
+        """One open-loop re-simulation of the whole period, stopped once it has clearly
+        diverged."""
+        N = cycle.controls.shape[0]
+        h = cycle.period / N
+        integrate = self._integrator(cycle.wind_speed_reference, h, RESIMULATION_BUDGET * N)
+        y = np.append(cycle.mesh_states[0], 0.0)
+        limit = 0.25 * self._length(cycle)
+        deviation, held = 0.0, 0.0
+        for k in range(N):
+            sol = integrate(y, cycle.controls[k])
+            if sol is None:
+                break
+            y = sol.y[:, -1]
+            deviation = float(np.linalg.norm(y[0:3] - cycle.mesh_states[k + 1, 0:3]))
+            if deviation > limit:
+                break
+            held = (k + 1) * h
+        return deviation, held
 
 
 def constraint_violation(g, lbg, ubg, w, lbx, ubx) -> float:
@@ -114,126 +393,3 @@ def constraint_violation(g, lbg, ubg, w, lbx, ubx) -> float:
     gv = np.maximum(np.maximum(lbg - g, g - ubg), 0.0)
     wv = np.maximum(np.maximum(lbx - w, w - ubx), 0.0)
     return float(max(gv.max(initial=0.0), wv.max(initial=0.0)))
-
-
-def verify(model: TetheredAircraft, wind_speed_reference: float, period: float,
-           mesh_states: np.ndarray, controls: np.ndarray, trajectory_states: np.ndarray,
-           average_power: float, violation: float, tolerance: float,
-           ode: ca.Function | None = None) -> Checks:
-    """Verify a collocated cycle.
-
-    Parameters
-    ----------
-    model : TetheredAircraft
-        The model the cycle was solved with.
-    wind_speed_reference : float
-        Wind speed [m/s].
-    period : float
-        Period T [s].
-    mesh_states : ndarray, shape (N + 1, 24)
-        Collocated states at the interval boundaries t_0 = 0, ..., t_N = T.
-    controls : ndarray, shape (N, 4)
-        Piecewise-constant controls.
-    trajectory_states : ndarray, shape (M, 24)
-        Collocated states at every point of the trajectory.
-    average_power : float
-        Collocated average electrical power [W].
-    violation : float
-        Largest constraint violation of the NLP solution [-].
-    tolerance : float
-        Allowed relative deviation of the re-simulated average power [-].
-    ode : casadi.Function, optional
-        :func:`power_ode` of the model, built once by the caller for repeated checks.
-    """
-    N = controls.shape[0]
-    h = period / N
-    f = ode if ode is not None else power_ode(model)
-
-    evaluations = [0]
-    budget = RESIMULATION_BUDGET * N
-
-    def rhs(_t, y, u):
-        evaluations[0] += 1
-        if evaluations[0] > budget:
-            raise _OverBudget
-        return np.asarray(f(y[:-1], u, wind_speed_reference)).ravel()
-
-    def integrate(y0, u):
-        """One interval; None if the integrator failed or ran out of its budget."""
-        try:
-            sol = solve_ivp(rhs, (0.0, h), y0, method="DOP853", rtol=1e-8, atol=1e-8, args=(u,))
-        except _OverBudget:
-            return None
-        return sol if sol.success else None
-
-    pos_dev, vel_dev, rel_dev, energy = 0.0, 0.0, 0.0, 0.0
-    unfinished = None
-    for k in range(N):
-        sol = integrate(np.append(mesh_states[k], 0.0), controls[k])
-        if sol is None:
-            unfinished = k
-            pos_dev = vel_dev = rel_dev = energy = math.nan
-            break
-        end = sol.y[:, -1]
-        miss = float(np.linalg.norm(end[0:3] - mesh_states[k + 1][0:3]))
-        flown = float(np.sum(np.linalg.norm(np.diff(sol.y[0:3], axis=1), axis=0)))
-        pos_dev = max(pos_dev, miss)
-        rel_dev = max(rel_dev, miss / max(flown, 1.0))
-        vel_dev = max(vel_dev, float(np.linalg.norm(end[3:6] - mesh_states[k + 1][3:6])))
-        energy += end[-1]
-    resim_power = energy / period
-
-    # one open-loop re-simulation of the whole period, stopped once it has clearly diverged
-    # (an uncontrolled aircraft may be unstable: this is reported, not a pass criterion)
-    y = np.append(mesh_states[0], 0.0)
-    limit = 0.25 * float(np.max(mesh_states[:, 18]))
-    period_dev, held = 0.0, 0.0
-    evaluations[0] = 0
-    for k in range(N):
-        sol = integrate(y, controls[k])
-        if sol is None:
-            break
-        y = sol.y[:, -1]
-        period_dev = float(np.linalg.norm(y[0:3] - mesh_states[k + 1][0:3]))
-        if period_dev > limit:
-            break
-        held = (k + 1) * h
-
-    p = trajectory_states[:, 0:3]
-    tether = float(np.max(np.abs(np.linalg.norm(p, axis=1) - trajectory_states[:, 18])))
-    tether_rel = tether / float(np.max(trajectory_states[:, 18]))
-    R = trajectory_states[:, 6:15].reshape(-1, 3, 3)
-    ortho = float(np.max(np.abs(np.einsum("kji,kjl->kil", R, R) - np.eye(3))))
-    closure = float(np.linalg.norm(p[-1] - p[0]))
-    power_dev = abs(resim_power - average_power) / max(abs(average_power), 1000.0)
-
-    failures = []
-    if unfinished is not None:
-        failures.append(f"the re-simulation of interval {unfinished} did not finish within "
-                        f"{budget} evaluations (stiff or diverging dynamics)")
-    if violation > MAX_CONSTRAINT_VIOLATION:
-        failures.append(f"constraint violation {violation:.2e} above {MAX_CONSTRAINT_VIOLATION:.0e}")
-    if closure > MAX_CLOSURE * float(np.max(trajectory_states[:, 18])):
-        failures.append(f"the path does not close: |p(T) - p(0)| = {closure:.3g} m")
-    if tether_rel > MAX_TETHER_DRIFT:
-        failures.append(f"tether-constraint drift {tether:.3g} m is {100 * tether_rel:.2f} % of the "
-                        f"tether length (above {100 * MAX_TETHER_DRIFT:.1f} %)")
-    if ortho > MAX_ORTHONORMALITY_DRIFT:
-        failures.append(f"orthonormality drift {ortho:.3f} above {MAX_ORTHONORMALITY_DRIFT}: "
-                        "the grid is too coarse for the attitude dynamics")
-    if rel_dev > MAX_INTERVAL_DEVIATION:   # False for NaN: an unfinished run is reported above
-        failures.append(f"re-simulated position deviates by {pos_dev:.3g} m within one interval, "
-                        f"{100 * rel_dev:.1f} % of the distance flown (above "
-                        f"{100 * MAX_INTERVAL_DEVIATION:.0f} %): the grid is too coarse")
-    if power_dev > tolerance:              # likewise
-        failures.append(f"re-simulated average power {resim_power:.0f} W deviates from the "
-                        f"collocated {average_power:.0f} W by {100 * power_dev:.1f} % "
-                        f"(above {100 * tolerance:.1f} %)")
-    return Checks(max_constraint_violation=violation, max_tether_drift=tether,
-                  max_tether_drift_relative=tether_rel, max_orthonormality_drift=ortho,
-                  max_interval_position_deviation=pos_dev, max_interval_velocity_deviation=vel_dev,
-                  max_interval_deviation_relative=rel_dev, period_position_deviation=period_dev,
-                  period_resimulated_time=held,
-                  resimulated_average_power=float(resim_power), power_relative_deviation=float(power_dev),
-                  tolerance=tolerance, passed=not failures, failures=tuple(failures),
-                  closure=closure)

@@ -7,11 +7,15 @@ exits with status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
+import tempfile
+import warnings
 from pathlib import Path
 
 from awesopt import config as cfg
+from awesopt.errors import AwesoptWarning, InputError
 
 
 #: Processes of a sweep: the two sides at once where there are two cores.
@@ -61,6 +65,30 @@ def _wind(value: str) -> float:
     return wind
 
 
+def _positive(value: str) -> float:
+    try:
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
+    if not (math.isfinite(number) and number > 0):
+        raise argparse.ArgumentTypeError(f"{value!r}: must be a finite number > 0")
+    return number
+
+
+def _output_folder(path: str) -> Path:
+    """The --out folder, created and proved writable before any work is done."""
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"--out {folder}: is a file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise UsageError(f"--out {folder}: cannot write there ({exc.strerror})") from None
+    return folder
+
+
 # ------------------------------------------------------------------------------------------------
 def _preset_list(args) -> None:
     for name in cfg.preset_names():
@@ -84,23 +112,24 @@ def _model_info(args) -> None:
 
 
 def _cycle(args) -> None:
-    from awesopt.cycle import NoCycleExists, solve_cycle
+    from awesopt.cycle import infeasibility, solve_cycle
     from awesopt.io import save_cycle, summary_table
 
     configuration = _numerics_configuration(args)
+    reason = infeasibility(configuration.system, args.wind)
+    if reason is not None:
+        raise SolveFailure(reason)
+    out = _output_folder(args.out)
     print(f"solving the power-optimal cycle of {configuration.name} at w_ref = {args.wind:g} m/s "
           f"({configuration.numerics.intervals} intervals, degree {configuration.numerics.degree})",
           file=sys.stderr)
-    try:
-        result = solve_cycle(configuration, args.wind)
-    except NoCycleExists as exc:
-        raise SolveFailure(str(exc)) from None
+    result = solve_cycle(configuration, args.wind)
     print(summary_table(result))
-    paths = list(save_cycle(result, args.out))
+    paths = list(save_cycle(result, out))
     if not args.no_plots:
         from awesopt.plots import save_cycle_figures
 
-        paths += save_cycle_figures(result, args.out)
+        paths += save_cycle_figures(result, out)
     print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     if not result.verified:
         raise SolveFailure(f"the cycle at {args.wind:g} m/s is {result.status}: {result.message}"
@@ -121,9 +150,9 @@ def _add_resource_options(parser: argparse.ArgumentParser, default_classes) -> N
     parser.add_argument("--measurement-height", type=float, default=None, metavar="H",
                         help="height of the measured wind speeds [m] (default: the reference height)")
     parser.add_argument("--column", metavar="NAME", help="wind-speed column of --wind-data")
-    parser.add_argument("--household-kwh", type=float, default=3500.0, metavar="E",
+    parser.add_argument("--household-kwh", type=_positive, default=3500.0, metavar="E",
                         help="consumption per household [kWh per year] (default 3500)")
-    parser.add_argument("--rated-power", type=float, metavar="P",
+    parser.add_argument("--rated-power", type=_positive, metavar="P",
                         help="P_max of the capacity factor [W] (default: the curve's maximum)")
 
 
@@ -145,20 +174,23 @@ def _resources(args, site, default_classes):
         resources.append(wr.from_measurements(args.wind_data, height, site, args.column))
     if not resources:
         raise UsageError("no wind resource: give --wind-class, --mean-wind, --weibull or --wind-data")
-    if not (args.household_kwh > 0):
-        raise UsageError(f"--household-kwh {args.household_kwh:g}: must be > 0")
     return resources
 
 
 def _wind_speeds(args):
     import numpy as np
 
+    from awesopt.power_curve import wind_speed_grid
+
     if args.wind_speeds is None:
         return None
     start, stop, step = args.wind_speeds
     if not (0 <= start <= stop and step > 0):
         raise UsageError(f"--wind-speeds {start:g} {stop:g} {step:g}: need 0 <= START <= STOP and STEP > 0")
-    return np.round(np.arange(start, stop + 1e-9, step), 6)
+    try:
+        return wind_speed_grid(np.arange(start, stop + 1e-9, step))
+    except InputError as exc:
+        raise UsageError(f"--wind-speeds {start:g} {stop:g} {step:g}: {exc}") from None
 
 
 def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
@@ -184,20 +216,22 @@ def _power_curve(args) -> None:
     from awesopt.power_curve import sweep, text_progress
 
     configuration = _numerics_configuration(args)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    curve = sweep(configuration, _wind_speeds(args), store=out / "points",
+    speeds = _wind_speeds(args)
+    out = _output_folder(args.out)
+    curve = sweep(configuration, speeds, store=out / "points",
                   progress=text_progress(sys.stderr), workers=args.workers)
     curve.to_csv(out / "power_curve.csv")
     if not args.no_plots:
-        from awesopt.plots import plot_power_curve
+        from awesopt.plots import save_power_curve_figure
 
-        ax = plot_power_curve(curve)
-        ax.figure.tight_layout()
-        ax.figure.savefig(out / "power_curve.png", dpi=120)
+        save_power_curve_figure(curve, out / "power_curve.png")
+    print(f"wrote {out / 'power_curve.csv'}", file=sys.stderr)
+    counts = curve.status_counts
+    if counts["verified"] == 0:
+        raise SolveFailure(f"no verified cycle at any of the {len(curve.points)} wind speeds; the "
+                           f"reasons are in {out / 'power_curve.csv'}")
     print(f"cut-in {curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
           f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s")
-    print(f"wrote {out / 'power_curve.csv'}", file=sys.stderr)
 
 
 def _aep(args) -> None:
@@ -205,23 +239,28 @@ def _aep(args) -> None:
     from awesopt.power_curve import read_power_curve
 
     configuration = _configuration(args)
-    w, p = read_power_curve(args.power_curve)
     resources = _resources(args, configuration.system.site, None)
+    w, p = read_power_curve(args.power_curve)
     _print_yields([energy_yield(w, p, r, args.rated_power, args.household_kwh * 3.6e6)
                    for r in resources])
 
 
 def _assess(args) -> None:
-    from awesopt.assessment import assess
+    from awesopt.assessment import AssessmentIncomplete, assess
     from awesopt.power_curve import text_progress
 
     configuration = _numerics_configuration(args)
     resources = _resources(args, configuration.system.site, ["I", "II"])
+    speeds = _wind_speeds(args)
+    out = _output_folder(args.out)
     print(f"assessing {configuration.name}: power curve, then AEP for "
           + "; ".join(r.name for r in resources), file=sys.stderr)
-    study = assess(configuration, resources, args.out, _wind_speeds(args),
-                   progress=text_progress(sys.stderr), rated_power=args.rated_power,
-                   household_energy=args.household_kwh * 3.6e6, workers=args.workers)
+    try:
+        study = assess(configuration, resources, out, speeds,
+                       progress=text_progress(sys.stderr), rated_power=args.rated_power,
+                       household_energy=args.household_kwh * 3.6e6, workers=args.workers)
+    except AssessmentIncomplete as exc:
+        raise SolveFailure(str(exc)) from None
     pc = study.power_curve
     print(f"cut-in {pc.cut_in:.2f} m/s, power at 10 m/s {study.summary()['power_at_10_m_s_W'] / 1e3:.2f} kW, "
           f"rated {pc.rated_power / 1e3:.2f} kW at {pc.rated_wind_speed:.1f} m/s, "
@@ -282,13 +321,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """awesopt's own warnings as one line each, ``awesopt: warning: ...``; others as usual."""
+    if issubclass(category, AwesoptWarning):
+        print(f"awesopt: warning: {message}", file=sys.stderr)
+    else:
+        _default_show_warning(message, category, filename, lineno, file, line)
+
+
+_default_show_warning = warnings.showwarning
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``awesopt`` command."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        warnings.simplefilter("always", AwesoptWarning)
+        return _run(args)
+
+
+def _run(args) -> int:
+    """Run a parsed command; map each kind of failure to its exit status and one line."""
     try:
         args.func(args)
-    except (cfg.ConfigError, UsageError) as exc:
+    except (InputError, UsageError) as exc:
         print(f"awesopt: error: {exc}", file=sys.stderr)
         return 2
     except SolveFailure as exc:
@@ -298,7 +356,6 @@ def main(argv: list[str] | None = None) -> int:
         print("awesopt: interrupted", file=sys.stderr)
         return 130
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

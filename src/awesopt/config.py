@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import tomllib
 import types
@@ -21,9 +22,7 @@ from typing import Any, Literal, Union
 
 import tomli_w
 
-
-class ConfigError(ValueError):
-    """An invalid configuration value, naming the field, the value and what is allowed."""
+from awesopt.errors import ConfigError, read_user_text
 
 
 def _q(unit: str, doc: str, *, gt: float | None = None, ge: float | None = None,
@@ -289,6 +288,12 @@ class Envelope(_Validated):
     period_min: float = _q("s", "cycle period, lower bound", gt=0)
     period_max: float = _q("s", "cycle period, upper bound", gt=0)
 
+    def _check(self) -> None:
+        if not self.tether_length_max > self.altitude_min:
+            raise ConfigError(f"tether_length_max = {self.tether_length_max!r} [m] must be above "
+                              f"altitude_min = {self.altitude_min!r} [m]: a tether that short cannot "
+                              "reach the lowest allowed altitude, so no cycle exists")
+
 
 @dataclass(frozen=True)
 class Site(_Validated):
@@ -356,7 +361,35 @@ class Numerics(_Validated):
     linear_solver: Literal["mumps", "spral", "ma27", "ma57", "ma86", "ma97"] = field(
         default="mumps", metadata={"unit": "-"})
     check_tolerance: float = _q("-", "allowed relative deviation of the re-simulated average power",
-                                gt=0, default=2e-2)
+                                gt=0, default=5e-3)
+
+    def _check(self) -> None:
+        reason = linear_solver_unavailable(self.linear_solver)
+        if reason is not None:
+            raise ConfigError(f"linear_solver = {self.linear_solver!r}: {reason}; 'mumps' and "
+                              "'spral' come with CasADi")
+
+
+@functools.cache
+def linear_solver_unavailable(name: str) -> str | None:
+    """Why IPOPT cannot use the linear solver ``name`` here, or None if it can.
+
+    MUMPS and SPRAL ship with CasADi's IPOPT; the HSL solvers (ma27, ma57, ...) need a separately
+    installed HSL library. A tiny problem is solved once per name to find out (about 10 ms).
+    """
+    if name == "mumps":
+        return None
+    import casadi as ca
+
+    x = ca.SX.sym("x")
+    probe = ca.nlpsol("linear_solver_probe", "ipopt", {"x": x, "f": (x - 1.0) ** 2},
+                      {"ipopt.linear_solver": name, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                       "print_time": False})
+    probe(x0=0.0)
+    if probe.stats()["success"]:
+        return None
+    return (f"IPOPT cannot load it ({probe.stats()['return_status']}): the HSL library "
+            "(libhsl) is not installed where IPOPT looks for it")
 
 
 # --------------------------------------------------------------------------------------------
@@ -498,11 +531,7 @@ def loads(text: str, source: str = "<string>") -> Configuration:
 
 def load(path: str | Path) -> Configuration:
     """Load a configuration from a TOML file (see :func:`loads`)."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read the file ({exc.strerror})") from None
+    text = read_user_text(path, "the configuration", ConfigError)
     return loads(text, source=str(path))
 
 
@@ -528,7 +557,9 @@ def dumps(config: Configuration) -> str:
 
 def dump(config: Configuration, path: str | Path) -> None:
     """Write a configuration to a TOML file."""
-    Path(path).write_text(dumps(config))
+    from awesopt.io import write_atomically
+
+    write_atomically(path, dumps(config))
 
 
 def replace(config: Configuration, **sections: dict) -> Configuration:

@@ -145,7 +145,7 @@ class CycleSolver:
         self.ocp = PeriodicOCP(self.model, self.numerics)
         points = self.numerics.intervals * self.numerics.degree + 1
         self._outputs_on_grid = self.model.output.map(points)
-        self._power_ode = checks_module.power_ode(self.model)
+        self.verifier = checks_module.Verifier(self.model)
         self.build_time = time.perf_counter() - start
         self._built_reported = False
 
@@ -262,9 +262,9 @@ class CycleSolver:
             violation = checks_module.constraint_violation(sol["g"], ocp.lbg, ocp.ubg, sol["w"],
                                                            *ocp.variable_bounds(0.0))
             mesh = np.column_stack([xs[:, 0], xs[:, d::d]]).T                    # (N + 1, 24)
-            checks = checks_module.verify(model, wind, period, mesh, blocks["U"].T, xs.T,
-                                          summary["average_power_electrical"], violation,
-                                          n.check_tolerance, self._power_ode)
+            collocated = checks_module.Collocated(wind, period, mesh, blocks["U"].T, xs.T,
+                                                  summary["average_power_electrical"])
+            checks = self.verifier.verify(collocated, violation, n.check_tolerance)
             status = "verified" if checks.passed else "unverified"
         else:
             status = "failed"

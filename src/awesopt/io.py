@@ -3,8 +3,12 @@ names; power curves as CSV and awesIO YAML."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io as _io
 import json
+import os
+import tempfile
 from dataclasses import asdict
 from pathlib import Path
 
@@ -40,31 +44,61 @@ def cycle_to_dict(result: CycleResult) -> dict:
     return doc
 
 
-def save_cycle(result: CycleResult, directory: str | Path) -> tuple[Path, Path]:
-    """Write ``cycle.json`` and ``trajectory.csv`` into ``directory`` (created if needed)."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    json_path = directory / CYCLE_JSON
-    json_path.write_text(json.dumps(cycle_to_dict(result), indent=2) + "\n")
+def write_atomically(path: str | Path, content: str | bytes) -> Path:
+    """Write a file so that no reader, and no crash, ever sees it half-written.
+
+    The content goes to a temporary file with a unique name in the same folder, is flushed and
+    fsynced, then replaces ``path`` in one ``os.replace``; two writers of the same path never
+    share a temporary file, and the last replace wins whole.
+    """
+    path = Path(path)
+    data = content.encode("utf-8") if isinstance(content, str) else content
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def cycle_texts(result: CycleResult) -> tuple[str, str]:
+    """The two files of a cycle as text: the JSON document and the trajectory CSV."""
     columns = [("time", result.time)]
     columns += [(n, result.states[n]) for n in STATES]
     columns += [(n, result.algebraic[n]) for n in ALGEBRAIC]
     columns += [(n, result.controls[n]) for n in CONTROLS]
     columns += [(n, result.outputs[n]) for n in OUTPUTS]
-    csv_path = directory / TRAJECTORY_CSV
-    with csv_path.open("w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow([column_name(n) for n, _ in columns])
-        for row in zip(*[values for _, values in columns]):
-            writer.writerow([repr(float(v)) for v in row])
-    return json_path, csv_path
+    table = _io.StringIO(newline="")
+    writer = csv.writer(table)
+    writer.writerow([column_name(n) for n, _ in columns])
+    for row in zip(*[values for _, values in columns]):
+        writer.writerow([repr(float(v)) for v in row])
+    return json.dumps(cycle_to_dict(result), indent=2) + "\n", table.getvalue()
 
 
-def load_cycle(directory: str | Path) -> CycleResult:
-    """Load a cycle written by :func:`save_cycle`."""
+def save_cycle(result: CycleResult, directory: str | Path) -> tuple[Path, Path]:
+    """Write ``cycle.json`` and ``trajectory.csv`` into ``directory`` (created if needed), each
+    atomically."""
     directory = Path(directory)
-    doc = json.loads((directory / CYCLE_JSON).read_text())
-    with (directory / TRAJECTORY_CSV).open() as fh:
+    directory.mkdir(parents=True, exist_ok=True)
+    document, trajectory = cycle_texts(result)
+    return (write_atomically(directory / CYCLE_JSON, document),
+            write_atomically(directory / TRAJECTORY_CSV, trajectory))
+
+
+def load_cycle(directory: str | Path, cycle_file: str = CYCLE_JSON,
+               trajectory_file: str = TRAJECTORY_CSV) -> CycleResult:
+    """Load a cycle written by :func:`save_cycle` (or stored under other file names)."""
+    directory = Path(directory)
+    doc = json.loads((directory / cycle_file).read_text())
+    with (directory / trajectory_file).open(newline="") as fh:
         rows = list(csv.reader(fh))
     header, data = rows[0], np.array(rows[1:], dtype=float)
     column = {name: data[:, i] for i, name in enumerate(header)}
@@ -107,8 +141,9 @@ def summary_table(result: CycleResult) -> str:
         c = result.checks
         lines.append(f"checks                            {'passed' if c.passed else 'FAILED'}: "
                      f"re-simulated power {c.resimulated_average_power / 1e3:.2f} kW "
-                     f"({100 * c.power_relative_deviation:.2f} %), tether drift "
-                     f"{c.max_tether_drift:.3f} m, attitude drift {c.max_orthonormality_drift:.3f}")
+                     f"({100 * c.value('power'):.2f} %), interval position "
+                     f"{100 * c.value('interval_position'):.2f} %, path bounds "
+                     f"{c.value('path_bounds'):.2f} of their allowance")
         lines.extend(f"  failed: {f}" for f in c.failures)
     return "\n".join(lines)
 

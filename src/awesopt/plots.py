@@ -5,6 +5,7 @@ Labels come from the unit registry; values are converted to kW, kN or deg only h
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,15 @@ def _pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _save(figure, path, **options) -> Path:
+    """Save a figure atomically (rendered in memory, then written in one replace)."""
+    from awesopt.io import write_atomically
+
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format=Path(path).suffix.lstrip(".") or "png", **options)
+    return write_atomically(path, buffer.getvalue())
 
 
 #: Display conversions: quantity -> (factor, unit shown).
@@ -93,12 +103,12 @@ def save_cycle_figures(result, directory) -> list[Path]:
     paths = []
     ax = plot_path(result)
     paths.append(directory / "path.png")
-    ax.figure.savefig(paths[-1], dpi=120, bbox_inches="tight")
+    _save(ax.figure, paths[-1], dpi=120, bbox_inches="tight")
     plt.close(ax.figure)
     axes = plot_timeseries(result)
     paths.append(directory / "timeseries.png")
     axes[0].figure.tight_layout()
-    axes[0].figure.savefig(paths[-1], dpi=120)
+    _save(axes[0].figure, paths[-1], dpi=120)
     plt.close(axes[0].figure)
     return paths
 
@@ -166,17 +176,31 @@ def plot_energy_per_bin(power_curve, resources, ax=None):
 
 
 def save_assessment_figure(study, path) -> Path:
-    """The three panels of Fig. 8: power curve, wind densities, annual energy per bin."""
+    """The three panels of Fig. 8: power curve, wind densities, annual energy per bin (the power
+    curve alone, with the status of each point, when there is no energy yield)."""
     plt = _pyplot()
-    fig, axes = plt.subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
-    resources = [y.resource for y in study.yields]
-    plot_power_curve(study.power_curve, axes[0])
-    plot_wind_densities(resources, axes[0].get_xlim()[1], axes[1])
-    plot_energy_per_bin(study.power_curve, resources, axes[2])
-    for ax in axes[:-1]:
-        ax.set_xlabel("")
+    if not study.yields:
+        fig, ax = plt.subplots(figsize=(7.5, 3.5))
+        plot_power_curve(study.power_curve, ax)
+    else:
+        fig, axes = plt.subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
+        resources = [y.resource for y in study.yields]
+        plot_power_curve(study.power_curve, axes[0])
+        plot_wind_densities(resources, axes[0].get_xlim()[1], axes[1])
+        plot_energy_per_bin(study.power_curve, resources, axes[2])
+        for ax in axes[:-1]:
+            ax.set_xlabel("")
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
+    _save(fig, path, dpi=120)
     plt.close(fig)
-    return path
+    return Path(path)
+
+
+def save_power_curve_figure(power_curve, path) -> Path:
+    """The power curve alone, with the reference paper's beside it."""
+    plt = _pyplot()
+    ax = plot_power_curve(power_curve)
+    ax.figure.tight_layout()
+    _save(ax.figure, path, dpi=120)
+    plt.close(ax.figure)
+    return Path(path)

@@ -21,25 +21,27 @@ under a fingerprint of every input, so a rerun resumes and other inputs never re
 
 from __future__ import annotations
 
+import contextlib
 import csv
-import hashlib
-import json
+import io
 import math
 import multiprocessing
 import os
 import queue
 import tempfile
 import time
-from dataclasses import asdict, dataclass, field
+import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
-from awesopt import __version__
-from awesopt.config import Configuration, dumps
+from awesopt.config import Configuration
 from awesopt.cycle import SUMMARY, CycleResult, CycleSolver, infeasibility
-from awesopt.io import load_cycle, save_cycle
+from awesopt.errors import AwesoptWarning, DataError, InputError, read_user_text
+from awesopt.io import write_atomically
+from awesopt.store import WIND_SPEED_DECIMALS, PointStore, fingerprint
 from awesopt.units import column_name
 
 #: After this many consecutive wind speeds without a verified cycle, a sweep direction stops; the
@@ -173,58 +175,111 @@ class PowerCurve:
 
     def to_csv(self, path: str | Path) -> Path:
         """One row per wind speed: status, powers, period, reel-out/in, tension, tether range."""
-        path = Path(path)
-        with path.open("w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow([column_name("wind_speed_reference"), "status"]
-                            + [column_name(c) for c in self.COLUMNS]
-                            + ["iterations", "solve_time_s", "source", "reason"])
-            for p in self.points:
-                writer.writerow([p.wind_speed_reference, p.status]
-                                + [repr(float(p.summary.get(c, math.nan))) for c in self.COLUMNS]
-                                + [p.iterations, f"{p.seconds:.3f}", p.source, p.reason])
-        return path
+        table = io.StringIO(newline="")
+        writer = csv.writer(table)
+        writer.writerow([column_name("wind_speed_reference"), "status"]
+                        + [column_name(c) for c in self.COLUMNS]
+                        + ["iterations", "solve_time_s", "source", "reason"])
+        for p in self.points:
+            writer.writerow([p.wind_speed_reference, p.status]
+                            + [repr(float(p.summary.get(c, math.nan))) for c in self.COLUMNS]
+                            + [p.iterations, f"{p.seconds:.3f}", p.source, p.reason])
+        return write_atomically(path, table.getvalue())
+
+
+#: Units a power column may declare (suffix ``_W``, ``_kW``, ``_MW`` or ``[kW]``...) -> factor to W.
+POWER_UNITS = {"W": 1.0, "kW": 1e3, "MW": 1e6}
+#: Spellings of m/s a wind-speed column may declare.
+WIND_UNITS = ("m_s", "m/s", "mps")
+#: A power curve whose largest |P| in W lies outside this range gets a warning: its declared unit
+#: is probably wrong (a kW curve under _W, say) [W].
+PLAUSIBLE_POWER = (100.0, 2e10)
+
+
+def _declared_unit(name: str) -> str | None:
+    """The unit a column name declares: ``power_kW`` -> ``kW``, ``power [kW]`` -> ``kW``."""
+    name = name.strip()
+    if name.endswith("]") and "[" in name:
+        return name[name.rindex("[") + 1:-1].strip()
+    for unit in (*WIND_UNITS, *POWER_UNITS):
+        if name.endswith("_" + unit):
+            return unit
+    return None
 
 
 def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Wind speeds [m/s] and power [W] from a CSV power curve.
 
-    Either awesopt's own ``power_curve.csv`` (verified rows only) or any two-column curve, e.g. a
-    wind turbine's, whose power column names its unit: ``..._W``, ``..._kW`` or ``..._MW``.
-    Lines starting with ``#`` are comments.
-    """
-    from awesopt.config import ConfigError
+    Either awesopt's own ``power_curve.csv`` (verified rows only) or any curve, e.g. a wind
+    turbine's, whose first two columns are the wind speed and the power, each naming its unit in
+    the header: ``wind_m_s`` (or ``[m/s]``, ``_mps``) and ``power_W``, ``_kW`` or ``_MW`` (or
+    ``[kW]``...). Lines starting with ``#`` are comments.
 
+    Raises
+    ------
+    DataError
+        Unreadable or non-UTF-8 file, a header without units, a row that is not numbers, a
+        non-finite or negative wind speed, non-finite power, wind speeds that do not increase
+        strictly, or fewer than two usable rows.
+
+    Warns
+    -----
+    AwesoptWarning
+        When the largest |P| does not fit the declared unit (outside :data:`PLAUSIBLE_POWER`).
+    """
     path = Path(path)
-    try:
-        lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read the power curve ({exc.strerror})") from None
-    rows = list(csv.reader(lines))
-    if len(rows) < 3:
-        raise ConfigError(f"{path}: a power curve needs a header and at least two rows")
-    header = [h.strip() for h in rows[0]]
+    text = read_user_text(path, "the power curve", DataError)
+    numbered = [(n, ln) for n, ln in enumerate(text.splitlines(), 1)
+                if ln.strip() and not ln.lstrip().startswith("#")]
+    if not numbered:
+        raise DataError(f"{path}: no header and no rows; expected a wind-speed and a power column")
+    header = [h.strip() for h in next(csv.reader([numbered[0][1]]))]
+    rows = [(n, next(csv.reader([ln]))) for n, ln in numbered[1:]]
     own_w, own_p = column_name("wind_speed_reference"), column_name("average_power_electrical")
-    try:
-        if own_w in header and own_p in header:
-            iw, ip, ist = header.index(own_w), header.index(own_p), header.index("status")
-            data = [(float(r[iw]), float(r[ip])) for r in rows[1:] if r[ist] == "verified"]
-            scale = 1.0
-        else:
-            if len(header) < 2:
-                raise ConfigError(f"{path}: expected two columns, wind speed [m/s] and power")
-            unit = header[1].rsplit("_", 1)[-1]
-            scales = {"W": 1.0, "kW": 1e3, "MW": 1e6}
-            if unit not in scales:
-                raise ConfigError(f"{path}: the power column {header[1]!r} must name its unit as a "
-                                  "suffix _W, _kW or _MW")
-            scale = scales[unit]
-            data = [(float(r[0]), float(r[1])) for r in rows[1:]]
-    except (ValueError, IndexError):
-        raise ConfigError(f"{path}: every row must hold numbers in the wind-speed and power "
-                          "columns") from None
+    if own_w in header and own_p in header and "status" in header:
+        iw, ip, ist = header.index(own_w), header.index(own_p), header.index("status")
+        body = [(n, r) for n, r in rows if len(r) > ist and r[ist] == "verified"]
+        scale, what = 1.0, "verified rows"
+    else:
+        if len(header) < 2:
+            raise DataError(f"{path}: expected two columns, wind speed [m/s] and power [W, kW or MW]")
+        iw, ip = 0, 1
+        if _declared_unit(header[0]) not in WIND_UNITS:
+            raise DataError(f"{path}: the wind-speed column {header[0]!r} must name its unit, "
+                            "e.g. wind_speed_m_s or 'wind speed [m/s]'")
+        unit = _declared_unit(header[1])
+        if unit not in POWER_UNITS:
+            raise DataError(f"{path}: the power column {header[1]!r} must name its unit as a "
+                            "suffix _W, _kW or _MW (or [W], [kW], [MW])")
+        body, scale, what = rows, POWER_UNITS[unit], "rows"
+    data, lines = [], []
+    for line, row in body:
+        try:
+            w, p = float(row[iw]), float(row[ip])
+        except (ValueError, IndexError):
+            raise DataError(f"{path}: line {line} is not numbers in the columns "
+                            f"{header[iw]!r} and {header[ip]!r}: {','.join(row)!r}") from None
+        if not (math.isfinite(w) and w >= 0):
+            raise DataError(f"{path}: line {line}: wind speed {w!r} must be a finite number >= 0")
+        if not math.isfinite(p):
+            raise DataError(f"{path}: line {line}: power {p!r} is not a finite number")
+        data.append((w, p * scale))
+        lines.append(line)
+    if len(data) < 2:
+        raise DataError(f"{path}: {len(data)} {what}; a power curve needs at least two")
     w, p = np.array(data).T
-    return w, p * scale
+    steps = np.flatnonzero(np.diff(w) <= 0)
+    if steps.size:
+        i = int(steps[0])
+        kind = "repeats" if w[i + 1] == w[i] else "is below"
+        raise DataError(f"{path}: wind speeds must increase strictly: {w[i + 1]:g} m/s {kind} "
+                        f"{w[i]:g} m/s (lines {lines[i]} and {lines[i + 1]})")
+    peak = float(np.max(np.abs(p)))
+    if not (PLAUSIBLE_POWER[0] <= peak <= PLAUSIBLE_POWER[1]):
+        warnings.warn(f"{path}: column {header[ip]!r}: the largest |power| is {peak:.4g} W, "
+                      f"outside {PLAUSIBLE_POWER[0]:g} W to {PLAUSIBLE_POWER[1]:.0e} W for a "
+                      "power curve: is the unit in the header right?", AwesoptWarning, stacklevel=2)
+    return w, p
 
 
 # --------------------------------------------------------------------------------------------
@@ -233,7 +288,36 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 def default_wind_speeds() -> np.ndarray:
     """1 to 25 m/s in steps of 0.5 m/s (49 speeds)."""
-    return np.round(np.arange(1.0, 25.0 + 1e-9, 0.5), 6)
+    return wind_speed_grid(np.arange(1.0, 25.0 + 1e-9, 0.5))
+
+
+def wind_speed_grid(speeds) -> np.ndarray:
+    """The sorted wind speeds of a sweep [m/s], each rounded to 0.01 m/s, the resolution at which
+    points are stored (:data:`awesopt.store.WIND_SPEED_DECIMALS`).
+
+    Raises
+    ------
+    InputError
+        For an empty list, a speed that is not a finite number >= 0, or two speeds that round to
+        the same 0.01 m/s (e.g. 22.005 and 22.01).
+    """
+    try:
+        raw = np.asarray(speeds, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"wind speeds {speeds!r}: expected a list of numbers [m/s]") from None
+    if raw.ndim != 1 or raw.size == 0:
+        raise InputError("wind speeds: expected a non-empty list of numbers [m/s]")
+    bad = raw[~(np.isfinite(raw) & (raw >= 0))]
+    if bad.size:
+        raise InputError(f"wind speed {bad[0]!r}: must be a finite number >= 0 [m/s]")
+    rounded = np.round(raw, WIND_SPEED_DECIMALS)
+    order = np.argsort(rounded, kind="stable")
+    for a, b in zip(order[:-1], order[1:]):
+        if rounded[a] == rounded[b] and raw[a] != raw[b]:
+            raise InputError(f"wind speeds {raw[a]:g} and {raw[b]:g} m/s both round to "
+                             f"{rounded[a]:.{WIND_SPEED_DECIMALS}f} m/s, the resolution of the "
+                             "power curve: space them at least 0.01 m/s apart")
+    return np.unique(rounded)
 
 
 def default_guard_speeds(speeds) -> list[float]:
@@ -244,62 +328,6 @@ def default_guard_speeds(speeds) -> list[float]:
     continuation.
     """
     return [float(w) for w in speeds if 2.5 <= w <= 20.0 and abs(w / 2.5 - round(w / 2.5)) < 1e-9]
-
-
-def fingerprint(configuration: Configuration, wind_speeds, guard_speeds, start) -> str:
-    """Hash of every input of a sweep: configuration (system and numerics), speeds, plan, version."""
-    text = json.dumps({"configuration": dumps(configuration), "wind_speeds": list(map(float, wind_speeds)),
-                       "guard": list(map(float, guard_speeds)), "start": float(start),
-                       "version": __version__}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def _write_json_atomically(path: Path, data) -> None:
-    """Write JSON through a temporary file, so a reader never sees a half-written one."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    os.replace(tmp, path)
-
-
-class PointStore:
-    """A folder of solved points for one fingerprint: ``DIR/<fingerprint[:16]>/w_XX.XX/``."""
-
-    def __init__(self, directory: str | Path, key: str):
-        self.root = Path(directory) / key[:16]
-        self.root.mkdir(parents=True, exist_ok=True)
-        manifest = self.root / "inputs.json"
-        if not manifest.exists():
-            manifest.write_text(json.dumps({"fingerprint": key, "awesopt_version": __version__}) + "\n")
-
-    def _dir(self, wind: float) -> Path:
-        return self.root / f"w_{wind:06.2f}"
-
-    def load(self, wind: float) -> tuple[PowerCurvePoint, CycleResult | None] | None:
-        path = self._dir(wind) / "point.json"
-        if not path.exists():
-            return None
-        point = PowerCurvePoint(**json.loads(path.read_text()))
-        cycle = load_cycle(self._dir(wind)) if point.status in ("verified", "unverified") else None
-        return point, cycle
-
-    def tried(self, wind: float, attempt: str) -> bool:
-        """Whether ``attempt`` (a re-solve that did not improve the point) was made before."""
-        path = self._dir(wind) / "attempts.json"
-        return path.exists() and attempt in json.loads(path.read_text())
-
-    def record_attempt(self, wind: float, attempt: str) -> None:
-        """Remember a re-solve that did not improve the point, so a resume does not repeat it."""
-        path = self._dir(wind) / "attempts.json"
-        attempts = json.loads(path.read_text()) if path.exists() else []
-        _write_json_atomically(path, attempts + [attempt])
-
-    def save(self, point: PowerCurvePoint, cycle: CycleResult | None) -> None:
-        """Write a point; ``point.json`` last, atomically, so a half-written point is never read."""
-        d = self._dir(point.wind_speed_reference)
-        d.mkdir(exist_ok=True)
-        if cycle is not None:
-            save_cycle(cycle, d)
-        _write_json_atomically(d / "point.json", asdict(point))
 
 
 def _classify(result: CycleResult) -> tuple[str, str]:
@@ -357,10 +385,7 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     -------
     PowerCurve
     """
-    speeds = default_wind_speeds() if wind_speeds is None else np.asarray(wind_speeds, dtype=float)
-    if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds)) or np.any(speeds < 0):
-        raise ValueError("wind speeds must be a non-empty list of finite numbers >= 0 [m/s]")
-    speeds = np.unique(np.round(speeds, 6))
+    speeds = default_wind_speeds() if wind_speeds is None else wind_speed_grid(wind_speeds)
     if workers not in (1, 2):
         raise ValueError(f"workers = {workers!r}: must be 1 or 2")
     parallel = workers == 2 and "fork" in multiprocessing.get_all_start_methods()
@@ -370,10 +395,25 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         store = scratch.name
     if guard_speeds is None:
         guard_speeds = default_guard_speeds(speeds)
-    guard = {float(w) for w in guard_speeds}
+    guard = {float(w) for w in wind_speed_grid(guard_speeds)} if len(guard_speeds) else set()
     first = float(speeds[np.argmin(np.abs(speeds - start))])
-    key = fingerprint(configuration, speeds, sorted(guard), first)
-    points_store = PointStore(store, key) if store is not None else None
+    plan = {"wind_speeds": speeds.tolist(), "guard": sorted(guard), "start": first,
+            "give_up_after": GIVE_UP_AFTER, "improvement": IMPROVEMENT}
+    key = fingerprint(configuration, plan)
+    points_store = PointStore(store, key, PowerCurvePoint, plan) if store is not None else None
+    try:
+        with points_store if points_store is not None else contextlib.nullcontext():
+            curve = _sweep(configuration, speeds, guard, first, points_store, progress, solver,
+                           parallel)
+    finally:
+        if scratch is not None:
+            scratch.cleanup()
+    curve.fingerprint = key
+    return curve
+
+
+def _sweep(configuration, speeds, guard, first, points_store, progress, solver, parallel):
+    """The sweep itself, with the store (if any) locked by this process."""
     solver = solver or CycleSolver(configuration)
 
     done: dict[float, PowerCurvePoint] = {}
@@ -388,6 +428,8 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         if points_store is not None and not resumed:
             points_store.save(point, cycle)
         if outbox:
+            if not multiprocessing.parent_process().is_alive():
+                os._exit(1)   # the sweep's main process was killed: stop, this point is saved
             outbox[0].put((point, resumed))
         elif progress is not None:
             progress(len(done), total, point, resumed)
@@ -486,9 +528,11 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     sides = [side for side in (speeds[speeds > first], speeds[speeds < first][::-1]) if side.size]
     if parallel:
         _walk_in_parallel(walk, sides, outbox, done, total, progress)
-        for w in speeds:
-            if done[float(w)].verified and float(w) not in cycles:
-                cycles[float(w)] = points_store.load(float(w))[1]
+        for w in map(float, speeds):
+            if done[w].verified and w not in cycles:
+                saved = points_store.load(w)
+                if saved is not None and saved[1] is not None:
+                    cycles[w] = saved[1]
     else:
         for side in sides:
             walk(side)
@@ -499,9 +543,7 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
             carry_back(near, [first])
             if other is not side and "carried back" in done[first].source:
                 carry_back(first, other)
-    if scratch is not None:
-        scratch.cleanup()
-    return PowerCurve([done[float(w)] for w in speeds], fingerprint=key,
+    return PowerCurve([done[float(w)] for w in speeds],
                       meta={"numerics": {"intervals": solver.numerics.intervals,
                                          "degree": solver.numerics.degree}})
 

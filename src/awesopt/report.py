@@ -19,8 +19,13 @@ def _fmt(value, digits=2):
         else f"{value:.{digits}f}"
 
 
-def write_report(study: Assessment, path: str | Path, figure: str | Path) -> Path:
-    """Write ``report.html`` with the figure embedded (a single file to send to anybody)."""
+def write_report(study: Assessment, path: str | Path, figure: str | Path,
+                 problem: str | None = None) -> Path:
+    """Write ``report.html`` with the figure embedded (a single file to send to anybody);
+    ``problem`` says why there is no energy yield, if there is none."""
+    from awesopt.aep import HOUSEHOLD_ENERGY
+    from awesopt.io import write_atomically
+
     cfg, pc = study.configuration, study.power_curve
     s = study.summary()
     env, site, gs = cfg.system.envelope, cfg.system.site, cfg.system.ground_station
@@ -36,10 +41,13 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path) -> Pat
         f"<td>{p.iterations}</td><td>{html.escape(p.source)}</td>"
         f"<td style=\"text-align:left\">{html.escape(p.reason)}</td></tr>" for p in pc.points)
     counts = ", ".join(f"{v} {k}" for k, v in s["points"].items())
+    household = study.yields[0].household_energy if study.yields else HOUSEHOLD_ENERGY
+    notice = (f'<p class="bad"><b>No energy yield:</b> {html.escape(problem)}</p>' if problem
+              else "")
     text = f"""<!DOCTYPE html><html><head><meta charset="utf-8">
 <title>awesopt assessment: {html.escape(cfg.name)}</title><style>{_STYLE}</style></head><body>
 <h1>Viability assessment: {html.escape(cfg.name)}</h1>
-<p>{html.escape(cfg.description)}. awesopt {s['awesopt_version']}.</p>
+<p>{html.escape(cfg.description)}. awesopt {s['awesopt_version']}.</p>{notice}
 <h2>Summary</h2>
 <table><tr><th>quantity</th><th>value</th></tr>
 <tr><td>net cut-in wind speed (10 m)</td><td>{_fmt(pc.cut_in)} m/s</td></tr>
@@ -67,12 +75,10 @@ period {env.period_min:g} to {env.period_max:g} s.</li>
 <li>AEP = 8760 h &times; &int; P(w) f(w) dw, exact for the piecewise-linear curve through the verified
 points; negative power counts; zero below the first point and beyond the last (cut-out). Capacity
 factor c<sub>f</sub> = AEP / (8760 h P<sub>max</sub>); households at
-{study.yields[0].household_energy / 3.6e6:g} kWh per year.</li></ul>
+{household / 3.6e6:g} kWh per year.</li></ul>
 <h2>Points</h2>
 <table><tr><th>w<sub>ref</sub> [m/s]</th><th>status</th><th>P [kW]</th><th>T [s]</th>
 <th>max tension [kN]</th><th>iterations</th><th>source</th><th>reason</th></tr>{points}</table>
 </body></html>
 """
-    path = Path(path)
-    path.write_text(text)
-    return path
+    return write_atomically(path, text)

@@ -13,6 +13,7 @@ from scipy import special, stats
 
 from awesopt import atmosphere
 from awesopt.config import ConfigError, Site
+from awesopt.errors import DataError, read_user_text
 
 #: Annual mean wind speed V_ave of the IEC 61400-1 classes at hub height [m/s]
 #: (V_ave = 0.2 V_ref with V_ref = 50, 42.5, 37.5 m/s), Rayleigh distributed.
@@ -119,7 +120,7 @@ def fit_weibull(samples) -> tuple[float, float]:
     data = np.asarray(samples, dtype=float)
     data = data[np.isfinite(data) & (data > 0)]
     if data.size < 10:
-        raise ConfigError(f"wind data: {data.size} positive wind speeds; at least 10 are needed "
+        raise DataError(f"wind data: {data.size} positive wind speeds; at least 10 are needed "
                           "for a Weibull fit")
     shape, _, scale = stats.weibull_min.fit(data, floc=0.0)
     return float(shape), float(scale)
@@ -128,13 +129,10 @@ def fit_weibull(samples) -> tuple[float, float]:
 def read_wind_speeds(path: str | Path, column: str | None = None) -> np.ndarray:
     """Wind speeds [m/s] from a CSV file: the named column, or the only numeric column."""
     path = Path(path)
-    try:
-        with path.open(newline="") as fh:
-            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read the wind data ({exc.strerror})") from None
+    text = read_user_text(path, "the wind data", DataError)
+    rows = [r for r in csv.reader(text.splitlines()) if r and not r[0].lstrip().startswith("#")]
     if len(rows) < 2:
-        raise ConfigError(f"{path}: expected a header line and wind speeds, found {len(rows)} lines")
+        raise DataError(f"{path}: expected a header line and wind speeds, found {len(rows)} lines")
     header = [h.strip() for h in rows[0]]
 
     def numeric(i):
@@ -145,14 +143,14 @@ def read_wind_speeds(path: str | Path, column: str | None = None) -> np.ndarray:
 
     if column is not None:
         if column not in header:
-            raise ConfigError(f"{path}: no column {column!r}; columns are {', '.join(header)}")
+            raise DataError(f"{path}: no column {column!r}; columns are {', '.join(header)}")
         values = numeric(header.index(column))
         if values is None:
-            raise ConfigError(f"{path}: column {column!r} is not all numbers")
+            raise DataError(f"{path}: column {column!r} is not all numbers")
         return values
     candidates = [(h, v) for h, v in ((h, numeric(i)) for i, h in enumerate(header)) if v is not None]
     if len(candidates) != 1:
-        raise ConfigError(f"{path}: found {len(candidates)} numeric columns "
+        raise DataError(f"{path}: found {len(candidates)} numeric columns "
                           f"({', '.join(h for h, _ in candidates) or 'none'}); name the wind-speed "
                           "column")
     return candidates[0][1]

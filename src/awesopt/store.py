@@ -1,0 +1,250 @@
+"""The durable store of a sweep's solved points: one folder per set of inputs, one record per wind
+speed, safe against crashes and against a second process.
+
+Layout (``ROOT`` is the folder given to the sweep)::
+
+    ROOT/<fingerprint[:16]>/inputs.json          what the fingerprint covers, for a reader
+    ROOT/<fingerprint[:16]>/lock                 held by the one process that writes here
+    ROOT/<fingerprint[:16]>/w_010.00/point.json  the point's record, written last
+    ROOT/<fingerprint[:16]>/w_010.00/cycle-<digest>.json, trajectory-<digest>.csv
+
+Every file is written atomically (:func:`awesopt.io.write_atomically`). A point's cycle files are
+named by their content's digest and written before the record that names them, so a crash at any
+moment leaves either the old record with its old files or the new record with its new files:
+never a record paired with another solve's trajectory. A record whose files are missing or do not
+match their digests, or that cannot be parsed, is named in a warning and solved again.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import platform
+import socket
+import time
+import warnings
+from datetime import datetime, timezone
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from awesopt import __version__
+from awesopt.config import Configuration, dumps
+from awesopt.errors import AwesoptWarning, InputError
+from awesopt.io import cycle_texts, load_cycle, write_atomically
+
+#: Wind speeds key the store to this many decimals (0.01 m/s); every sweep rounds its speeds so.
+WIND_SPEED_DECIMALS = 2
+
+#: Modules that cannot change a solved point (they render, or compute after the sweep). Every
+#: other module of the package is part of the store key, so a code change never reuses a point.
+RENDERING_MODULES = ("cli.py", "plots.py", "report.py", "assessment.py", "aep.py",
+                     "wind_resource.py", "errors.py", "study.py", "__main__.py")
+
+RECORD = "point.json"
+
+try:                                     # POSIX: flock, released by the kernel when the holder dies
+    import fcntl
+
+    def _try_lock(fd: int) -> None:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+except ImportError:                      # Windows
+    import msvcrt
+
+    def _try_lock(fd: int) -> None:
+        msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+
+
+class StoreLocked(InputError):
+    """Another process is writing the same store."""
+
+
+def point_name(wind_speed: float) -> str:
+    """The folder of a wind speed's point, e.g. ``w_010.00`` for 10 m/s."""
+    return f"w_{wind_speed:0{4 + WIND_SPEED_DECIMALS}.{WIND_SPEED_DECIMALS}f}"
+
+
+def _ipopt_version() -> str:
+    """IPOPT's version, from the shared library that CasADi ships (``libipopt.so.3.14.19``)."""
+    import casadi
+
+    folder = Path(casadi.__file__).parent
+    names = sorted(p.name for p in folder.glob("libipopt*") if p.name.count(".") >= 3)
+    return names[-1] if names else "unknown"
+
+
+def _source_digest() -> str:
+    """Digest of every module that takes part in solving a point."""
+    digest = hashlib.sha256()
+    package = resources.files("awesopt")
+    for entry in sorted(package.iterdir(), key=lambda p: p.name):
+        if entry.name.endswith(".py") and entry.name not in RENDERING_MODULES:
+            digest.update(entry.name.encode() + b"\0" + entry.read_bytes())
+    return digest.hexdigest()
+
+
+def solver_identity() -> dict[str, str]:
+    """Versions of everything that decides a solved point beyond its configuration: awesopt,
+    its solving modules' source (every constant of the homotopy, the scaling, the checks),
+    CasADi, IPOPT, NumPy and SciPy."""
+    import casadi
+    import numpy
+    import scipy
+
+    return {"awesopt": __version__, "source": _source_digest(), "casadi": casadi.__version__,
+            "ipopt": _ipopt_version(), "numpy": numpy.__version__, "scipy": scipy.__version__}
+
+
+def fingerprint(configuration: Configuration, plan: dict[str, Any]) -> str:
+    """Hash of every input of a sweep: configuration (system and numerics), the sweep's plan
+    (speeds, anchors, ...) and :func:`solver_identity`."""
+    text = json.dumps({"configuration": dumps(configuration), "plan": plan,
+                       "identity": solver_identity()}, sort_keys=True, default=float)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _digest(content: str | bytes) -> str:
+    data = content.encode("utf-8") if isinstance(content, str) else content
+    return hashlib.sha256(data).hexdigest()
+
+
+class PointStore:
+    """The solved points of one sweep, ``directory/<key[:16]>/w_XX.XX/``.
+
+    Use it as a context manager: entering takes the store's lock (refused with
+    :class:`StoreLocked`, naming the holder, if another process holds it); forked worker
+    processes share their parent's lock.
+
+    Parameters
+    ----------
+    directory : path
+        The folder of stores.
+    key : str
+        :func:`fingerprint` of the sweep.
+    point_type : type
+        Dataclass of a point's record (its fields are stored as JSON).
+    plan : dict, optional
+        The sweep's plan, written to ``inputs.json`` for a reader.
+    """
+
+    def __init__(self, directory: str | Path, key: str, point_type: type, plan: dict | None = None):
+        self.root = Path(directory) / key[:16]
+        self.root.mkdir(parents=True, exist_ok=True)
+        self.point_type = point_type
+        manifest = self.root / "inputs.json"
+        if not manifest.exists():
+            write_atomically(manifest, json.dumps({"fingerprint": key, "plan": plan,
+                                                   "identity": solver_identity()},
+                                                  indent=1, default=float) + "\n")
+        self._lock_fd: int | None = None
+
+    # ---- the lock --------------------------------------------------------------------------
+    def __enter__(self) -> "PointStore":
+        """Take the store's lock: an OS file lock on ``lock``, which the kernel releases when the
+        holder dies (kill -9 included). Forked side processes of a sweep inherit it, so the
+        store stays locked until the last of them has exited (a lock library that resets its
+        locks in forked children would let a new sweep in beside them)."""
+        fd = os.open(self.root / "lock", os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            _try_lock(fd)
+        except OSError:
+            os.close(fd)
+            raise StoreLocked(f"{self.root}: in use by {self._holder()}; wait for it to finish or "
+                              "write to another folder") from None
+        self._lock_fd = fd
+        write_atomically(self.root / "holder.json", json.dumps({
+            "pid": os.getpid(), "host": socket.gethostname(), "python": platform.python_version(),
+            "since": datetime.now(timezone.utc).isoformat(timespec="seconds")}) + "\n")
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._lock_fd is not None:
+            os.close(self._lock_fd)
+            self._lock_fd = None
+
+    def _holder(self) -> str:
+        try:
+            h = json.loads((self.root / "holder.json").read_text())
+            return f"process {h['pid']} on {h['host']} (since {h['since']})"
+        except (OSError, ValueError, KeyError, TypeError):
+            return "another process"
+
+    # ---- points ----------------------------------------------------------------------------
+    def _dir(self, wind: float) -> Path:
+        return self.root / point_name(wind)
+
+    def _record(self, wind: float) -> dict | None:
+        """The raw record, or None if there is none or it cannot be used (with a warning)."""
+        path = self._dir(wind) / RECORD
+        if not path.exists():
+            return None
+        try:
+            record = json.loads(path.read_text())
+            fields = {f.name for f in dataclasses.fields(self.point_type)}
+            if not isinstance(record, dict) or set(record.get("point", {})) != fields:
+                raise ValueError("its fields are not those of a point")
+            if abs(record["point"]["wind_speed_reference"] - wind) > 0.5 * 10 ** -WIND_SPEED_DECIMALS:
+                raise ValueError("it belongs to another wind speed")
+            return record
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            self._discard(path, f"unreadable record ({exc})")
+            return None
+
+    def _discard(self, path: Path, why: str) -> None:
+        warnings.warn(f"{path}: {why}; this point is solved again", AwesoptWarning, stacklevel=3)
+
+    def load(self, wind: float):
+        """The saved point at ``wind`` [m/s] and its cycle (None for a point without one), or
+        None when nothing usable is saved."""
+        record = self._record(wind)
+        if record is None:
+            return None
+        point = self.point_type(**record["point"])
+        files = record.get("files")
+        if not files:
+            return point, None
+        folder = self._dir(wind)
+        try:
+            for name, digest in files.items():
+                if _digest((folder / name).read_bytes()) != digest:
+                    raise ValueError(f"{name} does not match the digest of its record")
+            names = sorted(files, key=lambda n: not n.endswith(".json"))
+            cycle = load_cycle(folder, *names)
+        except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+            self._discard(folder / RECORD, f"incomplete point ({exc})")
+            return None
+        return point, cycle
+
+    def tried(self, wind: float, attempt: str) -> bool:
+        """Whether ``attempt`` (a re-solve that did not improve the point) was made before."""
+        record = self._record(wind)
+        return record is not None and attempt in record.get("attempts", [])
+
+    def record_attempt(self, wind: float, attempt: str) -> None:
+        """Remember a re-solve that did not improve the point, so a resume does not repeat it."""
+        record = self._record(wind)
+        if record is None:
+            return
+        record["attempts"] = record.get("attempts", []) + [attempt]
+        write_atomically(self._dir(wind) / RECORD, json.dumps(record, indent=1) + "\n")
+
+    def save(self, point, cycle) -> None:
+        """Write a point: its cycle files first (under names of their digests), its record last;
+        then remove the files no record names."""
+        folder = self._dir(point.wind_speed_reference)
+        folder.mkdir(exist_ok=True)
+        files = {}
+        if cycle is not None:
+            for stem, text in zip(("cycle-{}.json", "trajectory-{}.csv"), cycle_texts(cycle)):
+                digest = _digest(text)
+                name = stem.format(digest[:16])
+                write_atomically(folder / name, text)
+                files[name] = digest
+        record = {"point": dataclasses.asdict(point), "files": files, "attempts": [],
+                  "saved": time.time()}
+        write_atomically(folder / RECORD, json.dumps(record, indent=1) + "\n")
+        for stale in folder.iterdir():
+            if stale.name != RECORD and stale.name not in files:
+                stale.unlink(missing_ok=True)

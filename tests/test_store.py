@@ -1,0 +1,186 @@
+"""The store of solved points survives crashes, corruption and a second process (issue: no crash
+loses or corrupts a result)."""
+
+import json
+import multiprocessing
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import warnings
+from pathlib import Path
+
+import pytest
+
+from awesopt import load_preset
+from awesopt.config import replace
+from awesopt.errors import AwesoptWarning
+from awesopt.io import write_atomically
+from awesopt.power_curve import PowerCurvePoint, sweep
+from awesopt.store import PointStore, StoreLocked, fingerprint, point_name, solver_identity
+
+from test_power_curve import TwoFamilySolver
+
+CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
+SRC = str(Path(__file__).parent.parent / "src")
+
+
+def _hammer(path, text, count, errors):
+    for _ in range(count):
+        try:
+            write_atomically(path, text)
+        except OSError:
+            errors.value += 1
+
+
+def test_two_writers_never_interleave_and_a_reader_never_sees_half_a_file(tmp_path):
+    # the same file written 2 x 3000 times by two processes while this one reads it
+    path = tmp_path / "point.json"
+    texts = [json.dumps({"writer": i, "payload": [i] * 20000}) for i in (1, 2)]
+    write_atomically(path, texts[0])
+    context = multiprocessing.get_context("fork")
+    errors = context.Value("i", 0)
+    writers = [context.Process(target=_hammer, args=(path, t, 3000, errors)) for t in texts]
+    for w in writers:
+        w.start()
+    reads, bad = 0, 0
+    while any(w.is_alive() for w in writers):
+        bad += path.read_text() not in texts
+        reads += 1
+    for w in writers:
+        w.join()
+    assert errors.value == 0 and bad == 0 and reads > 100
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["point.json"]    # no temporary left
+
+
+def test_a_second_process_on_the_same_store_is_refused_naming_the_holder(tmp_path):
+    key = fingerprint(CONFIG, {"wind_speeds": [10.0]})
+    holder = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(f"""
+            import sys, time
+            sys.path.insert(0, {SRC!r})
+            from awesopt.power_curve import PowerCurvePoint
+            from awesopt.store import PointStore
+            with PointStore({str(tmp_path)!r}, {key!r}, PowerCurvePoint):
+                print("holding", flush=True)
+                time.sleep(60)
+            """)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "holding"
+        with pytest.raises(StoreLocked, match=rf"in use by process {holder.pid} on "):
+            with PointStore(tmp_path, key, PowerCurvePoint):
+                pass
+    finally:
+        holder.send_signal(signal.SIGKILL)
+        holder.wait()
+    # killed with SIGKILL, the holder's lock went with it
+    with PointStore(tmp_path, key, PowerCurvePoint):
+        pass
+
+
+def test_the_key_covers_the_solver_and_the_code():
+    identity = solver_identity()
+    assert set(identity) == {"awesopt", "source", "casadi", "ipopt", "numpy", "scipy"}
+    assert identity["ipopt"].startswith("libipopt")
+    assert len(identity["source"]) == 64
+    plan = {"wind_speeds": [10.0]}
+    assert fingerprint(CONFIG, plan) == fingerprint(CONFIG, dict(plan))
+    assert fingerprint(CONFIG, plan) != fingerprint(CONFIG, {"wind_speeds": [10.5]})
+
+
+def test_the_source_digest_follows_the_solving_modules(monkeypatch, tmp_path):
+    import awesopt.store as store
+
+    before = store._source_digest()
+    monkeypatch.setattr(store, "RENDERING_MODULES", store.RENDERING_MODULES + ("checks.py",))
+    assert store._source_digest() != before          # checks.py decides a result
+
+
+SPEEDS = [10, 10.5, 11, 11.5]
+
+
+def test_corrupt_truncated_or_incomplete_points_are_named_and_solved_again(tmp_path):
+    stub = TwoFamilySolver()
+    first = sweep(CONFIG, SPEEDS, store=tmp_path, guard_speeds=[], solver=stub)
+    root = next(p for p in tmp_path.iterdir() if p.is_dir())
+
+    def files(wind):
+        return json.loads((root / point_name(wind) / "point.json").read_text())["files"]
+
+    (root / point_name(10.5) / "point.json").write_text('{"point": {"wind_sp')   # truncated
+    trajectory = next(n for n in files(11) if n.startswith("trajectory"))
+    with (root / point_name(11) / trajectory).open("a") as fh:              # not what was saved
+        fh.write("1.0\n")
+    cycle = next(n for n in files(11.5) if n.startswith("cycle"))
+    (root / point_name(11.5) / cycle).unlink()                              # a file is gone
+    stub.calls.clear()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        again = sweep(CONFIG, SPEEDS, store=tmp_path, guard_speeds=[], solver=stub)
+    messages = [str(w.message) for w in caught if issubclass(w.category, AwesoptWarning)]
+    assert len(messages) == 3
+    assert any("w_010.50/point.json: unreadable record" in m for m in messages)
+    assert any(f"w_011.00/point.json: incomplete point ({trajectory} does not match" in m
+               for m in messages)
+    assert any(f"w_011.50/point.json: incomplete point ([Errno 2] No such file" in m
+               for m in messages)
+    assert all(m.endswith("this point is solved again") for m in messages)
+    assert sorted(w for w, _ in stub.calls) == [10.5, 11, 11.5]
+    assert [p.power for p in again.points] == [p.power for p in first.points]
+
+
+def test_side_processes_stop_when_the_sweep_process_is_killed(tmp_path):
+    # kill -9 of the main process alone: its two side processes notice after their current point
+    # and exit, so the store's lock (which they share) does not outlive the sweep
+    speeds = [round(8 + 0.5 * i, 2) for i in range(13)]
+    key_file = tmp_path / "key"
+    sweeper = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
+        import sys, time
+        sys.path[:0] = [{SRC!r}, {str(Path(__file__).parent)!r}]
+        from test_power_curve import CONFIG, TwoFamilySolver
+
+        class Slow(TwoFamilySolver):
+            def solve(self, *args, **kwargs):
+                time.sleep(0.4)
+                return super().solve(*args, **kwargs)
+
+        from awesopt.power_curve import sweep
+        sweep(CONFIG, {speeds!r}, store={str(tmp_path / "store")!r}, guard_speeds=[],
+              solver=Slow(), workers=2,
+              progress=lambda d, n, p, r: print(d, flush=True))
+        """)], stdout=subprocess.PIPE, text=True)
+    for _ in range(3):                         # the start point, then one point of each side
+        sweeper.stdout.readline()
+    sweeper.send_signal(signal.SIGKILL)
+    sweeper.wait()
+    root = next((tmp_path / "store").iterdir())
+    deadline = time.monotonic() + 20.0
+    while True:
+        try:
+            with PointStore(tmp_path / "store", root.name + "0" * 48, PowerCurvePoint):
+                break
+        except StoreLocked:
+            assert time.monotonic() < deadline, "the side processes kept the store locked"
+            time.sleep(0.2)
+    assert len(list(root.glob("w_*/point.json"))) < len(speeds)     # they did stop early
+
+
+def _benchmark(name):
+    """A module of benchmarks/ (its harness is shared with the test suite)."""
+    import importlib.util
+
+    path = Path(__file__).parent.parent / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"benchmark_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+def test_a_sweep_killed_at_ten_random_moments_resumes_to_the_same_curve(tmp_path):
+    stats = _benchmark("kill_resume").kill_and_resume(tmp_path, kills=10, seed=20261215,
+                                                      speeds=[9.5, 10.0, 10.5])
+    assert stats["kills"] >= 10
+    assert stats["lost"] == 0 and stats["corrupt"] == 0
+    assert stats["identical"]           # every resumed curve equals the uninterrupted one exactly
