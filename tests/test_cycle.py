@@ -107,8 +107,10 @@ def test_the_unaltered_cycle_passes_every_check_with_a_margin(solver, cycle10):
     assert failed(checks) == set()
     # measured on this cycle (30 x 4, 10 m/s): power 0.10 %, interval position 0.7 %, velocity 1.3 %
     assert checks.value("power") < 2.5e-3
-    assert checks.value("interval_position") < 0.5 * 0.03
-    assert checks.value("interval_velocity") < 0.5 * 0.06
+    from awesopt.checks import MAX_INTERVAL_DEVIATION, MAX_INTERVAL_VELOCITY_DEVIATION
+
+    assert checks.value("interval_position") < 0.5 * MAX_INTERVAL_DEVIATION
+    assert checks.value("interval_velocity") < 0.5 * MAX_INTERVAL_VELOCITY_DEVIATION
 
 
 def test_a_path_that_ends_at_the_mirror_image_of_its_start_fails_verification(solver, cycle10):

@@ -3,9 +3,10 @@ and of the attitude, tether-constraint and orthonormality drift, and a re-simula
 optimal controls with an independent adaptive integrator (SciPy's DOP853) that must reproduce the
 collocated states, the average power and the envelope's path bounds.
 
-Every limit below was set from measurement on verified AP2 cycles (40 intervals of degree 4, 2 to
-21 m/s) and from cycles with a planted error (a reel-jerk offset, a mass error, an attitude
-flipped by pi), so that a verified cycle passes with a margin and each planted error fails.
+Every limit below was set from measurement on converged AP2 cycles (40 intervals of degree 4: the
+41 points of the default curve, 1 to 21 m/s, and a second family of optima at 2 to 18 m/s) and on
+cycles with a planted error (a reel-jerk offset, a 5 % mass error, an attitude turned by pi), so
+that a converged cycle passes with a margin and each planted error fails.
 """
 
 from __future__ import annotations
@@ -32,9 +33,9 @@ MAX_ATTITUDE_CLOSURE = 1e-2
 MAX_ORTHONORMALITY_DRIFT = 0.05
 #: Per-interval re-simulation from the collocated interval start: end-of-interval position error
 #: over the distance flown in that interval [-].
-MAX_INTERVAL_DEVIATION = 0.03
+MAX_INTERVAL_DEVIATION = 0.035     # measured: up to 0.029 (16.5 m/s); a 5 % mass error 0.042
 #: The same for the velocity: end-of-interval velocity error over the speed there [-].
-MAX_INTERVAL_VELOCITY_DEVIATION = 0.06
+MAX_INTERVAL_VELOCITY_DEVIATION = 0.07   # measured: up to 0.052 (11.5 m/s); errors 0.09-0.14
 #: Samples per interval at which the re-simulated arcs are checked against the path bounds.
 PATH_SAMPLES = 8
 #: Right-hand-side evaluations allowed to each of the two re-simulations, per interval. A verified
@@ -44,9 +45,10 @@ RESIMULATION_BUDGET = 2500
 #: Outputs checked along the re-simulated arcs (R projected onto SO(3)): their envelope bounds
 #: (names of :class:`awesopt.config.Envelope`; ``speed`` has no lower bound) and how far beyond a
 #: bound the arcs may go between collocation points, where the NLP does not bound them [SI].
-#: Measured on verified and converged AP2 cycles (40 x 4, 2 to 18 m/s): airspeed up to 1.16 m/s
-#: above 32 m/s, alpha 0.042 rad above 22 deg, beta 0.020 rad, tension 34 N below its 10 N floor
-#: (a tether briefly slack), altitude 0.5 m below 100 m; the allowances are about twice that.
+#: Measured on converged AP2 cycles (40 x 4, both families): airspeed up to 1.16 m/s above
+#: 32 m/s, alpha 0.042 rad above 22 deg, beta 0.020 rad, tension 34 N below its 10 N floor (a
+#: tether briefly slack), altitude 0.5 m below 100 m; the allowances are about twice that (the
+#: default curve's worst point uses 0.75 of its allowance).
 PATH_BOUNDS = {"airspeed": ("airspeed_min", "airspeed_max", 2.0),
                "alpha": ("alpha_min", "alpha_max", 0.07),
                "beta": ("beta_min", "beta_max", 0.05),
