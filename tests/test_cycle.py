@@ -170,6 +170,23 @@ def test_warm_start_at_a_neighbouring_wind_speed_takes_fewer_iterations(solver, 
     assert warm.iterations < 0.6 * cycle10.iterations
 
 
+def test_a_primal_dual_warm_start_from_the_optimum_needs_no_iterations(solver, cycle10):
+    # the same point with its multipliers and IPOPT's warm-start options: already optimal
+    # (measured 0 iterations, against 51 from the primal point alone on this grid)
+    again = solver.solve(10.0, warm_start=cycle10, fallback=False, multipliers=True)
+    assert again.verified and again.iterations <= 2
+    assert again.average_power == pytest.approx(cycle10.average_power, rel=1e-6)
+    primal = solver.solve(10.0, warm_start=cycle10, fallback=False)
+    assert primal.iterations > 10 * max(again.iterations, 1)
+
+
+def test_the_reel_start_phase_condition_puts_t0_where_reel_out_begins():
+    fixed = CycleSolver(replace(AP2, numerics={"phase_condition": "reel_start"})).solve(10.0)
+    assert fixed.verified
+    assert fixed.states["reel_speed"][0] == pytest.approx(0.0, abs=1e-9)
+    assert fixed.states["reel_acceleration"][0] >= -1e-9
+
+
 def test_saved_result_loads_back(cycle10, tmp_path):
     save_cycle(cycle10, tmp_path)
     back = load_cycle(tmp_path)

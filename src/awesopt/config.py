@@ -360,6 +360,11 @@ class Numerics(_Validated):
     tolerance: float = _q("-", "IPOPT convergence tolerance", gt=0, lt=1, default=1e-7)
     linear_solver: Literal["mumps", "spral", "ma27", "ma57", "ma86", "ma97"] = field(
         default="mumps", metadata={"unit": "-"})
+    phase_condition: Literal["none", "reel_start", "integral"] = field(
+        default="none", metadata={"unit": "-", "doc": "how the OCP fixes the phase of the periodic "
+                                  "cycle: not at all, reel speed 0 and reel acceleration >= 0 at "
+                                  "t = 0, or the integral condition against the reference "
+                                  "trajectory (int (p - p_ref) . v_ref dt = 0)"})
     check_tolerance: float = _q("-", "allowed relative deviation of the re-simulated average power",
                                 gt=0, default=5e-3)
 

@@ -11,7 +11,7 @@ from awesopt import atmosphere, homotopy
 from awesopt import checks as checks_module
 from awesopt.config import Configuration, Numerics, System
 from awesopt.dynamics import TetheredAircraft
-from awesopt.ocp import PeriodicOCP
+from awesopt.ocp import TRACKED_STATES, PeriodicOCP
 
 
 @dataclass(frozen=True)
@@ -71,6 +71,9 @@ class CycleResult:
     summary: dict[str, float]
     checks: checks_module.Checks | None
     numerics: dict = field(default_factory=dict)
+    #: IPOPT's multipliers (lam_x, lam_g) of the solution, for a primal-dual warm start; kept in
+    #: memory only (None for a result loaded from disk).
+    multipliers: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     @property
     def verified(self) -> bool:
@@ -132,9 +135,13 @@ class CycleSolver:
         The system (a Configuration brings its numerics too).
     numerics : Numerics, optional
         Overrides the configuration's numerics.
+    ipopt_options : dict, optional
+        Further IPOPT options (names without the ``ipopt.`` prefix), for diagnostics and
+        benchmarks.
     """
 
-    def __init__(self, system: System | Configuration, numerics: Numerics | None = None):
+    def __init__(self, system: System | Configuration, numerics: Numerics | None = None,
+                 ipopt_options: dict | None = None):
         if isinstance(system, Configuration):
             numerics = numerics or system.numerics
             system = system.system
@@ -142,7 +149,7 @@ class CycleSolver:
         self.numerics = numerics or Numerics()
         start = time.perf_counter()
         self.model = TetheredAircraft(system, self.numerics.orthonormality_gain)
-        self.ocp = PeriodicOCP(self.model, self.numerics)
+        self.ocp = PeriodicOCP(self.model, self.numerics, ipopt_options)
         points = self.numerics.intervals * self.numerics.degree + 1
         self._outputs_on_grid = self.model.output.map(points)
         self.verifier = checks_module.Verifier(self.model)
@@ -151,13 +158,14 @@ class CycleSolver:
 
     # ------------------------------------------------------------------------------------------
     def solve(self, wind_speed_reference: float, warm_start: CycleResult | None = None,
-              fallback: bool = True) -> CycleResult:
+              fallback: bool = True, multipliers: bool = False) -> CycleResult:
         """Solve the power-optimal cycle at ``wind_speed_reference`` [m/s].
 
         From nothing, the homotopy of :mod:`awesopt.homotopy` starts at the generated guess
         (followed by a continuation in wind speed above 13 m/s); with ``warm_start`` (a verified
         result, e.g. at a neighbouring wind speed) the power problem is solved directly from it,
-        and the homotopy runs only if that fails and ``fallback`` is true.
+        and the homotopy runs only if that fails and ``fallback`` is true. ``multipliers``: start
+        from the warm start's multipliers too (primal-dual warm start), where it has them.
         """
         wind = float(wind_speed_reference)
         if not (np.isfinite(wind) and wind >= 0.0):
@@ -169,7 +177,9 @@ class CycleSolver:
         start = time.perf_counter()
         sol = None
         if warm_start is not None:
-            sol = self._run(self._pack(warm_start), None, wind, (homotopy.POWER,), steps)
+            duals = warm_start.multipliers if multipliers else None
+            sol = self._run(self._pack(warm_start), self._reference(warm_start), wind,
+                            (homotopy.POWER,), steps, duals)
         if sol is None or (not sol["success"] and fallback):
             sol = self._cold(wind, steps)
         solve_time = time.perf_counter() - start
@@ -193,13 +203,22 @@ class CycleSolver:
                             (homotopy.Step(f"power at {speed:g} m/s", 0.0, 1.0),), steps)
         return sol
 
-    def _run(self, w0, reference, wind, sequence, steps):
+    def _reference(self, result: CycleResult) -> np.ndarray | None:
+        """The tracked states of a result at the collocation points: the reference of the
+        integral phase condition for a warm start (None without that condition)."""
+        if self.numerics.phase_condition != "integral":
+            return None
+        return np.array([result.states[n][1:] for n in TRACKED_STATES])
+
+    def _run(self, w0, reference, wind, sequence, steps, multipliers=None):
         """Run homotopy steps in order, each from the previous solution; stop at a failure."""
         sol = {"w": w0, "success": False}
         for step in sequence:
             t = time.perf_counter()
             sol = self.ocp.solve(sol["w"], self.ocp.parameters(wind, step.relaxation,
-                                                                step.power_weight, reference))
+                                                                step.power_weight, reference),
+                                 multipliers)
+            multipliers = None
             steps.append(StepReport(step.name, sol["status"], sol["iterations"],
                                     time.perf_counter() - t))
             if not sol["success"]:
@@ -280,7 +299,8 @@ class CycleSolver:
             wind_speed_reference=wind, status=status, message=message, steps=steps,
             build_time=build, solve_time=solve_time, time=tau * period, states=states,
             controls=controls, algebraic={"lambda": zs}, outputs=outputs, summary=summary,
-            checks=checks, numerics={"intervals": N, "degree": d})
+            checks=checks, numerics={"intervals": N, "degree": d},
+            multipliers=(sol["lam_x"], sol["lam_g"]) if "lam_x" in sol else None)
 
 
 def solve_cycle(system: System | Configuration, wind_speed_reference: float,

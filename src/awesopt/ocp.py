@@ -174,6 +174,12 @@ class PeriodicOCP:
         rel = R0.T @ RT - ca.DM.eye(3)
         add(ca.vertcat(rel[0, 1], rel[0, 2], rel[1, 2]), 0.0, 0.0)
 
+        # ---- phase condition (optional): a time shift of a periodic optimum is (up to the grid)
+        # optimal too; the integral condition removes that direction against the reference
+        if numerics.phase_condition == "integral":
+            shift = ca.sum1((XC[0:3, :] - ref[0:3, :]) * ref[3:6, :])          # (1, N d)
+            add(ca.mtimes(shift, ca.DM(weights)) / (30.0 * length), 0.0, 0.0)
+
         # ---- objective (eq. 23a) with the homotopy terms ------------------------------------
         fictitious = ca.sumsqr(Fs) / N
         objective = psi * power_terms + (1 - psi) * 10.0 * track_terms + reg_terms + fictitious
@@ -196,8 +202,10 @@ class PeriodicOCP:
             "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-4,
         }
         opts.update({f"ipopt.{k}": v for k, v in (ipopt_options or {}).items()})
-        self.solver = ca.nlpsol("periodic_ocp", "ipopt", {"x": w, "p": params, "f": objective, "g": g},
-                                opts)
+        self._nlp = {"x": w, "p": params, "f": objective, "g": g}
+        self._options = opts
+        self.solver = ca.nlpsol("periodic_ocp", "ipopt", self._nlp, opts)
+        self._warm_solver = None
         self._bounds()
 
     # ------------------------------------------------------------------------------------------
@@ -233,10 +241,14 @@ class PeriodicOCP:
         # p_x(0) >= 0: periodicity leaves p_x free (it follows from |p| = l), but only up to its
         # sign; without this a "cycle" may end at the mirror image of its start (measured at
         # 15 to 21 m/s before the bound: p_x(0) = -p_x(T), about 10 % spurious power)
-        lo0 = lo.copy()
+        lo0, hi0 = lo.copy(), hi.copy()
         lo0[self.model.index("states", "p_x")] = 0.0
+        if self.numerics.phase_condition == "reel_start":     # t = 0 where reel-out begins
+            lo0[self.model.index("states", "reel_speed")] = 0.0
+            hi0[self.model.index("states", "reel_speed")] = 0.0
+            lo0[self.model.index("states", "reel_acceleration")] = 0.0
         self.lbx[L.X0] = lo0 / self.x_scale
-        self.ubx[L.X0] = hi / self.x_scale
+        self.ubx[L.X0] = hi0 / self.x_scale
         self.lbx[L.XC] = np.tile(lo / self.x_scale, N * d)
         self.ubx[L.XC] = np.tile(hi / self.x_scale, N * d)
         self.lbx[L.ZC], self.ubx[L.ZC] = -np.inf, np.inf
@@ -292,18 +304,34 @@ class PeriodicOCP:
             lbx[self.layout.F] = ubx[self.layout.F] = 0.0
         return lbx, ubx
 
-    def solve(self, w0, params) -> dict:
-        """One IPOPT solve from ``w0``; returns the solution and IPOPT's statistics.
+    #: IPOPT options of a solve that starts from a previous solution's primal and dual point.
+    WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
+                          "ipopt.warm_start_slack_bound_push": 1e-9,
+                          "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6}
+
+    def solve(self, w0, params, multipliers=None) -> dict:
+        """One IPOPT solve from ``w0``; returns the solution, its multipliers and IPOPT's
+        statistics.
 
         Without relaxation (params[1] == 0) the fictitious forces are fixed at zero, and IPOPT
-        removes them from the problem.
+        removes them from the problem. With ``multipliers`` (``lam_x``, ``lam_g`` of a previous
+        solution) the solve starts from that primal-dual point with IPOPT's warm-start options
+        (a second solver of the same NLP, built on first use).
         """
         lbx, ubx = self.variable_bounds(params[1])
         args = dict(x0=np.clip(w0, lbx, ubx) if params[1] == 0.0 else w0, p=params,
                     lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
-        sol = self.solver(**args)
-        stats = self.solver.stats()
+        solver = self.solver
+        if multipliers is not None:
+            if self._warm_solver is None:
+                self._warm_solver = ca.nlpsol("periodic_ocp_warm", "ipopt", self._nlp,
+                                              {**self._options, **self.WARM_START_OPTIONS})
+            solver = self._warm_solver
+            args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
+        sol = solver(**args)
+        stats = solver.stats()
         return {"w": np.asarray(sol["x"]).ravel(), "f": float(sol["f"]),
                 "g": np.asarray(sol["g"]).ravel(),
+                "lam_x": np.asarray(sol["lam_x"]).ravel(), "lam_g": np.asarray(sol["lam_g"]).ravel(),
                 "success": bool(stats["success"]), "status": stats["return_status"],
                 "iterations": int(stats["iter_count"])}
