@@ -42,12 +42,12 @@ BAD_CURVES = [
     ("wind_m_s,power_kW\n5,1\n6,nan\n", "line 3: power nan is not a finite number"),
     ("wind_m_s,power_kW\n5,1\n6,inf\n", "line 3: power inf is not a finite number"),
     ("wind_m_s,power_kW\n-1,0\n6,2\n", "line 2: wind speed -1.0 must be a finite number >= 0"),
-    ("wind_m_s,power_kW\n5,1\n", "1 rows; a power curve needs at least two"),
+    ("wind_m_s,power_kW\n5,1\n", "1 row; a power curve needs at least two"),
     ("wind_m_s,power_kW\n", "0 rows; a power curve needs at least two"),
     ("wind,power_kW\n5,1\n6,2\n", "the wind-speed column 'wind' must name its unit"),
     ("wind_m_s,power\n5,1\n6,2\n", "the power column 'power' must name its unit"),
     ("wind_m_s,power_kW\n5,one\n6,2\n", "line 2 is not numbers in the columns 'wind_m_s' and 'power_kW'"),
-    (AWESOPT_HEADER + "9.5,verified,9000.0\n10.0,failed,nan\n", "1 verified rows; a power curve needs "
+    (AWESOPT_HEADER + "9.5,verified,9000.0\n10.0,failed,nan\n", "1 verified row; a power curve needs "
                                                                  "at least two"),
     ("", "no header and no rows"),
 ]

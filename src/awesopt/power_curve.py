@@ -239,7 +239,7 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     if own_w in header and own_p in header and "status" in header:
         iw, ip, ist = header.index(own_w), header.index(own_p), header.index("status")
         body = [(n, r) for n, r in rows if len(r) > ist and r[ist] == "verified"]
-        scale, what = 1.0, "verified rows"
+        scale, what = 1.0, "verified row"
     else:
         if len(header) < 2:
             raise DataError(f"{path}: expected two columns, wind speed [m/s] and power [W, kW or MW]")
@@ -251,7 +251,7 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         if unit not in POWER_UNITS:
             raise DataError(f"{path}: the power column {header[1]!r} must name its unit as a "
                             "suffix _W, _kW or _MW (or [W], [kW], [MW])")
-        body, scale, what = rows, POWER_UNITS[unit], "rows"
+        body, scale, what = rows, POWER_UNITS[unit], "row"
     data, lines = [], []
     for line, row in body:
         try:
@@ -266,7 +266,8 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         data.append((w, p * scale))
         lines.append(line)
     if len(data) < 2:
-        raise DataError(f"{path}: {len(data)} {what}; a power curve needs at least two")
+        raise DataError(f"{path}: {len(data)} {what}{'' if len(data) == 1 else 's'}; a power curve "
+                        "needs at least two")
     w, p = np.array(data).T
     steps = np.flatnonzero(np.diff(w) <= 0)
     if steps.size:
