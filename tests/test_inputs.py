@@ -69,6 +69,15 @@ def test_aep_refuses_a_file_that_is_not_utf8(tmp_path, capsys):
     assert "latin1.csv: the power curve is not UTF-8 text (byte 0xe9 at offset" in err
 
 
+def test_aep_refuses_a_missing_file(tmp_path, capsys):
+    code, _, err = run(capsys, "aep", "--power-curve", tmp_path / "missing.csv", "--wind-class", "I")
+    assert code == 2
+    assert "missing.csv: cannot read the power curve (No such file or directory)" in err
+    code, _, err = run(capsys, "aep", "--power-curve", FIG8, "--wind-data", tmp_path / "none.csv")
+    assert code == 2
+    assert "none.csv: cannot read the wind data (No such file or directory)" in err
+
+
 def test_aep_reads_units_from_the_header(tmp_path, capsys):
     w, p = np.array([4.0, 8.0, 12.0, 16.0]), np.array([1.0, 5.0, 9.0, 9.5])
     results = []
