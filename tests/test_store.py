@@ -166,6 +166,18 @@ def test_side_processes_stop_when_the_sweep_process_is_killed(tmp_path):
     assert len(list(root.glob("w_*/point.json"))) < len(speeds)     # they did stop early
 
 
+def test_declined_attempts_survive_a_new_save_of_the_point(tmp_path):
+    store = PointStore(tmp_path, "k" * 64, PowerCurvePoint)
+    point = PowerCurvePoint(10.0, "failed", "why", "cold", {"average_power_electrical": 1.0}, 3, 0.1)
+    store.save(point, None)
+    store.record_attempt(10.0, "carried back from 12 m/s")
+    store.save(PowerCurvePoint(10.0, "failed", "again", "cold", {"average_power_electrical": 2.0}, 4,
+                               0.2), None)
+    assert store.tried(10.0, "carried back from 12 m/s")
+    assert not store.tried(10.0, "carried back from 13 m/s")
+    assert store.load(10.0)[0].reason == "again"
+
+
 def _benchmark(name):
     """A module of benchmarks/ (its harness is shared with the test suite)."""
     import importlib.util

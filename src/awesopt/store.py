@@ -175,8 +175,9 @@ class PointStore:
     def _dir(self, wind: float) -> Path:
         return self.root / point_name(wind)
 
-    def _record(self, wind: float) -> dict | None:
-        """The raw record, or None if there is none or it cannot be used (with a warning)."""
+    def _record(self, wind: float, warn: bool = True) -> dict | None:
+        """The raw record, or None if there is none or it cannot be used (with a warning, unless
+        ``warn`` is false)."""
         path = self._dir(wind) / RECORD
         if not path.exists():
             return None
@@ -189,7 +190,8 @@ class PointStore:
                 raise ValueError("it belongs to another wind speed")
             return record
         except (OSError, ValueError, KeyError, TypeError) as exc:
-            self._discard(path, f"unreadable record ({exc})")
+            if warn:
+                self._discard(path, f"unreadable record ({exc})")
             return None
 
     def _discard(self, path: Path, why: str) -> None:
@@ -242,8 +244,9 @@ class PointStore:
                 name = stem.format(digest[:16])
                 write_atomically(folder / name, text)
                 files[name] = digest
-        record = {"point": dataclasses.asdict(point), "files": files, "attempts": [],
-                  "saved": time.time()}
+        previous = self._record(point.wind_speed_reference, warn=False)   # attempts stay declined
+        record = {"point": dataclasses.asdict(point), "files": files,
+                  "attempts": previous.get("attempts", []) if previous else [], "saved": time.time()}
         write_atomically(folder / RECORD, json.dumps(record, indent=1) + "\n")
         for stale in folder.iterdir():
             if stale.name != RECORD and stale.name not in files:
