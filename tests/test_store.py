@@ -89,7 +89,7 @@ def test_the_key_covers_the_solver_and_the_code():
     assert fingerprint(CONFIG, plan) != fingerprint(CONFIG, {"wind_speeds": [10.5]})
 
 
-def test_the_source_digest_follows_the_solving_modules(monkeypatch, tmp_path):
+def test_the_source_digest_follows_the_solving_modules(monkeypatch):
     import awesopt.store as store
 
     before = store._source_digest()
@@ -123,7 +123,7 @@ def test_corrupt_truncated_or_incomplete_points_are_named_and_solved_again(tmp_p
     assert any("w_010.50/point.json: unreadable record" in m for m in messages)
     assert any(f"w_011.00/point.json: incomplete point ({trajectory} does not match" in m
                for m in messages)
-    assert any(f"w_011.50/point.json: incomplete point ([Errno 2] No such file" in m
+    assert any("w_011.50/point.json: incomplete point ([Errno 2] No such file" in m
                for m in messages)
     assert all(m.endswith("this point is solved again") for m in messages)
     assert sorted(w for w, _ in stub.calls) == [10.5, 11, 11.5]
@@ -134,7 +134,6 @@ def test_side_processes_stop_when_the_sweep_process_is_killed(tmp_path):
     # kill -9 of the main process alone: its two side processes notice after their current point
     # and exit, so the store's lock (which they share) does not outlive the sweep
     speeds = [round(8 + 0.5 * i, 2) for i in range(13)]
-    key_file = tmp_path / "key"
     sweeper = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
         import sys, time
         sys.path[:0] = [{SRC!r}, {str(Path(__file__).parent)!r}]

@@ -331,7 +331,7 @@ class Verifier:
             position = Check(position.name, math.nan, position.limit, position.unit, True)
             velocity = Check(velocity.name, math.nan, velocity.limit, velocity.unit, True)
         return {"finished": finished, "position": position, "velocity": velocity,
-                "energy": energy, "samples": samples, "unfinished": unfinished}
+                "energy": energy, "samples": samples}
 
     def _power(self, cycle: Collocated, energy: float, tolerance: float) -> Check:
         resim = energy / cycle.period
