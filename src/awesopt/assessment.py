@@ -47,11 +47,6 @@ class Assessment:
     power_curve: PowerCurve
     yields: list[EnergyYield]
 
-    @property
-    def complete(self) -> bool:
-        """Whether there is an energy yield (at least two verified points)."""
-        return bool(self.yields)
-
     def summary(self) -> dict:
         """The study's figures, SI units in the key names (also ``summary.json``)."""
         pc = self.power_curve

@@ -41,7 +41,7 @@ WIND_SPEED_DECIMALS = 2
 #: Modules that cannot change a solved point (they render, or compute after the sweep). Every
 #: other module of the package is part of the store key, so a code change never reuses a point.
 RENDERING_MODULES = ("cli.py", "plots.py", "report.py", "assessment.py", "aep.py",
-                     "wind_resource.py", "errors.py", "study.py", "__main__.py")
+                     "wind_resource.py", "errors.py")
 
 RECORD = "point.json"
 
