@@ -23,17 +23,18 @@ RUNNER = textwrap.dedent("""
     import json, sys
     from awesopt import load_preset
     from awesopt.config import replace
-    from awesopt.power_curve import sweep
+    from awesopt.sweep import sweep
     config = replace(load_preset("ap2"), numerics={{"intervals": {intervals}, "degree": 4}})
-    curve = sweep(config, {speeds!r}, store=sys.argv[1], guard_speeds=[], workers={workers})
+    curve = sweep(config, {speeds!r}, store=sys.argv[1], starts=[("lemniscate", 10.0)],
+                  workers={workers})
     print(json.dumps([[p.wind_speed_reference, p.status, p.power, p.source] for p in curve.points]))
 """)
 
 
-def saved_points(store: Path) -> set[float]:
-    """Wind speeds with a record in the store (each record must parse)."""
-    return {json.loads(p.read_text())["point"]["wind_speed_reference"]
-            for p in store.glob("*/w_*/point.json")}
+def saved_points(store: Path) -> set[tuple[str, float]]:
+    """(section, wind speed) of each record in the store (each record must parse)."""
+    return {(p.parent.parent.name, json.loads(p.read_text())["point"]["wind_speed_reference"])
+            for p in store.glob("*/*/w_*/point.json")}
 
 
 def kill_and_resume(folder: Path, kills: int, seed: int, speeds, intervals: int = 30,
@@ -97,7 +98,7 @@ def main():
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--speeds", type=float, nargs="+", default=[9.5, 10.0, 10.5])
     parser.add_argument("--intervals", type=int, default=30)
-    parser.add_argument("--workers", type=int, choices=(1, 2), default=2)
+    parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="awesopt-kill-") as folder:
         stats = kill_and_resume(Path(folder), args.kills, args.seed, args.speeds, args.intervals,

@@ -1,44 +1,72 @@
-"""Benchmark of the default AP2 power curve (49 wind speeds, 1 to 25 m/s), end to end and per point.
+"""Benchmark of the default AP2 power curve (49 wind speeds, 1 to 25 m/s) from an empty store:
+seconds per phase, the curve's figures and AEP, and (with --runs 2) a second run from another
+empty store to show that the curve is the same.
 
-Run: python benchmarks/power_curve.py [--out DIR] [--workers 1|2]
-Goal: the whole curve in at most 3 minutes on the 2-core machines. The anchor (AWEbox) needs about
-30 s per wind speed warm-started (5 speeds in 161 s) and computes no AEP.
+Run: python benchmarks/power_curve.py [--workers 2] [--runs 2] [--intervals 40] [--out DIR]
+Goal (issue: a power curve in under 3 minutes): <= 180 s on the 2-core machines. Baseline: the
+v0.2.0 sweep, 1181 s on this machine (README), 66.07 MWh in IEC class 1A.
 """
 
 import argparse
 import sys
 import tempfile
 import time
+from pathlib import Path
 
-from awesopt import load_preset
-from awesopt.power_curve import sweep, text_progress
+from awesopt import load_preset, wind_resource
+from awesopt.aep import energy_yield
+from awesopt.config import replace
+from awesopt.power_curve import text_progress
+from awesopt.sweep import sweep
 
-ANCHOR_PER_POINT_S = 161.0 / 5
+#: The v0.2.0 sweep on this machine (README): seconds and AEP in class 1A [MWh].
+BASELINE_S = 1181.0
+BASELINE_AEP_1A = 66.07
+
+
+def one_run(config, out, workers, quiet):
+    t = time.perf_counter()
+    curve = sweep(config, store=out, workers=workers,
+                  progress=None if quiet else text_progress(sys.stdout))
+    total = time.perf_counter() - t
+    w, p = curve.verified_curve()
+    aep = energy_yield(w, p, wind_resource.iec_class("I")).annual_energy / 3.6e9
+    return curve, total, aep
 
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--out", default=None, help="store (default: a fresh temporary folder)")
+    parser.add_argument("--out", default=None, help="stores (default: fresh temporary folders)")
     parser.add_argument("--preset", default="ap2")
-    parser.add_argument("--workers", type=int, choices=(1, 2), default=2)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--runs", type=int, default=2)
+    parser.add_argument("--intervals", type=int, default=None)
+    parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args()
-    out = args.out or tempfile.mkdtemp(prefix="awesopt-bench-")
-    t = time.perf_counter()
-    curve = sweep(load_preset(args.preset), store=out, progress=text_progress(sys.stdout),
-                  workers=args.workers)
-    total = time.perf_counter() - t
-    counts = curve.status_counts
-    per_point = [p.seconds for p in curve.points]
-    print(f"total {total:.1f} s with {args.workers} worker(s) for {len(curve.points)} points ({counts}); "
-          f"per point: mean {total / len(curve.points):.1f} s, max {max(per_point):.1f} s")
-    attempted = [p for p in curve.points if p.source not in ("skipped", "envelope bound")]
-    print(f"ratio to the anchor's {ANCHOR_PER_POINT_S:.0f} s per point (over the {len(attempted)} "
-          f"points attempted): {ANCHOR_PER_POINT_S / (total / len(attempted)):.1f}x faster")
-    print(f"cut-in {curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
-          f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s")
-    verified_in_range = all(p.verified for p in curve.points
-                            if curve.cut_in <= p.wind_speed_reference <= curve.cut_out)
-    print(f"every point from cut-in to cut-out verified: {verified_in_range}")
+    config = load_preset(args.preset)
+    if args.intervals:
+        config = replace(config, numerics={"intervals": args.intervals})
+    root = Path(args.out or tempfile.mkdtemp(prefix="awesopt-bench-"))
+    curves = []
+    for run in range(args.runs):
+        curve, total, aep = one_run(config, root / f"run{run + 1}", args.workers, args.quiet)
+        curves.append(curve)
+        phases = ", ".join(f"{k} {v:.0f} s" for k, v in curve.meta["phases_s"].items())
+        print(f"run {run + 1}: {total:.0f} s with {args.workers} worker(s) ({phases}); "
+              f"ratio to the v0.2.0 sweep's {BASELINE_S:.0f} s: {BASELINE_S / total:.2f}x; "
+              f"{curve.status_counts}; consistency rounds {curve.meta['consistency_rounds']}")
+        print(f"  AEP class 1A {aep:.2f} MWh (v0.2.0: {BASELINE_AEP_1A}); cut-in "
+              f"{curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
+              f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s", flush=True)
+    if len(curves) > 1:
+        a, b = curves[0], curves[1]
+        same = ([p.status for p in a.points] == [p.status for p in b.points]
+                and all(p.power == q.power for p, q in zip(a.points, b.points) if p.verified))
+        print(f"runs identical (status and power at every speed): {same}")
+    print("per point (last run): wind, status, kW, family, provenance")
+    for p in curves[-1].points:
+        kw = f"{p.power / 1e3:7.3f}" if p.verified else "     --"
+        print(f"  {p.wind_speed_reference:5.2f} {p.status:<10} {kw}  {p.source}")
 
 
 if __name__ == "__main__":

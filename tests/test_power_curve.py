@@ -11,7 +11,10 @@ from awesopt import load_preset, wind_resource as wr
 from awesopt.assessment import assess
 from awesopt.config import replace
 from awesopt.cycle import CycleSolver
-from awesopt.power_curve import PowerCurve, PowerCurvePoint, read_power_curve, sweep
+from awesopt.power_curve import PowerCurve, PowerCurvePoint, Provenance, read_power_curve
+from awesopt.sweep import sweep
+
+from stubs import FamilySolver
 
 slow = pytest.mark.slow
 
@@ -30,7 +33,8 @@ class CountingSolver(CycleSolver):
     calls: list
 
     def solve(self, wind_speed_reference, *args, **kwargs):
-        self.calls.append(float(wind_speed_reference))
+        cold = kwargs.get("warm_start", args[0] if args else None) is None
+        self.calls.append((float(wind_speed_reference), "cold" if cold else "warm"))
         return super().solve(wind_speed_reference, *args, **kwargs)
 
 
@@ -48,20 +52,19 @@ def study(solver, tmp_path_factory):
     seen = []
 
     def stop_after_two(done, total, point, resumed):
-        seen.append((point.wind_speed_reference, resumed))
-        if done == 2:
+        seen.append((point.wind_speed_reference, point.provenance.phase, resumed))
+        if len(seen) == 2:
             raise Interrupt
 
     with pytest.raises(Interrupt):
-        sweep(CONFIG, SPEEDS, store=out / "points", guard_speeds=[10.0], progress=stop_after_two,
-              solver=solver)
+        sweep(CONFIG, SPEEDS, store=out / "points", progress=stop_after_two, solver=solver)
     before = list(solver.calls)
     resumed = []
     import awesopt.assessment as assessment_module
 
     original = assessment_module.sweep
     assessment_module.sweep = lambda *a, **k: original(
-        *a, **{**k, "solver": solver, "guard_speeds": [10.0], "workers": 1,
+        *a, **{**k, "solver": solver, "workers": 1,
                "progress": lambda d, t, p, r: resumed.append((p.wind_speed_reference, r))})
     try:
         result = assess(CONFIG, [wr.iec_class("I"), wr.iec_class("II")], out, SPEEDS)
@@ -72,31 +75,41 @@ def study(solver, tmp_path_factory):
 
 
 @slow
-def test_sweep_starts_cold_near_10_and_walks_outwards(study):
-    assert [w for w, _ in study["first"]] == [10.0, 10.5]
+def test_sweep_starts_cold_at_10_and_continues_both_ways(study):
+    # the short grid has one anchor, 10 m/s: the search's two cold starts, then the passes
+    assert study["first"] == [(10.0, "search", False), (10.0, "search", False)]
     points = {p.wind_speed_reference: p for p in study["result"].power_curve.points}
-    assert points[10.0].source == "cold"
-    assert points[9.5].source.startswith("warm from 10")
+    assert points[10.0].provenance.phase == "search" and points[10.0].provenance.start == "cold"
+    for w in (9.5, 10.5):
+        assert points[w].provenance.start == "warm" and points[w].provenance.origin == 10.0
     assert all(p.verified for p in points.values())
+    families = study["result"].power_curve.meta["families"]
+    assert [(r["guess"], r["anchor_m_s"]) for r in families] == [("circle", 10.0),
+                                                                 ("lemniscate", 10.0)]
 
 
 @slow
 def test_resume_re_solves_nothing_already_saved(study):
-    # the two saved points come back from disk; only 9.5 m/s is solved after the interruption
-    assert study["resumed"][:2] == [(10.0, True), (10.5, True)]
-    assert study["resumed"][2] == (9.5, False)
-    assert set(study["after"]) == {9.5}
+    # the two cold starts come back from disk; only the passes' warm starts are solved
+    assert study["resumed"][:2] == [(10.0, True), (10.0, True)]
+    assert all(not r for _, r in study["resumed"][2:])
+    assert [c for c in study["before"] if c[1] == "cold"] == [(10.0, "cold")] * 2
+    assert all(kind == "warm" for _, kind in study["after"])
 
 
 @slow
-def test_each_point_is_on_disk_the_moment_it_is_solved(study):
+def test_each_solve_is_on_disk_the_moment_it_ends(study):
     root = next((study["out"] / "points").iterdir())
-    names = sorted(p.name for p in root.iterdir() if p.is_dir())
-    assert names == ["w_009.50", "w_010.00", "w_010.50"]
-    record = json.loads((root / "w_010.00" / "point.json").read_text())
+    sections = sorted(p.name for p in root.iterdir() if p.is_dir())
+    assert sections[:2] == ["search-circle", "search-lemniscate"]
+    assert all(name.startswith("warm-from-") for name in sections[2:])
+    warm = sorted(p.name for name in sections[2:] for p in (root / name).iterdir())
+    assert {"w_009.50", "w_010.50"} <= set(warm)
+    folder = root / "search-lemniscate" / "w_010.00"
+    record = json.loads((folder / "point.json").read_text())
     assert record["point"]["status"] == "verified"
     # the record names its cycle files by their content's digest, and nothing else is there
-    assert sorted(record["files"]) == sorted(p.name for p in (root / "w_010.00").iterdir()
+    assert sorted(record["files"]) == sorted(p.name for p in folder.iterdir()
                                              if p.name != "point.json")
     assert all(name.split("-")[1].split(".")[0] == digest[:16]
                for name, digest in record["files"].items())
@@ -106,12 +119,12 @@ def test_each_point_is_on_disk_the_moment_it_is_solved(study):
 def test_other_inputs_never_reuse_stale_points(study):
     # the same store folder, another mass: nothing saved is reused, every speed is solved again
     other = replace(CONFIG, aircraft={"mass": 40.0})
-    stub = TwoFamilySolver()
-    sweep(other, SPEEDS, store=study["out"] / "points", guard_speeds=[10.0], solver=stub)
+    stub = FamilySolver()
+    sweep(other, SPEEDS, store=study["out"] / "points", solver=stub)
     assert sorted({w for w, _ in stub.calls}) == SPEEDS
     # and the original inputs still find all their points without solving
-    again = TwoFamilySolver()
-    curve = sweep(CONFIG, SPEEDS, store=study["out"] / "points", guard_speeds=[10.0], solver=again)
+    again = FamilySolver()
+    curve = sweep(CONFIG, SPEEDS, store=study["out"] / "points", solver=again)
     assert again.calls == []
     assert [p.power for p in curve.points] == [p.power for p in study["result"].power_curve.points]
 
@@ -156,7 +169,8 @@ def test_summary_and_report(study):
 
 
 def point(w, status, power):
-    return PowerCurvePoint(w, status, "", "", {"average_power_electrical": power}, 0, 0.0)
+    return PowerCurvePoint(w, status, "", Provenance("search", "cold"),
+                           {"average_power_electrical": power}, 0, 0.0)
 
 
 def test_cut_in_rated_cut_out_from_classified_points():
@@ -167,111 +181,3 @@ def test_cut_in_rated_cut_out_from_classified_points():
     assert curve.cut_in == pytest.approx(2.25)       # -100 -> 300 between 2 and 3 m/s
     assert curve.rated_power == 10000 and curve.rated_wind_speed == 11
     assert curve.cut_out == 20
-
-
-class StubSolver:
-    """Verified cycles up to 12 m/s, IPOPT failures above (no optimisation is run)."""
-
-    from awesopt.config import Numerics
-
-    numerics = Numerics()
-    system = CONFIG.system
-
-    def __init__(self):
-        self.calls = []
-
-    def solve(self, wind, warm_start=None, fallback=True):
-        from awesopt.cycle import SUMMARY, CycleResult, StepReport
-
-        self.calls.append(wind)
-        ok = wind <= 12.0
-        status = "Solve_Succeeded" if ok else ("Infeasible_Problem_Detected" if wind >= 14 else
-                                               "Maximum_Iterations_Exceeded")
-        return CycleResult(wind, "verified" if ok else "failed", status,
-                           [StepReport("power", status, 10, 0.1)], 0.0, 0.1, np.zeros(1), {}, {},
-                           {}, {}, {k: 1000.0 * wind for k in SUMMARY}, None)
-
-
-
-def test_a_side_stops_after_two_consecutive_failures_and_says_so():
-    stub = StubSolver()
-    curve = sweep(CONFIG, [10, 11, 12, 13, 14, 15, 16], guard_speeds=[], solver=stub)
-    status = {p.wind_speed_reference: (p.status, p.reason) for p in curve.points}
-    assert [status[w][0] for w in (10, 11, 12)] == ["verified"] * 3
-    assert status[13][0] == "failed" and "Maximum_Iterations_Exceeded" in status[13][1]
-    assert status[14][0] == "infeasible" and "no periodic cycle" in status[14][1]
-    assert status[15] == ("failed", "not attempted: the 2 preceding wind speeds on this side gave "
-                                    "no verified cycle")
-    assert 15 not in stub.calls and 16 not in stub.calls
-    assert curve.cut_out == 12
-
-
-class TwoFamilySolver:
-    """Two families of local optima (no optimisation is run): warm starts stay in the family of
-    their start; a cold solve finds family B at 11 m/s and above, A below. B is 10 % better than
-    A from 11 m/s up and 10 % worse below."""
-
-    from awesopt.config import Numerics
-
-    numerics = Numerics()
-    system = CONFIG.system
-
-    def __init__(self, better_from=11.0, log=None):
-        self.calls = []
-        self.better_from = better_from
-        self.log = log           # a file that also collects the calls of forked processes
-
-    def solve(self, wind, warm_start=None, fallback=True):
-        from awesopt.cycle import SUMMARY, CycleResult, StepReport
-        from awesopt.dynamics import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
-
-        self.calls.append((wind, None if warm_start is None else warm_start.message))
-        if self.log is not None:
-            with open(self.log, "a") as fh:
-                fh.write(f"{wind}\n")
-        family = warm_start.message if warm_start is not None else ("B" if wind >= 11 else "A")
-        factor = 1.0 if family == "A" else (1.1 if wind >= self.better_from else 0.9)
-        one = {n: np.zeros(1) for n in (*STATES, *CONTROLS, *OUTPUTS, *ALGEBRAIC)}
-        return CycleResult(wind, "verified", family, [StepReport("power", "Solve_Succeeded", 10, 0.1)],
-                           0.0, 0.1, np.zeros(1), one, one, one, one,
-                           {k: 1000.0 * wind * factor for k in SUMMARY}, None)
-
-
-def test_a_better_guard_optimum_is_carried_back_until_it_stops_improving(tmp_path):
-    stub = TwoFamilySolver()
-    speeds = [10, 10.5, 11, 11.5, 12, 12.5]
-    curve = sweep(CONFIG, speeds, store=tmp_path, guard_speeds=[12], solver=stub)
-    by_speed = {p.wind_speed_reference: p for p in curve.points}
-    assert by_speed[12].source == "cold (guard: better than warm)"
-    for w in (11.5, 11):       # B carried back: 10 % more power
-        assert by_speed[w].power == pytest.approx(1100 * w)
-        assert "carried back from 12 m/s" in by_speed[w].source
-    for w in (10.5, 10):       # B is worse there: the attempt at 10.5 is declined, and it stops
-        assert by_speed[w].power == pytest.approx(1000 * w)
-    assert by_speed[12.5].power == pytest.approx(1100 * 12.5)   # warm from the better 12 m/s
-    assert (10, "B") not in stub.calls and (10.5, "B") in stub.calls
-    # a rerun resumes everything: neither the carried-back points nor the declined attempt again
-    stub.calls.clear()
-    again = sweep(CONFIG, speeds, store=tmp_path, guard_speeds=[12], solver=stub)
-    assert stub.calls == []
-    assert [p.power for p in again.points] == [p.power for p in curve.points]
-
-
-@pytest.mark.parametrize("workers", [1, 2])
-def test_an_improvement_is_carried_across_the_start(tmp_path, workers):
-    log = tmp_path / "calls.txt"
-    stub = TwoFamilySolver(better_from=9.5, log=log)
-    speeds = [9, 9.5, 10, 10.5, 11]
-    seen = []
-    curve = sweep(CONFIG, speeds, store=tmp_path / "points", guard_speeds=[11], solver=stub,
-                  workers=workers, progress=lambda d, t, p, r: seen.append(p.wind_speed_reference))
-    power = {p.wind_speed_reference: p.power for p in curve.points}
-    # B from the guard at 11, carried back to 10.5 on its side, then across the start to 10 and
-    # on to 9.5; at 9 m/s B is worse, so that attempt is declined
-    assert power == pytest.approx({9: 9000, 9.5: 10450, 10: 11000, 10.5: 11550, 11: 12100})
-    assert set(seen) == set(speeds)                 # every point reported once at least
-    log.write_text("")
-    again = sweep(CONFIG, speeds, store=tmp_path / "points", guard_speeds=[11], solver=stub,
-                  workers=workers)
-    assert log.read_text() == ""                    # a rerun solves nothing, in no process
-    assert [p.power for p in again.points] == [p.power for p in curve.points]

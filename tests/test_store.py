@@ -3,6 +3,7 @@ loses or corrupts a result)."""
 
 import json
 import multiprocessing
+import os
 import signal
 import subprocess
 import sys
@@ -17,10 +18,12 @@ from awesopt import load_preset
 from awesopt.config import replace
 from awesopt.errors import AwesoptWarning
 from awesopt.io import write_atomically
-from awesopt.power_curve import PowerCurvePoint, sweep
+from awesopt.power_curve import PowerCurvePoint, Provenance
 from awesopt.store import PointStore, StoreLocked, fingerprint, point_name, solver_identity
 
-from test_power_curve import TwoFamilySolver
+from awesopt.sweep import sweep
+
+from stubs import FamilySolver
 
 CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
 SRC = str(Path(__file__).parent.parent / "src")
@@ -101,26 +104,32 @@ SPEEDS = [10, 10.5, 11, 11.5]
 
 
 def test_corrupt_truncated_or_incomplete_points_are_named_and_solved_again(tmp_path):
-    stub = TwoFamilySolver()
-    first = sweep(CONFIG, SPEEDS, store=tmp_path, guard_speeds=[], solver=stub)
+    stub = FamilySolver()
+    first = sweep(CONFIG, SPEEDS, store=tmp_path, solver=stub)
     root = next(p for p in tmp_path.iterdir() if p.is_dir())
 
-    def files(wind):
-        return json.loads((root / point_name(wind) / "point.json").read_text())["files"]
+    def folder(wind):       # where the up pass's warm solve at ``wind`` is
+        return next(p.parent for p in root.glob(f"warm-from-*/{point_name(wind)}/point.json")
+                    if json.loads(p.read_text())["point"]["provenance"]["origin"] == wind - 0.5)
 
-    (root / point_name(10.5) / "point.json").write_text('{"point": {"wind_sp')   # truncated
+    def files(wind):
+        return json.loads((folder(wind) / "point.json").read_text())["files"]
+
     trajectory = next(n for n in files(11) if n.startswith("trajectory"))
-    with (root / point_name(11) / trajectory).open("a") as fh:              # not what was saved
-        fh.write("1.0\n")
     cycle = next(n for n in files(11.5) if n.startswith("cycle"))
-    (root / point_name(11.5) / cycle).unlink()                              # a file is gone
+    broken = [folder(w) for w in (10.5, 11, 11.5)]
+    (broken[0] / "point.json").write_text('{"point": {"wind_sp')              # truncated
+    with (broken[1] / trajectory).open("a") as fh:                          # not what was saved
+        fh.write("1.0\n")
+    (broken[2] / cycle).unlink()                                            # a file is gone
     stub.calls.clear()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        again = sweep(CONFIG, SPEEDS, store=tmp_path, guard_speeds=[], solver=stub)
+        again = sweep(CONFIG, SPEEDS, store=tmp_path, solver=stub)
     messages = [str(w.message) for w in caught if issubclass(w.category, AwesoptWarning)]
     assert len(messages) == 3
-    assert any("w_010.50/point.json: unreadable record" in m for m in messages)
+    assert any(f"{broken[0].parent.name}/w_010.50/point.json: unreadable record" in m
+               for m in messages)
     assert any(f"w_011.00/point.json: incomplete point ({trajectory} does not match" in m
                for m in messages)
     assert any("w_011.50/point.json: incomplete point ([Errno 2] No such file" in m
@@ -130,51 +139,63 @@ def test_corrupt_truncated_or_incomplete_points_are_named_and_solved_again(tmp_p
     assert [p.power for p in again.points] == [p.power for p in first.points]
 
 
-def test_side_processes_stop_when_the_sweep_process_is_killed(tmp_path):
-    # kill -9 of the main process alone: its two side processes notice after their current point
-    # and exit, so the store's lock (which they share) does not outlive the sweep
+def test_worker_processes_stop_when_the_sweep_process_is_killed(tmp_path):
+    # kill -9 of the main process alone: its worker processes notice within a second and exit
+    # (they hold no lock and write nothing: only the main process writes the store)
     speeds = [round(8 + 0.5 * i, 2) for i in range(13)]
+    marker = tmp_path / "workers.txt"
     sweeper = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
-        import sys, time
+        import os, sys, time
         sys.path[:0] = [{SRC!r}, {str(Path(__file__).parent)!r}]
-        from test_power_curve import CONFIG, TwoFamilySolver
+        from stubs import CONFIG, FamilySolver
 
-        class Slow(TwoFamilySolver):
+        class Slow(FamilySolver):
             def solve(self, *args, **kwargs):
+                with open({str(marker)!r}, "a") as fh:
+                    fh.write(f"{{os.getpid()}}\\n")
                 time.sleep(0.4)
                 return super().solve(*args, **kwargs)
 
-        from awesopt.power_curve import sweep
-        sweep(CONFIG, {speeds!r}, store={str(tmp_path / "store")!r}, guard_speeds=[],
-              solver=Slow(), workers=2,
-              progress=lambda d, n, p, r: print(d, flush=True))
+        from awesopt.sweep import sweep
+        sweep(CONFIG, {speeds!r}, store={str(tmp_path / "store")!r}, solver=Slow(), workers=2,
+              anchors=[10], progress=lambda d, n, p, r: print(d, flush=True))
         """)], stdout=subprocess.PIPE, text=True)
-    for _ in range(3):                         # the start point, then one point of each side
+    for _ in range(4):                         # the two cold starts, then a point of each pass
         sweeper.stdout.readline()
     sweeper.send_signal(signal.SIGKILL)
     sweeper.wait()
-    root = next((tmp_path / "store").iterdir())
+    workers = {int(line) for line in marker.read_text().split()}
+    assert len(workers) == 2 and sweeper.pid not in workers
     deadline = time.monotonic() + 20.0
-    while True:
-        try:
-            with PointStore(tmp_path / "store", root.name + "0" * 48, PowerCurvePoint):
-                break
-        except StoreLocked:
-            assert time.monotonic() < deadline, "the side processes kept the store locked"
-            time.sleep(0.2)
-    assert len(list(root.glob("w_*/point.json"))) < len(speeds)     # they did stop early
+    while any(_alive(pid) for pid in workers):
+        assert time.monotonic() < deadline, "the worker processes outlived the sweep"
+        time.sleep(0.2)
+    root = next((tmp_path / "store").iterdir())
+    with PointStore(tmp_path / "store", root.name + "0" * 48, PowerCurvePoint):
+        pass                                    # the lock went with the sweep
 
 
-def test_declined_attempts_survive_a_new_save_of_the_point(tmp_path):
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:                                        # a zombie (exited, not yet reaped) is not alive
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return True
+
+
+def test_a_point_record_round_trips_with_its_provenance(tmp_path):
     store = PointStore(tmp_path, "k" * 64, PowerCurvePoint)
-    point = PowerCurvePoint(10.0, "failed", "why", "cold", {"average_power_electrical": 1.0}, 3, 0.1)
-    store.save(point, None)
-    store.record_attempt(10.0, "carried back from 12 m/s")
-    store.save(PowerCurvePoint(10.0, "failed", "again", "cold", {"average_power_electrical": 2.0}, 4,
-                               0.2), None)
-    assert store.tried(10.0, "carried back from 12 m/s")
-    assert not store.tried(10.0, "carried back from 13 m/s")
-    assert store.load(10.0)[0].reason == "again"
+    provenance = Provenance("continuation", "warm", 9.5, "ab" * 8, (9.75,), "circle at 10 m/s")
+    point = PowerCurvePoint(10.0, "failed", "why", provenance, {"average_power_electrical": 1.0},
+                            3, 0.1)
+    store.save(point, None, "up")
+    loaded = store.load(10.0, "up")[0]
+    assert loaded == point and loaded.provenance.via == (9.75,)
+    assert store.load(10.0) is None and store.load(10.0, "down") is None
 
 
 def _benchmark(name):

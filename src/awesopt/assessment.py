@@ -16,7 +16,8 @@ from awesopt import __version__, atmosphere
 from awesopt.aep import HOUSEHOLD_ENERGY, EnergyYield, energy_yield
 from awesopt.config import Configuration
 from awesopt.io import write_atomically
-from awesopt.power_curve import PowerCurve, ProgressCallback, sweep
+from awesopt.power_curve import PowerCurve, ProgressCallback
+from awesopt.sweep import sweep
 from awesopt.wind_resource import WindResource
 
 MWH = 3.6e9
@@ -61,6 +62,9 @@ class Assessment:
             "power_at_10_m_s_W": _power_at(pc, 10.0),
             "points": pc.status_counts,
             "numerics": pc.meta.get("numerics", {}),
+            "sweep_phases_s": pc.meta.get("phases_s", {}),
+            "consistency_rounds": pc.meta.get("consistency_rounds"),
+            "families": pc.meta.get("families", []),
             "wind_resources": [{
                 "name": y.resource.name,
                 "weibull_shape": y.resource.shape,
@@ -117,12 +121,13 @@ def assess(configuration: Configuration, resources: list[WindResource], out: str
     resources : list of WindResource
         Wind distributions at the reference height.
     out : path
-        Output folder: ``power_curve.csv``, ``power_curve.awesio.yml``, ``summary.json``,
+        Output folder: ``power_curve.csv``, ``families.csv`` (the optima of the family
+        search), ``power_curve.awesio.yml``, ``summary.json``,
         figures and ``report.html``; solved points under ``points/`` (a rerun resumes).
     wind_speeds : array, optional
         Reference wind speeds of the power curve [m/s] (default 1 to 25 by 0.5).
     progress : callable, optional
-        Progress callback of :func:`awesopt.power_curve.sweep`.
+        Progress callback of :func:`awesopt.sweep.sweep`.
     rated_power : float, optional
         P_max of the capacity factor [W] (default: the curve's maximum).
     household_energy : float
@@ -130,7 +135,7 @@ def assess(configuration: Configuration, resources: list[WindResource], out: str
     figures : bool
         Write the figures and the report.
     workers : int
-        Processes of the sweep (1 or 2, see :func:`awesopt.power_curve.sweep`).
+        Processes of the sweep (see :func:`awesopt.sweep.sweep`).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -140,6 +145,7 @@ def assess(configuration: Configuration, resources: list[WindResource], out: str
     yields = [] if problem else yields_of(curve, resources, rated_power, household_energy)
     study = Assessment(configuration, curve, yields)
     curve.to_csv(out / "power_curve.csv")
+    curve.families_to_csv(out / "families.csv")
     write_awesio(study, out / "power_curve.awesio.yml")
     write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n")
     if figures:

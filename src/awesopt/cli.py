@@ -18,7 +18,7 @@ from awesopt import config as cfg
 from awesopt.errors import AwesoptWarning, InputError
 
 
-#: Processes of a sweep: the two sides at once where there are two cores.
+#: Processes of a sweep: its two passes at once where there are two cores.
 DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
 
 
@@ -72,6 +72,16 @@ def _positive(value: str) -> float:
         raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
     if not (math.isfinite(number) and number > 0):
         raise argparse.ArgumentTypeError(f"{value!r}: must be a finite number > 0")
+    return number
+
+
+def _at_least_one(value: str) -> int:
+    try:
+        number = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a whole number") from None
+    if number < 1:
+        raise argparse.ArgumentTypeError(f"{value!r}: must be at least 1")
     return number
 
 
@@ -198,10 +208,24 @@ def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
                         help="reference wind speeds of the power curve [m/s] (default 1 25 0.5)")
     parser.add_argument("--out", default=out_default, required=out_default is None, metavar="DIR",
                         help="output folder" + (f" (default {out_default})" if out_default else ""))
-    parser.add_argument("--workers", type=int, choices=(1, 2), default=DEFAULT_WORKERS,
-                        help="processes: 2 runs the two sides of the sweep at once "
-                             f"(default {DEFAULT_WORKERS})")
+    parser.add_argument("--workers", type=_at_least_one, default=DEFAULT_WORKERS,
+                        help="processes that solve (the curve is the same for any number; "
+                             f"default {DEFAULT_WORKERS}, the cores up to 2: a sweep has two "
+                             "passes at a time)")
     _add_numerics_options(parser)
+
+
+def _print_sweep(curve) -> None:
+    """Seconds per phase of the sweep, and the families its search found."""
+    phases = curve.meta.get("phases_s", {})
+    print("sweep: " + ", ".join(f"{name} {seconds:.0f} s" for name, seconds in phases.items())
+          + f" ({curve.meta.get('consistency_rounds', 0)} consistency rounds)")
+    for row in curve.meta.get("families", []):
+        power = row["average_power_electrical_W"]
+        text = f"{power / 1e3:6.2f} kW" if row["status"] == "verified" else f"{row['status']:>9}"
+        print(f"  family {row['family']:<24} {text}, {row['strokes']} stroke(s), winding "
+              f"{row['winding']:+d}, tether {row['tether_length_min_m']:.0f}-"
+              f"{row['tether_length_max_m']:.0f} m; followed by {row['curve_points']} points")
 
 
 def _print_yields(yields) -> None:
@@ -213,7 +237,8 @@ def _print_yields(yields) -> None:
 
 
 def _power_curve(args) -> None:
-    from awesopt.power_curve import sweep, text_progress
+    from awesopt.power_curve import text_progress
+    from awesopt.sweep import sweep
 
     configuration = _numerics_configuration(args)
     speeds = _wind_speeds(args)
@@ -221,6 +246,7 @@ def _power_curve(args) -> None:
     curve = sweep(configuration, speeds, store=out / "points",
                   progress=text_progress(sys.stderr), workers=args.workers)
     curve.to_csv(out / "power_curve.csv")
+    curve.families_to_csv(out / "families.csv")
     if not args.no_plots:
         from awesopt.plots import save_power_curve_figure
 
@@ -232,6 +258,7 @@ def _power_curve(args) -> None:
                            f"reasons are in {out / 'power_curve.csv'}")
     print(f"cut-in {curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
           f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s")
+    _print_sweep(curve)
 
 
 def _aep(args) -> None:
@@ -265,6 +292,7 @@ def _assess(args) -> None:
     print(f"cut-in {pc.cut_in:.2f} m/s, power at 10 m/s {study.summary()['power_at_10_m_s_W'] / 1e3:.2f} kW, "
           f"rated {pc.rated_power / 1e3:.2f} kW at {pc.rated_wind_speed:.1f} m/s, "
           f"cut-out {pc.cut_out:.1f} m/s")
+    _print_sweep(pc)
     _print_yields(study.yields)
     print(f"report: {Path(args.out) / 'report.html'}")
 

@@ -356,7 +356,10 @@ class Numerics(_Validated):
                              "hard point and, unlike a time limit, does not depend on how busy "
                              "the machine is", ge=1, default=400)
     max_step_seconds: float = _q("s", "wall-time limit of one homotopy step (IPOPT max_wall_time), a "
-                                 "safety net behind max_iterations", gt=0, default=60.0)
+                                 "safety net behind max_iterations only: set far above what "
+                                 "max_iterations costs (about 60 s on the default grid), so that "
+                                 "iterations, not the machine's load, decide every result", gt=0,
+                                 default=900.0)
     tolerance: float = _q("-", "IPOPT convergence tolerance", gt=0, lt=1, default=1e-7)
     linear_solver: Literal["mumps", "spral", "ma27", "ma57", "ma86", "ma97"] = field(
         default="mumps", metadata={"unit": "-"})

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -158,7 +159,8 @@ class CycleSolver:
 
     # ------------------------------------------------------------------------------------------
     def solve(self, wind_speed_reference: float, warm_start: CycleResult | None = None,
-              fallback: bool = True, multipliers: bool = False) -> CycleResult:
+              fallback: bool = True, multipliers: bool = False,
+              guess: dict | None = None) -> CycleResult:
         """Solve the power-optimal cycle at ``wind_speed_reference`` [m/s].
 
         From nothing, the homotopy of :mod:`awesopt.homotopy` starts at the generated guess
@@ -166,6 +168,8 @@ class CycleSolver:
         result, e.g. at a neighbouring wind speed) the power problem is solved directly from it,
         and the homotopy runs only if that fails and ``fallback`` is true. ``multipliers``: start
         from the warm start's multipliers too (primal-dual warm start), where it has them.
+        ``guess``: other values of the numerics' ``guess_*`` fields for the generated guess of a
+        cold start (e.g. ``{"guess_shape": "circle"}``); the NLP is the same.
         """
         wind = float(wind_speed_reference)
         if not (np.isfinite(wind) and wind >= 0.0):
@@ -181,15 +185,26 @@ class CycleSolver:
             sol = self._run(self._pack(warm_start), self._reference(warm_start), wind,
                             (homotopy.POWER,), steps, duals)
         if sol is None or (not sol["success"] and fallback):
-            sol = self._cold(wind, steps)
+            sol = self._cold(wind, steps, self._guess_numerics(guess))
         solve_time = time.perf_counter() - start
         return self._result(wind, sol, steps, build, solve_time)
 
-    def _cold(self, wind: float, steps: list[StepReport]) -> dict:
+    def _guess_numerics(self, guess: dict | None) -> Numerics:
+        """The numerics of a cold start's generated guess: these numerics with ``guess``'s
+        ``guess_*`` values (validated like a file)."""
+        if not guess:
+            return self.numerics
+        unknown = [k for k in guess if not k.startswith("guess_")
+                   or k not in {f.name for f in dataclasses.fields(Numerics)}]
+        if unknown:
+            raise ValueError(f"guess {unknown[0]!r}: not a guess_* field of Numerics")
+        return dataclasses.replace(self.numerics, **guess)
+
+    def _cold(self, wind: float, steps: list[StepReport], numerics: Numerics) -> dict:
         """From the generated guess: the homotopy at the first continuation speed, then the power
         optimum followed in wind speed up to ``wind``."""
         speeds = homotopy.continuation_speeds(wind)
-        w0, reference = homotopy.initial_point(self.ocp, speeds[0])
+        w0, reference = homotopy.initial_point(self.ocp, speeds[0], numerics)
         track = self._run(w0, reference, speeds[0], (homotopy.TRACK,), steps)
         sol = track
         if track["success"]:

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from awesopt import guess as guess_module
+from awesopt.config import Numerics
 from awesopt.ocp import PeriodicOCP
 
 
@@ -45,8 +46,10 @@ POWER = Step("power", 0.0, 1.0)
 LADDER = (Step("release", 0.5, 0.0), Step("free", 0.0, 0.0), POWER)
 
 
-def initial_point(ocp: PeriodicOCP, wind_speed_reference: float):
+def initial_point(ocp: PeriodicOCP, wind_speed_reference: float, numerics: Numerics | None = None):
     """The generated guess as a scaled NLP vector and the tracking reference.
+
+    ``numerics`` (default: the OCP's) shapes the guess: its ``guess_*`` fields.
 
     Returns
     -------
@@ -57,7 +60,7 @@ def initial_point(ocp: PeriodicOCP, wind_speed_reference: float):
     """
     model, col = ocp.model, ocp.collocation
     tau = np.concatenate([[0.0], col.collocation_times.reshape(-1)])
-    g = guess_module.generate(model.system, ocp.numerics, wind_speed_reference, tau)
+    g = guess_module.generate(model.system, numerics or ocp.numerics, wind_speed_reference, tau)
     x0, xc = g.states[0], g.states[1:].T
     u0 = np.zeros(len(model.controls))
     zc = np.array([float(model.algebraic_solution(x, u0, wind_speed_reference)) for x in xc.T])

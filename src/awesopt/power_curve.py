@@ -1,34 +1,13 @@
-"""The power curve: a warm-started sweep of the periodic OCP over wind speeds, durable and resumable.
-
-The sweep starts cold at a well-converged wind speed and walks outwards in both directions, each
-point warm-started from its verified neighbour, until two consecutive speeds give no verified
-cycle (the rest of that side is reported as not attempted). A failed point is retried from a
-point halfway to its neighbour (a smaller step), then from the cold homotopy; every homotopy step
-has an iteration limit (Numerics.max_iterations, with a wall-time limit behind it as a safety
-net), so a hard point costs bounded time.
-
-The problem is non-convex, and a warm-started chain can follow a family of local optima that
-another start beats by up to 15 % (measured on the AP2). Two defences: at a few guard speeds a
-cold solve runs beside the warm one and the better verified optimum is kept; and whenever a
-point's optimum did not come from its inner neighbour (a guard or a recovery found it), it is
-carried back: the inner points are re-solved warm from it, for as long as that raises their
-power, and an improvement that reaches the start crosses into the other side.
-
-Speeds above :func:`awesopt.cycle.highest_feasible_wind_speed` are classified infeasible without
-a solve (no periodic cycle exists there). Each point is written to disk the moment it is solved,
-under a fingerprint of every input, so a rerun resumes and other inputs never reuse stale points.
+"""The power curve as data: its points with their provenance, the derived cut-in, rated and
+cut-out values, and CSV power curves in and out. The sweep that computes it is
+:mod:`awesopt.sweep`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import math
-import multiprocessing
-import os
-import queue
-import tempfile
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -37,23 +16,62 @@ from typing import Callable
 
 import numpy as np
 
-from awesopt.config import Configuration
-from awesopt.cycle import SUMMARY, CycleResult, CycleSolver, infeasibility
 from awesopt.errors import AwesoptWarning, DataError, InputError, read_user_text
 from awesopt.io import write_atomically
-from awesopt.store import WIND_SPEED_DECIMALS, PointStore, fingerprint
+from awesopt.store import WIND_SPEED_DECIMALS
 from awesopt.units import column_name
 
-#: After this many consecutive wind speeds without a verified cycle, a sweep direction stops; the
-#: remaining speeds are reported as not attempted.
-GIVE_UP_AFTER = 2
+#: Phases of a sweep that can produce a point (:class:`Provenance`).
+PHASES = ("search", "continuation", "consistency", "envelope", "skipped")
 
-#: A cold guard or a carried-back solution replaces a point when its power is higher by this
-#: fraction.
-IMPROVEMENT = 1e-3
 
-#: IPOPT statuses that mean no cycle exists at that wind speed.
-INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
+@dataclass(frozen=True)
+class Provenance:
+    """How a point's cycle was obtained.
+
+    Attributes
+    ----------
+    phase : str
+        One of :data:`PHASES`: the family search (a cold start at an anchor), the continuation
+        (a warm start from the neighbour of a pass), the consistency pass (a warm start from the
+        neighbour of the finished curve), the envelope bound (infeasible, no solve) or skipped
+        (not attempted).
+    start : str
+        ``"cold"`` (from a generated guess), ``"warm"`` or ``"none"``.
+    origin : float or None
+        Wind speed of the warm start [m/s].
+    origin_cycle : str
+        Digest of the warm start's cycle (:func:`awesopt.families.cycle_digest`).
+    via : tuple of float
+        Intermediate wind speeds of a step that was subdivided after a failure [m/s].
+    family : str
+        The search start this optimum descends from, e.g. ``"lemniscate at 4 m/s"``.
+    """
+
+    phase: str
+    start: str
+    origin: float | None = None
+    origin_cycle: str = ""
+    via: tuple[float, ...] = ()
+    family: str = ""
+
+    def __post_init__(self):
+        if self.phase not in PHASES:
+            raise ValueError(f"phase {self.phase!r}: expected one of {PHASES}")
+        object.__setattr__(self, "via", tuple(float(v) for v in self.via))
+
+    def __str__(self) -> str:
+        if self.start == "warm":
+            text = f"warm from {self.origin:g} m/s"
+            if self.via:
+                text += " via " + ", ".join(f"{v:g}" for v in self.via) + " m/s"
+        elif self.start == "cold":
+            text = "cold"
+        else:
+            text = self.phase
+        if self.family:
+            text += f" [{self.family}]"
+        return f"{self.phase}: {text}" if self.start != "none" else text
 
 
 @dataclass
@@ -69,23 +87,35 @@ class PowerCurvePoint:
         exists) or ``"failed"`` (the solver gave up).
     reason : str
         Why, for anything but verified.
-    source : str
-        How it was obtained: ``"cold"``, ``"warm from 9.5 m/s"``, ``"cold (guard)"``, ...
+    provenance : Provenance
+        How it was obtained (phase, warm start, family).
     summary : dict
         :data:`awesopt.cycle.SUMMARY` quantities [SI]; NaN without a cycle.
     iterations : int
         IPOPT iterations spent on this point.
     seconds : float
         Wall time spent on this point.
+    strokes, winding : int
+        Family features of the cycle (:class:`awesopt.families.Features`); 0 without a cycle.
+    alternative : dict
+        Where another family was found at this speed: its ``family`` and ``power`` [W], the best
+        of the candidates the curve did not follow (empty if none).
     """
 
     wind_speed_reference: float
     status: str
     reason: str
-    source: str
+    provenance: Provenance
     summary: dict[str, float]
     iterations: int
     seconds: float
+    strokes: int = 0
+    winding: int = 0
+    alternative: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if isinstance(self.provenance, dict):         # a record read from disk
+            self.provenance = Provenance(**self.provenance)
 
     @property
     def verified(self) -> bool:
@@ -94,6 +124,11 @@ class PowerCurvePoint:
     @property
     def power(self) -> float:
         return self.summary["average_power_electrical"]
+
+    @property
+    def source(self) -> str:
+        """The provenance as one line of text."""
+        return str(self.provenance)
 
 
 @dataclass
@@ -179,11 +214,31 @@ class PowerCurve:
         writer = csv.writer(table)
         writer.writerow([column_name("wind_speed_reference"), "status"]
                         + [column_name(c) for c in self.COLUMNS]
-                        + ["iterations", "solve_time_s", "source", "reason"])
+                        + ["strokes", "winding", "family", "other_family",
+                           column_name("other_family_power"), "iterations", "solve_time_s",
+                           "source", "reason"])
         for p in self.points:
+            other = p.alternative or {}
             writer.writerow([p.wind_speed_reference, p.status]
                             + [repr(float(p.summary.get(c, math.nan))) for c in self.COLUMNS]
-                            + [p.iterations, f"{p.seconds:.3f}", p.source, p.reason])
+                            + [p.strokes, p.winding, p.provenance.family, other.get("family", ""),
+                               repr(float(other.get("power", math.nan))), p.iterations,
+                               f"{p.seconds:.3f}", p.source, p.reason])
+        return write_atomically(path, table.getvalue())
+
+    def families_to_csv(self, path: str | Path) -> Path:
+        """The optima of the sweep's family search (``meta["families"]``), one row each: anchor,
+        guess, power, period, tether range, strokes, winding and how many curve points descend
+        from it."""
+        rows = self.meta.get("families", [])
+        names = ["family", "anchor_m_s", "guess", "status", "average_power_electrical_W",
+                 "period_s", "tether_length_min_m", "tether_length_max_m", "strokes", "winding",
+                 "curve_points"]
+        table = io.StringIO(newline="")
+        writer = csv.writer(table)
+        writer.writerow(names)
+        for row in rows:
+            writer.writerow([row[n] for n in names])
         return write_atomically(path, table.getvalue())
 
 
@@ -284,7 +339,7 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 # --------------------------------------------------------------------------------------------
-# The sweep
+# Wind-speed grids
 # --------------------------------------------------------------------------------------------
 
 def default_wind_speeds() -> np.ndarray:
@@ -321,287 +376,23 @@ def wind_speed_grid(speeds) -> np.ndarray:
     return np.unique(rounded)
 
 
-def default_guard_speeds(speeds) -> list[float]:
-    """Multiples of 2.5 m/s from 2.5 to 20 m/s among ``speeds``.
-
-    Measured on the AP2 (40 x 4): at 15 m/s a cold solve found 8.81 kW where the warm-started
-    chain had reached 7.94 kW at 14.5 m/s; cold solves above 20 m/s need a long wind-speed
-    continuation.
-    """
-    return [float(w) for w in speeds if 2.5 <= w <= 20.0 and abs(w / 2.5 - round(w / 2.5)) < 1e-9]
-
-
-def _classify(result: CycleResult) -> tuple[str, str]:
-    if result.status in ("verified", "unverified"):
-        reason = "" if result.verified else "; ".join(result.checks.failures)
-        return result.status, reason
-    last = result.steps[-1].status if result.steps else result.message
-    if last in INFEASIBLE_STATUSES:
-        return "infeasible", f"IPOPT: {last} (no periodic cycle within the envelope)"
-    return "failed", result.message
-
-
-def _point(wind: float, result: CycleResult | None, status: str, reason: str, source: str,
-           iterations: int, seconds: float) -> PowerCurvePoint:
-    summary = dict(result.summary) if result is not None and status in ("verified", "unverified") \
-        else {k: math.nan for k in SUMMARY}
-    return PowerCurvePoint(wind, status, reason, source, summary, iterations, seconds)
-
-
-#: Source of a point where the guard's cold solve beat the warm-started one.
-GUARD_WON = "cold (guard: better than warm)"
-
+#: ``progress(done, total, point, resumed)``: called after each point of each phase of a sweep
+#: (``done`` of ``total`` in that phase; the phase is ``point.provenance.phase``).
 ProgressCallback = Callable[[int, int, PowerCurvePoint, bool], None]
 
 
-def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
-          guard_speeds=None, start: float = 10.0, progress: ProgressCallback | None = None,
-          solver: CycleSolver | None = None, workers: int = 1) -> PowerCurve:
-    """The power curve of ``configuration`` over ``wind_speeds`` [m/s].
-
-    Parameters
-    ----------
-    configuration : Configuration
-        System and numerics.
-    wind_speeds : array, optional
-        Reference-height wind speeds [m/s] (default :func:`default_wind_speeds`).
-    store : path, optional
-        Folder for the solved points (resumable); none: kept in memory only.
-    guard_speeds : array, optional
-        Speeds where a cold solve is compared with the warm one (default
-        :func:`default_guard_speeds`).
-    start : float
-        The sweep starts cold at the listed speed closest to this one [m/s].
-    progress : callable, optional
-        ``progress(done, total, point, resumed)`` after each point.
-    solver : CycleSolver, optional
-        A solver already built for this configuration.
-    workers : int
-        1, or 2: after the start point the two sides run in two processes (forked, so the
-        built problem is shared; where fork is unavailable the sides run one after the other).
-        The algorithm is the same either way: each side walks outwards from the start, then an
-        improvement that reached the start's neighbour is carried across the start.
-
-    Returns
-    -------
-    PowerCurve
-    """
-    speeds = default_wind_speeds() if wind_speeds is None else wind_speed_grid(wind_speeds)
-    if workers not in (1, 2):
-        raise ValueError(f"workers = {workers!r}: must be 1 or 2")
-    parallel = workers == 2 and "fork" in multiprocessing.get_all_start_methods()
-    scratch = None
-    if parallel and store is None:       # the processes exchange their cycles through a store
-        scratch = tempfile.TemporaryDirectory(prefix="awesopt-sweep-")
-        store = scratch.name
-    if guard_speeds is None:
-        guard_speeds = default_guard_speeds(speeds)
-    guard = {float(w) for w in wind_speed_grid(guard_speeds)} if len(guard_speeds) else set()
-    first = float(speeds[np.argmin(np.abs(speeds - start))])
-    plan = {"wind_speeds": speeds.tolist(), "guard": sorted(guard), "start": first,
-            "give_up_after": GIVE_UP_AFTER, "improvement": IMPROVEMENT}
-    key = fingerprint(configuration, plan)
-    points_store = PointStore(store, key, PowerCurvePoint, plan) if store is not None else None
-    try:
-        with points_store if points_store is not None else contextlib.nullcontext():
-            curve = _sweep(configuration, speeds, guard, first, points_store, progress, solver,
-                           parallel)
-    finally:
-        if scratch is not None:
-            scratch.cleanup()
-    curve.fingerprint = key
-    return curve
-
-
-def _sweep(configuration, speeds, guard, first, points_store, progress, solver, parallel):
-    """The sweep itself, with the store (if any) locked by this process."""
-    solver = solver or CycleSolver(configuration)
-
-    done: dict[float, PowerCurvePoint] = {}
-    cycles: dict[float, CycleResult] = {}
-    total = speeds.size
-    outbox = []           # in a forked side process: the queue to the parent
-
-    def finish(point, cycle, resumed=False):
-        done[point.wind_speed_reference] = point
-        if cycle is not None and point.verified:
-            cycles[point.wind_speed_reference] = cycle
-        if points_store is not None and not resumed:
-            points_store.save(point, cycle)
-        if outbox:
-            if not multiprocessing.parent_process().is_alive():
-                os._exit(1)   # the sweep's main process was killed: stop, this point is saved
-            outbox[0].put((point, resumed))
-        elif progress is not None:
-            progress(len(done), total, point, resumed)
-
-    def solve_at(wind: float, neighbour: CycleResult | None):
-        t0 = time.perf_counter()
-        iterations = 0
-        source = "cold" if neighbour is None else f"warm from {neighbour.wind_speed_reference:g} m/s"
-        result = solver.solve(wind, warm_start=neighbour, fallback=False)
-        iterations += result.iterations
-        if not result.verified and neighbour is not None:
-            # a smaller step: halfway from the neighbour, then on from there
-            half = 0.5 * (wind + neighbour.wind_speed_reference)
-            bridge = solver.solve(half, warm_start=neighbour, fallback=False)
-            iterations += bridge.iterations
-            if bridge.verified:
-                retry = solver.solve(wind, warm_start=bridge, fallback=False)
-                iterations += retry.iterations
-                if retry.verified:
-                    result, source = retry, f"warm via {half:g} m/s"
-        tried_cold = neighbour is None
-        if not result.verified and not tried_cold:
-            cold = solver.solve(wind)   # the homotopy from the generated guess, last resort
-            iterations += cold.iterations
-            tried_cold = True
-            if cold.verified or not result.checks:
-                result, source = cold, "cold (warm start failed)"
-        if wind in guard and not tried_cold:
-            cold = solver.solve(wind)
-            iterations += cold.iterations
-            if cold.verified and (not result.verified
-                                  or cold.average_power > result.average_power * (1 + IMPROVEMENT)):
-                result, source = cold, GUARD_WON
-        status, reason = _classify(result)
-        return _point(wind, result, status, reason, source, iterations, time.perf_counter() - t0), result
-
-    def carry_back(wind: float, inner) -> None:
-        """The optimum at ``wind`` did not come from its inner neighbour (a cold guard or a
-        recovery found it): re-solve the points between it and the start (``inner``, nearest
-        first) warm from it, as long as that improves them. Resumable: carried-back points and
-        declined attempts are on disk."""
-        neighbour = cycles[wind]
-        tag = f"carried back from {wind:g} m/s"
-        for w in map(float, inner):
-            old = done[w]
-            if tag in old.source:                      # resumed, carried back before
-                neighbour = cycles[w]
-                continue
-            if points_store is not None and points_store.tried(w, tag):
-                return
-            t0 = time.perf_counter()
-            result = solver.solve(w, warm_start=neighbour, fallback=False)
-            seconds = old.seconds + time.perf_counter() - t0
-            if not (result.verified and (not old.verified
-                                         or result.average_power > old.power * (1 + IMPROVEMENT))):
-                if points_store is not None:
-                    points_store.record_attempt(w, tag)
-                return
-            finish(_point(w, result, "verified", "",
-                          f"warm from {neighbour.wind_speed_reference:g} m/s ({tag})",
-                          old.iterations + result.iterations, seconds), result)
-            neighbour = result
-
-    def visit(wind: float, neighbour: CycleResult | None) -> CycleResult | None:
-        """Solve (or resume) one point; return the warm start for the next one on this side."""
-        if points_store is not None:
-            saved = points_store.load(wind)
-            if saved is not None:
-                point, cycle = saved
-                finish(point, cycle, resumed=True)
-                return cycle if point.verified else neighbour
-        reason = infeasibility(solver.system, wind)
-        if reason is not None:
-            finish(_point(wind, None, "infeasible", reason, "envelope bound", 0, 0.0), None)
-            return neighbour
-        point, result = solve_at(wind, neighbour)
-        finish(point, result if point.status in ("verified", "unverified") else None)
-        return result if point.verified else neighbour
-
-    def walk(side) -> None:
-        """One side, outwards from the start (carry-backs stop short of the start)."""
-        neighbour, misses = cycles.get(first), 0
-        for i, wind in enumerate(map(float, side)):
-            if misses >= GIVE_UP_AFTER and infeasibility(solver.system, wind) is None:
-                finish(_point(wind, None, "failed",
-                              f"not attempted: the {GIVE_UP_AFTER} preceding wind speeds on this side "
-                              "gave no verified cycle", "skipped", 0, 0.0), None, resumed=True)
-                continue
-            neighbour = visit(wind, neighbour)
-            misses = 0 if done[wind].verified else misses + 1
-            if done[wind].verified and not done[wind].source.startswith("warm from"):
-                # a cold solve or a detour found this optimum: it may beat the inner points' too
-                carry_back(wind, side[:i][::-1])
-
-    visit(first, None)
-    sides = [side for side in (speeds[speeds > first], speeds[speeds < first][::-1]) if side.size]
-    if parallel:
-        _walk_in_parallel(walk, sides, outbox, done, total, progress)
-        for w in map(float, speeds):
-            if done[w].verified and w not in cycles:
-                saved = points_store.load(w)
-                if saved is not None and saved[1] is not None:
-                    cycles[w] = saved[1]
-    else:
-        for side in sides:
-            walk(side)
-    # both sides ran from the same start: carry an improvement at its neighbour across it
-    for side, other in zip(sides, sides[::-1]):
-        near = float(side[0])
-        if done[near].verified and not done[near].source.startswith(f"warm from {first:g} m/s"):
-            carry_back(near, [first])
-            if other is not side and "carried back" in done[first].source:
-                carry_back(first, other)
-    return PowerCurve([done[float(w)] for w in speeds],
-                      meta={"numerics": {"intervals": solver.numerics.intervals,
-                                         "degree": solver.numerics.degree}})
-
-
-def _walk_in_parallel(walk, sides, outbox, done, total, progress) -> None:
-    """Run ``walk(side)`` for each side in a forked process; the parent records the finished
-    points they send and reports progress."""
-    context = multiprocessing.get_context("fork")
-    channel = context.Queue()
-
-    def child(side):
-        outbox.append(channel)
-        walk(side)
-
-    processes = [context.Process(target=child, args=(side,), daemon=True) for side in sides]
-    try:
-        for process in processes:
-            process.start()
-        while True:
-            try:
-                point, resumed = channel.get(timeout=0.2)
-            except queue.Empty:
-                if any(p.is_alive() for p in processes):
-                    continue
-                try:                                 # a last message may still be in the pipe
-                    point, resumed = channel.get(timeout=1.0)
-                except queue.Empty:
-                    break
-            done[point.wind_speed_reference] = point
-            if progress is not None:
-                progress(len(done), total, point, resumed)
-        for process in processes:
-            process.join()
-        failed = [p.exitcode for p in processes if p.exitcode != 0]
-        if failed:
-            raise RuntimeError(f"a sweep process stopped with exit code {failed[0]} (its message "
-                               "is above); the points it solved are saved, rerun to resume")
-    finally:
-        for process in processes:
-            if process.is_alive():
-                process.terminate()
-
-
 def text_progress(stream) -> ProgressCallback:
-    """A progress bar on ``stream``: current wind speed, power and status, one line per point."""
+    """A progress line per point on ``stream``: phase, wind speed, power, status, family."""
     start = time.perf_counter()
 
     def report(done: int, total: int, point: PowerCurvePoint, resumed: bool) -> None:
-        width = 24
-        filled = int(round(width * done / total))
-        power = f"{point.power / 1e3:6.2f} kW" if point.status in ("verified", "unverified") else "    --   "
+        power = (f"{point.power / 1e3:6.2f} kW" if point.status in ("verified", "unverified")
+                 else "    --   ")
         tag = "resumed" if resumed else f"{point.seconds:5.1f} s"
-        if "carried back" in point.source:
-            tag += " improved: " + point.source[point.source.index("carried back"):].rstrip(")")
-        stream.write(f"[{'#' * filled}{'.' * (width - filled)}] {done:3d}/{total} "
+        stream.write(f"{point.provenance.phase:<12} {done:3d}/{total:<3d} "
                      f"w = {point.wind_speed_reference:5.2f} m/s  P = {power}  {point.status:<10} "
-                     f"{tag}  (total {time.perf_counter() - start:6.1f} s)\n")
+                     f"{tag:>8}  {point.source:<60} (total "
+                     f"{time.perf_counter() - start:6.1f} s)\n")
         stream.flush()
 
     return report

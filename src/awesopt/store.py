@@ -1,12 +1,13 @@
 """The durable store of a sweep's solved points: one folder per set of inputs, one record per wind
-speed, safe against crashes and against a second process.
+speed and phase, safe against crashes and against a second process.
 
-Layout (``ROOT`` is the folder given to the sweep)::
+Layout (``ROOT`` is the folder given to the sweep, ``SECTION`` a phase of the sweep such as
+``search-lemniscate`` or ``up``)::
 
-    ROOT/<fingerprint[:16]>/inputs.json          what the fingerprint covers, for a reader
-    ROOT/<fingerprint[:16]>/lock                 held by the one process that writes here
-    ROOT/<fingerprint[:16]>/w_010.00/point.json  the point's record, written last
-    ROOT/<fingerprint[:16]>/w_010.00/cycle-<digest>.json, trajectory-<digest>.csv
+    ROOT/<fingerprint[:16]>/inputs.json                  what the fingerprint covers, for a reader
+    ROOT/<fingerprint[:16]>/lock                         held by the one process that writes here
+    ROOT/<fingerprint[:16]>/SECTION/w_010.00/point.json  the point's record, written last
+    ROOT/<fingerprint[:16]>/SECTION/w_010.00/cycle-<digest>.json, trajectory-<digest>.csv
 
 Every file is written atomically (:func:`awesopt.io.write_atomically`). A point's cycle files are
 named by their content's digest and written before the record that names them, so a crash at any
@@ -172,13 +173,13 @@ class PointStore:
             return "another process"
 
     # ---- points ----------------------------------------------------------------------------
-    def _dir(self, wind: float) -> Path:
-        return self.root / point_name(wind)
+    def _dir(self, wind: float, section: str = "") -> Path:
+        return self.root / section / point_name(wind)
 
-    def _record(self, wind: float, warn: bool = True) -> dict | None:
+    def _record(self, wind: float, warn: bool = True, section: str = "") -> dict | None:
         """The raw record, or None if there is none or it cannot be used (with a warning, unless
         ``warn`` is false)."""
-        path = self._dir(wind) / RECORD
+        path = self._dir(wind, section) / RECORD
         if not path.exists():
             return None
         try:
@@ -197,17 +198,21 @@ class PointStore:
     def _discard(self, path: Path, why: str) -> None:
         warnings.warn(f"{path}: {why}; this point is solved again", AwesoptWarning, stacklevel=3)
 
-    def load(self, wind: float):
+    def load(self, wind: float, section: str = ""):
         """The saved point at ``wind`` [m/s] and its cycle (None for a point without one), or
-        None when nothing usable is saved."""
-        record = self._record(wind)
+        None when nothing usable is saved. ``section``: a sub-folder (one per phase of a sweep)."""
+        record = self._record(wind, section=section)
         if record is None:
             return None
-        point = self.point_type(**record["point"])
+        try:
+            point = self.point_type(**record["point"])
+        except (TypeError, ValueError, KeyError) as exc:
+            self._discard(self._dir(wind, section) / RECORD, f"unreadable record ({exc})")
+            return None
         files = record.get("files")
         if not files:
             return point, None
-        folder = self._dir(wind)
+        folder = self._dir(wind, section)
         try:
             for name, digest in files.items():
                 if _digest((folder / name).read_bytes()) != digest:
@@ -219,24 +224,11 @@ class PointStore:
             return None
         return point, cycle
 
-    def tried(self, wind: float, attempt: str) -> bool:
-        """Whether ``attempt`` (a re-solve that did not improve the point) was made before."""
-        record = self._record(wind)
-        return record is not None and attempt in record.get("attempts", [])
-
-    def record_attempt(self, wind: float, attempt: str) -> None:
-        """Remember a re-solve that did not improve the point, so a resume does not repeat it."""
-        record = self._record(wind)
-        if record is None:
-            return
-        record["attempts"] = record.get("attempts", []) + [attempt]
-        write_atomically(self._dir(wind) / RECORD, json.dumps(record, indent=1) + "\n")
-
-    def save(self, point, cycle) -> None:
+    def save(self, point, cycle, section: str = "") -> None:
         """Write a point: its cycle files first (under names of their digests), its record last;
         then remove the files no record names."""
-        folder = self._dir(point.wind_speed_reference)
-        folder.mkdir(exist_ok=True)
+        folder = self._dir(point.wind_speed_reference, section)
+        folder.mkdir(parents=True, exist_ok=True)
         files = {}
         if cycle is not None:
             for stem, text in zip(("cycle-{}.json", "trajectory-{}.csv"), cycle_texts(cycle)):
@@ -244,9 +236,7 @@ class PointStore:
                 name = stem.format(digest[:16])
                 write_atomically(folder / name, text)
                 files[name] = digest
-        previous = self._record(point.wind_speed_reference, warn=False)   # attempts stay declined
-        record = {"point": dataclasses.asdict(point), "files": files,
-                  "attempts": previous.get("attempts", []) if previous else [], "saved": time.time()}
+        record = {"point": dataclasses.asdict(point), "files": files, "saved": time.time()}
         write_atomically(folder / RECORD, json.dumps(record, indent=1) + "\n")
         for stale in folder.iterdir():
             if stale.name != RECORD and stale.name not in files:

@@ -76,6 +76,8 @@ QUANTITIES: dict[str, Quantity] = {
     "wind_speed_reference": Quantity("m/s", "wind speed at the reference height"),
     "average_power_electrical": Quantity("W", "cycle-average electrical power"),
     "average_power_mechanical": Quantity("W", "cycle-average mechanical power"),
+    "other_family_power": Quantity("W", "cycle-average electrical power of the best optimum of "
+                                   "another family at the same wind speed"),
     "energy_per_cycle": Quantity("J", "electrical energy per cycle"),
     "reel_out_power": Quantity("W", "average electrical power while reeling out"),
     "reel_in_power": Quantity("W", "average electrical power while reeling in"),

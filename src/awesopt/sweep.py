@@ -1,0 +1,650 @@
+"""The power-curve sweep: find the families of optima, continue them across the wind speeds, and
+make the curve a fixed point of warm starts from its neighbours.
+
+The periodic OCP is non-convex: at one wind speed, optima of different stroke, period or pattern
+differ by up to 15 % in power (measured on the AP2), and a chain of warm starts keeps to the
+family it started in. The sweep therefore runs in three named phases (:meth:`Sweep.run`):
+
+1. **search**: cold starts from a few generated guesses at anchor wind speeds (low, middle and
+   high: :data:`ANCHORS`). Each optimum found is classified (:mod:`awesopt.families`) and
+   tabulated.
+2. **continuation**: two passes, each a chain of warm starts over the grid: ``up`` from the
+   lowest anchor to the highest speed, ``down`` from the highest anchor to the lowest. At each
+   anchor the search's optima join as candidates, and each point of a pass keeps the best
+   verified candidate (the chain's warm step or an anchor's cold optimum). A failed warm step is
+   subdivided (halfway, up to :data:`MAX_HALVINGS` times) before it counts as a miss; after
+   :data:`GIVE_UP_AFTER` consecutive misses a pass stops. The curve takes, at each speed, the
+   better of the two passes.
+3. **consistency**: rounds of two passes over the curve (up and down again), each point
+   warm-started from its neighbour's optimum on the curve; a point is replaced when that is
+   better by more than :data:`IMPROVEMENT`. A warm start already made (from that exact cycle, in
+   any phase) is not repeated, nor one back along a regular continuation step (the neighbour was
+   warm-started from this very point and stayed in its family, so the step back returns to it).
+   Rounds repeat until one changes nothing (at most :data:`MAX_ROUNDS`): then no neighbour's
+   optimum improves any point, the curve is a fixed point.
+
+Determinism: the two passes of a phase never read each other's results, every decision depends
+on iterations and powers only (no time limit decides: see ``Numerics.max_step_seconds``), and
+the merge is a fixed rule. So the curve is the same with one worker or two, loaded or idle, and
+after any interruption (every solve is stored the moment it ends, see :mod:`awesopt.store`).
+
+Solves run on a :class:`concurrent.futures.Executor`: by default, in this process for one worker
+and in a pool of forked processes for more (the built problem is inherited, not rebuilt); any
+other executor (a Dask client's, for instance) can be given.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import contextlib
+import hashlib
+import math
+import multiprocessing
+import os
+import threading
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Generator
+
+import numpy as np
+
+from awesopt.config import Configuration, dumps
+from awesopt.cycle import SUMMARY, CycleResult, CycleSolver, infeasibility
+from awesopt.families import cycle_digest, features
+from awesopt.power_curve import (
+    PowerCurve,
+    PowerCurvePoint,
+    ProgressCallback,
+    Provenance,
+    default_wind_speeds,
+    wind_speed_grid,
+)
+from awesopt.store import PointStore, fingerprint
+
+#: Anchor wind speeds of the family search [m/s], in order of priority: each moves to the
+#: nearest feasible speed of the grid and is dropped if that lies within :data:`ANCHOR_GAP` of
+#: an anchor already placed (so a short grid has one). Low speeds belong among them: on the AP2
+#: the best family at 10 m/s was reached only by continuation from below 4 m/s, never by a cold
+#: start at 10 m/s (eight guesses tried).
+ANCHORS = (10.0, 4.0, 16.0)
+ANCHOR_GAP = 3.0
+
+#: Generated-guess variants of the search, by name: ``guess_*`` values of the numerics.
+GUESSES: dict[str, dict] = {
+    "lemniscate": {},
+    "circle": {"guess_shape": "circle"},
+}
+
+
+
+def default_starts(anchors) -> list[tuple[str, float]]:
+    """The search's cold starts, (guess, anchor) pairs: the lemniscate at every anchor and the
+    circle at the first (a cold start costs 20 to 60 s on the default grid).
+
+    >>> default_starts(ANCHORS)
+    [('lemniscate', 10.0), ('circle', 10.0), ('lemniscate', 4.0), ('lemniscate', 16.0)]
+    """
+    anchors = [float(a) for a in anchors]
+    starts = [("lemniscate", a) for a in anchors]
+    return starts[:1] + [("circle", anchors[0])] + starts[1:] if anchors else []
+
+#: A failed warm step is retried through its midpoint, recursively, this many times.
+MAX_HALVINGS = 2
+
+#: A continuation pass follows at most this many families at once: its best and the next best
+#: within BRANCH_MARGIN of it (relative power).
+MAX_BRANCHES = 2
+BRANCH_MARGIN = 0.02
+
+#: After this many consecutive wind speeds without a verified cycle, a pass stops.
+GIVE_UP_AFTER = 2
+
+#: A candidate replaces a point when its verified power is higher by this fraction.
+IMPROVEMENT = 1e-3
+
+#: At most this many consistency rounds.
+MAX_ROUNDS = 4
+
+#: Where a step's midpoint is rounded [m/s decimals]: a midpoint is not a stored point.
+MIDPOINT_DECIMALS = 4
+
+
+# --------------------------------------------------------------------------------------------
+# Solving on an executor
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Request:
+    """One solve: cold from a named guess, or warm from a cycle."""
+
+    wind: float
+    warm_start: CycleResult | None = None
+    guess: str = ""
+
+
+#: Solvers of this process, by configuration digest (forked workers inherit the parent's).
+_SOLVERS: dict[str, CycleSolver] = {}
+
+
+def _configuration_digest(configuration: Configuration) -> str:
+    return hashlib.sha256(dumps(configuration).encode()).hexdigest()
+
+
+def solve_request(configuration: Configuration, request: Request) -> CycleResult:
+    """Run one solve in this process, building the configuration's solver on first use.
+
+    This is what a worker executes; it is a plain module-level function of picklable
+    arguments, so any :class:`concurrent.futures.Executor` can run it.
+    """
+    key = _configuration_digest(configuration)
+    solver = _SOLVERS.get(key)
+    if solver is None:
+        solver = _SOLVERS[key] = CycleSolver(configuration)
+    if request.warm_start is not None:
+        return solver.solve(request.wind, warm_start=request.warm_start, fallback=False)
+    return solver.solve(request.wind, guess=GUESSES[request.guess])
+
+
+class InlineExecutor(futures.Executor):
+    """Runs each submitted call at once, in this process (the one-worker executor)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future: futures.Future = futures.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:                     # delivered through the future
+            future.set_exception(exc)
+        return future
+
+
+def _watch_parent() -> None:
+    """In a worker: exit as soon as the sweep's process is gone (killed, even with -9), instead
+    of solving on for nobody."""
+    parent = multiprocessing.parent_process()
+
+    def watch():
+        while parent is None or parent.is_alive():
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def process_pool(workers: int) -> futures.Executor:
+    """A pool of ``workers`` processes, forked where the platform can (each inherits the built
+    problem), spawned elsewhere (each builds its own)."""
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    return futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                       initializer=_watch_parent)
+
+
+# --------------------------------------------------------------------------------------------
+# The sweep
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class _Outcome:
+    """A point of one phase with its cycle (None without one)."""
+
+    point: PowerCurvePoint
+    cycle: CycleResult | None
+    resumed: bool = False
+
+    @property
+    def verified(self) -> bool:
+        return self.point.verified
+
+
+@dataclass
+class _Cost:
+    iterations: int = 0
+    seconds: float = 0.0
+
+    def add(self, result: CycleResult) -> None:
+        self.iterations += result.iterations
+        self.seconds += result.solve_time
+
+
+@dataclass
+class Sweep:
+    """The power curve of one configuration over a grid of wind speeds (see the module notes).
+
+    Build it, then :meth:`run`; or call :func:`sweep`.
+
+    Attributes
+    ----------
+    configuration : Configuration
+    speeds : ndarray
+        The grid [m/s], sorted, rounded to 0.01 m/s.
+    anchors : list of float
+        Anchor speeds of the search [m/s], on the grid.
+    starts : list of (str, float)
+        The search's cold starts: (guess name, anchor speed).
+    timings : dict
+        Seconds per phase, after :meth:`run`.
+    """
+
+    configuration: Configuration
+    speeds: np.ndarray
+    store: PointStore | None = None
+    progress: ProgressCallback | None = None
+    executor: futures.Executor | None = None
+    anchors: list[float] = field(default_factory=list)
+    starts: list[tuple[str, float]] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.system = self.configuration.system
+        self.feasible = [float(w) for w in self.speeds if infeasibility(self.system, w) is None]
+        self._memo: dict[tuple[float, str], _Outcome] = {}   # (speed, start digest) -> warm solve
+        self._all: dict[float, list[_Outcome]] = {}   # every outcome at each speed
+        self.found: dict[tuple[str, float], _Outcome] = {}
+
+    @property
+    def plan(self) -> dict:
+        """What, beyond the configuration, decides the curve (part of the store key)."""
+        return {"wind_speeds": self.speeds.tolist(), "starts": [list(s) for s in self.starts],
+                "guesses": {g: GUESSES[g] for g, _ in self.starts},
+                "max_halvings": MAX_HALVINGS, "give_up_after": GIVE_UP_AFTER,
+                "max_branches": MAX_BRANCHES, "branch_margin": BRANCH_MARGIN,
+                "improvement": IMPROVEMENT, "max_rounds": MAX_ROUNDS}
+
+    # ---- the phases --------------------------------------------------------------------------
+    def run(self) -> PowerCurve:
+        """Search, continuation, consistency; the curve with its families and phase timings."""
+        t = time.perf_counter()
+        self.search()
+        self.timings["search"] = time.perf_counter() - t
+        t = time.perf_counter()
+        curve = self.continuation()
+        self.timings["continuation"] = time.perf_counter() - t
+        t = time.perf_counter()
+        curve, rounds = self.consistency(curve)
+        self.timings["consistency"] = time.perf_counter() - t
+        points = [self._labelled(curve[float(w)]) for w in self.speeds]
+        numerics = self.configuration.numerics
+        return PowerCurve(points, meta={
+            "numerics": {"intervals": numerics.intervals, "degree": numerics.degree},
+            "phases_s": dict(self.timings), "consistency_rounds": rounds,
+            "families": self.families(points)})
+
+    def search(self) -> dict[tuple[str, float], _Outcome]:
+        """Phase 1: a cold start from each (guess, anchor) of :attr:`starts`, all at once."""
+        pending = {}
+        for guess, anchor in self.starts:
+            saved = self._load(f"search-{guess}", anchor)
+            if saved is not None:
+                self.found[(guess, anchor)] = saved
+                self._report("search", len(self.found), len(self.starts), saved)
+            else:
+                pending[(guess, anchor)] = self._submit(Request(anchor, guess=guess))
+        for (guess, anchor), future in pending.items():
+            result = future.result()
+            cost = _Cost()
+            cost.add(result)
+            outcome = self._outcome(anchor, result, Provenance(
+                "search", "cold", family=f"{guess} at {anchor:g} m/s"), cost)
+            self._save(f"search-{guess}", outcome)
+            self.found[(guess, anchor)] = outcome
+            self._report("search", len(self.found), len(self.starts), outcome)
+        self.found = {start: self.found[start] for start in self.starts}   # a fixed order
+        return self.found
+
+    def continuation(self) -> dict[float, _Outcome]:
+        """Phase 2: the ``up`` and ``down`` passes, at once; at each speed the better one."""
+        seeds: dict[float, list[_Outcome]] = {}
+        for (_, anchor), outcome in self.found.items():
+            seeds.setdefault(anchor, []).append(outcome)
+        lowest, highest = min(self.anchors), max(self.anchors)
+        up = [w for w in self.feasible if w >= lowest]
+        down = [w for w in self.feasible if w <= highest][::-1]
+        passes = self._drive({"up": self._pass("continuation", up, seeds=seeds),
+                              "down": self._pass("continuation", down, seeds=seeds)})
+        curve = {}
+        for w in map(float, self.speeds):
+            candidates = [passes[name][w] for name in ("up", "down") if w in passes[name]]
+            curve[w] = self._best(candidates) if candidates else self._unattempted(w)
+        return curve
+
+    def consistency(self, curve: dict[float, _Outcome]) -> tuple[dict[float, _Outcome], int]:
+        """Phase 3: rounds of warm starts from each point's neighbours on the curve, until none
+        improves a point (at most :data:`MAX_ROUNDS`). Returns the curve and the rounds run."""
+        for number in range(1, MAX_ROUNDS + 1):
+            checks = self._drive({"up": self._pass("consistency", self.feasible, curve=curve),
+                                  "down": self._pass("consistency", self.feasible[::-1],
+                                                     curve=curve)})
+            changed = False
+            for w in self.feasible:
+                best = self._best([curve[w]] + [c[w] for c in checks.values() if w in c])
+                if best is not curve[w]:
+                    curve[w], changed = best, True
+            if not changed:
+                return curve, number
+        return curve, MAX_ROUNDS
+
+    # ---- one pass ----------------------------------------------------------------------------
+    def _pass(self, phase: str, order: list[float], seeds: dict | None = None,
+              curve: dict | None = None) -> Generator[Request, CycleResult, dict[float, _Outcome]]:
+        """A chain of warm starts over ``order``, as a generator of solve requests (see
+        :meth:`_drive`); returns the pass's point at each speed.
+
+        Continuation (``seeds``): the pass carries up to :data:`MAX_BRANCHES` branches, each
+        warm-started from its own previous point; at each speed the candidates are the branches'
+        steps and the seeds there; the best is the pass's point, and the next best of another
+        family within :data:`BRANCH_MARGIN` of it stays a branch (so a family that loses at an
+        anchor but wins further on is not dropped there). Consistency (``curve``): one branch,
+        the candidates at each speed the curve's point and the warm start from the pass's
+        previous point."""
+        results: dict[float, _Outcome] = {}
+        branches: list[_Outcome] = []
+        misses = 0
+        for number, w in enumerate(order, 1):
+            candidates = [] if curve is None else [curve[w]]
+            for branch in branches:
+                if curve is not None and _continues(branch, curve[w]):
+                    continue
+                outcome = yield from self._warm(branch, w, phase, (number, len(order)))
+                candidates.append(outcome)
+            candidates += (seeds or {}).get(w, [])
+            if not candidates:
+                results[w] = self._unattempted(w)
+                if curve is None and misses >= GIVE_UP_AFTER:
+                    continue
+                misses += 1
+                continue
+            best = self._best(candidates)
+            results[w] = best
+            if curve is not None:
+                branches = [best] if best.verified else []
+                continue
+            misses = 0 if best.verified else misses + 1
+            if misses >= GIVE_UP_AFTER:
+                branches = []
+            elif best.verified:
+                branches = [best] + self._runners_up(best, candidates)
+        return results
+
+    def _runners_up(self, best: _Outcome, candidates: list[_Outcome]) -> list[_Outcome]:
+        """Verified candidates of other optima than ``best`` within :data:`BRANCH_MARGIN` of its
+        power, best first, at most :data:`MAX_BRANCHES` - 1."""
+        floor = best.point.power - BRANCH_MARGIN * abs(best.point.power)
+        others = []
+        for c in sorted(candidates, key=lambda c: -c.point.power if c.verified else math.inf):
+            if not c.verified or c is best or c.point.power < floor:
+                continue
+            if any(_same_optimum(c, o) for o in [best, *others]):
+                continue
+            others.append(c)
+        return others[:MAX_BRANCHES - 1]
+
+    def _warm(self, start: _Outcome, w: float, phase: str, position: tuple[int, int]):
+        """The warm solve at ``w`` from ``start``'s cycle (subdivided on failure): from the memo
+        when that exact start was solved at ``w`` before, in any phase or run."""
+        digest = cycle_digest(start.cycle)
+        key = (w, digest)
+        if key in self._memo:
+            return self._memo[key]
+        section = f"warm-from-{digest}"
+        outcome = self._load(section, w)
+        if outcome is None:
+            cost = _Cost()
+            result, via = yield from self._step(start.cycle, w, cost)
+            outcome = self._outcome(w, result, Provenance(
+                phase, "warm", start.point.wind_speed_reference, digest, via,
+                start.point.provenance.family), cost)
+            self._save(section, outcome)
+        self._memo[key] = outcome
+        self._report(phase, *position, outcome)
+        return outcome
+
+    def _step(self, start: CycleResult, target: float, cost: _Cost, depth: int = 0):
+        """Warm step from ``start`` to ``target``. Where it fails, or lands in another family
+        than its start's (a jump a smaller step may avoid), it is retried through the midpoint
+        (recursively, :data:`MAX_HALVINGS` deep), and the better of the two routes is kept.
+        Returns the result and the intermediate speeds of its route."""
+        result = yield Request(target, start)
+        cost.add(result)
+        stayed = result.verified and start.verified and \
+            features(result).same_family(features(start))
+        if stayed or depth >= MAX_HALVINGS:
+            return result, ()
+        mid = round(0.5 * (start.wind_speed_reference + target), MIDPOINT_DECIMALS)
+        bridge, via_bridge = yield from self._step(start, mid, cost, depth + 1)
+        if not bridge.verified:
+            return result, ()
+        retry, via_retry = yield from self._step(bridge, target, cost, depth + 1)
+        if retry.verified and (not result.verified or retry.average_power > result.average_power
+                               + IMPROVEMENT * abs(result.average_power)):
+            return retry, (*via_bridge, mid, *via_retry)
+        return result, ()
+
+    def _drive(self, passes: dict[str, Generator]) -> dict[str, dict[float, _Outcome]]:
+        """Run the passes at once on the executor: each has at most one solve in flight; each
+        receives its own results only, so their order of completion changes nothing."""
+        results: dict[str, dict] = {}
+        flight: dict[futures.Future, str] = {}
+
+        def advance(name, value):
+            try:
+                request = passes[name].send(value)
+            except StopIteration as stop:
+                results[name] = stop.value
+                return
+            flight[self._submit(request)] = name
+
+        for name in passes:
+            advance(name, None)
+        while flight:
+            done, _ = futures.wait(list(flight), return_when=futures.FIRST_COMPLETED)
+            for future in sorted(done, key=lambda f: flight[f]):
+                advance(flight.pop(future), future.result())
+        return results
+
+    # ---- points ------------------------------------------------------------------------------
+    def _submit(self, request: Request) -> futures.Future:
+        return self.executor.submit(solve_request, self.configuration, request)
+
+    def _outcome(self, wind: float, result: CycleResult, provenance: Provenance,
+                 cost: _Cost) -> _Outcome:
+        if result.status in ("verified", "unverified"):
+            status = result.status
+            reason = "" if result.verified else "; ".join(result.checks.failures)
+            summary = dict(result.summary)
+            f = features(result)
+            strokes, winding = f.strokes, f.winding
+        else:
+            last = result.steps[-1].status if result.steps else result.message
+            status = "infeasible" if last == "Infeasible_Problem_Detected" else "failed"
+            reason = (f"IPOPT: {last} (no periodic cycle within the envelope)"
+                      if status == "infeasible" else result.message)
+            summary, strokes, winding = {k: math.nan for k in SUMMARY}, 0, 0
+        point = PowerCurvePoint(wind, status, reason, provenance, summary, cost.iterations,
+                                cost.seconds, strokes, winding)
+        return _Outcome(point, result if status in ("verified", "unverified") else None)
+
+    def _unattempted(self, w: float) -> _Outcome:
+        reason = infeasibility(self.system, w)
+        if reason is not None:
+            return _Outcome(PowerCurvePoint(w, "infeasible", reason, Provenance("envelope", "none"),
+                                            {k: math.nan for k in SUMMARY}, 0, 0.0), None)
+        return _Outcome(PowerCurvePoint(
+            w, "failed", f"not attempted: no pass reached it (each stops after {GIVE_UP_AFTER} "
+            "consecutive wind speeds without a verified cycle)", Provenance("skipped", "none"),
+            {k: math.nan for k in SUMMARY}, 0, 0.0), None)
+
+    @staticmethod
+    def _best(candidates: list[_Outcome]) -> _Outcome:
+        """The first verified candidate, unless a later one beats it by more than
+        :data:`IMPROVEMENT`; the first candidate when none is verified."""
+        best = candidates[0]
+        for c in candidates[1:]:
+            if c.verified and (not best.verified or c.point.power > best.point.power
+                               + IMPROVEMENT * abs(best.point.power)):
+                best = c
+        return best
+
+    def _labelled(self, outcome: _Outcome) -> PowerCurvePoint:
+        """The curve's point, with the best optimum of another family at its speed (if any)."""
+        point = outcome.point
+        others = [o for o in self._all.get(point.wind_speed_reference, [])
+                  if o.verified and o.point.provenance.family != point.provenance.family]
+        if not others or not point.verified:
+            return point
+        other = max(others, key=lambda o: o.point.power)
+        return replace(point, alternative={"family": other.point.provenance.family,
+                                           "power": other.point.power})
+
+    def families(self, points: list[PowerCurvePoint]) -> list[dict]:
+        """The search's optima: anchor, guess, features, and how many curve points descend from
+        each."""
+        rows = []
+        for (guess, anchor), outcome in sorted(self.found.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+            p = outcome.point
+            family = p.provenance.family
+            rows.append({
+                "family": family, "anchor_m_s": anchor, "guess": guess, "status": p.status,
+                "average_power_electrical_W": p.power if p.verified else math.nan,
+                "period_s": p.summary["period"], "tether_length_min_m": p.summary["tether_length_min"],
+                "tether_length_max_m": p.summary["tether_length_max"], "strokes": p.strokes,
+                "winding": p.winding,
+                "curve_points": sum(q.verified and q.provenance.family == family for q in points)})
+        return rows
+
+    # ---- the store ---------------------------------------------------------------------------
+    def _remember(self, outcome: _Outcome) -> None:
+        self._all.setdefault(outcome.point.wind_speed_reference, []).append(outcome)
+
+    def _load(self, section: str, wind: float) -> _Outcome | None:
+        if self.store is None:
+            return None
+        saved = self.store.load(wind, section)
+        if saved is None:
+            return None
+        outcome = _Outcome(*saved, resumed=True)
+        self._remember(outcome)
+        return outcome
+
+    def _save(self, section: str, outcome: _Outcome) -> None:
+        self._remember(outcome)
+        if self.store is not None:
+            self.store.save(outcome.point, outcome.cycle, section)
+
+    def _report(self, phase, done, total, outcome: _Outcome) -> None:
+        if self.progress is not None:
+            self.progress(done, total, outcome.point, outcome.resumed)
+
+
+def _continues(neighbour: _Outcome, point: _Outcome) -> bool:
+    """Whether ``neighbour`` is a regular continuation step of ``point``: warm-started from
+    ``point``'s very cycle, and of its family. A warm start back from it then returns to
+    ``point``'s optimum (the branch is locally unique), so the consistency pass skips it."""
+    return (point.verified and neighbour.point.provenance.origin_cycle == cycle_digest(point.cycle)
+            and features(neighbour.cycle).same_family(features(point.cycle)))
+
+
+def _same_optimum(a: _Outcome, b: _Outcome) -> bool:
+    """Whether two verified outcomes are the same optimum (to 1e-4 in power, same family)."""
+    return (abs(a.point.power - b.point.power) <= 1e-4 * abs(b.point.power)
+            and features(a.cycle).same_family(features(b.cycle)))
+
+
+def _restore_solver(digest: str, previous: CycleSolver | None) -> None:
+    if previous is None:
+        _SOLVERS.pop(digest, None)
+    else:
+        _SOLVERS[digest] = previous
+
+
+def anchor_speeds(feasible: list[float], anchors=ANCHORS) -> dict[float, float]:
+    """Where each anchor falls on the grid: anchor -> the nearest feasible grid speed [m/s], in
+    the anchors' order of priority, leaving out an anchor that falls within :data:`ANCHOR_GAP`
+    of one placed before it.
+
+    >>> anchor_speeds([9.5, 10.0, 10.5])
+    {10.0: 10.0}
+    >>> anchor_speeds([float(w) for w in range(1, 22)])
+    {10.0: 10.0, 4.0: 4.0, 16.0: 16.0}
+    """
+    placed: dict[float, float] = {}
+    if not feasible:
+        return placed
+    grid = np.asarray(feasible, dtype=float)
+    for anchor in anchors:
+        speed = float(grid[np.argmin(np.abs(grid - anchor))])
+        if all(abs(speed - other) >= ANCHOR_GAP for other in placed.values()):
+            placed[float(anchor)] = speed
+    return placed
+
+
+def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
+          anchors=None, starts=None, progress: ProgressCallback | None = None,
+          solver: CycleSolver | None = None, workers: int = 1,
+          executor: futures.Executor | None = None) -> PowerCurve:
+    """The power curve of ``configuration`` over ``wind_speeds`` [m/s].
+
+    Parameters
+    ----------
+    configuration : Configuration
+        System and numerics.
+    wind_speeds : array, optional
+        Reference-height wind speeds [m/s] (default :func:`default_wind_speeds`).
+    store : path, optional
+        Folder for the solved points (resumable); none: kept in memory only.
+    anchors : list of float, optional
+        Anchor speeds of the family search [m/s], in order of priority (default
+        :data:`ANCHORS`; see :func:`anchor_speeds`).
+    starts : list of (str, float), optional
+        The search's cold starts: (a guess of :data:`GUESSES`, one of the anchors) (default
+        :func:`default_starts`); starts at an anchor that was left out are dropped.
+    progress : callable, optional
+        ``progress(done, total, point, resumed)`` after each point of each phase.
+    solver : CycleSolver, optional
+        A solver already built for this configuration (it is reused in this process and, forked,
+        by the workers).
+    workers : int
+        Processes that solve: 1 (in this process) or more (a pool).
+    executor : concurrent.futures.Executor, optional
+        Run the solves there instead (e.g. a Dask client's executor); ``workers`` is then unused.
+
+    Returns
+    -------
+    PowerCurve
+        With ``meta["families"]`` (the search's optima), ``meta["phases_s"]`` (seconds per phase)
+        and each point's provenance and family.
+    """
+    speeds = default_wind_speeds() if wind_speeds is None else wind_speed_grid(wind_speeds)
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers = {workers!r}: must be an integer >= 1")
+    plan_sweep = Sweep(configuration, speeds, progress=progress)
+    anchors = ANCHORS if anchors is None else anchors
+    placed = anchor_speeds(plan_sweep.feasible, anchors)
+    plan_sweep.anchors = sorted(placed.values())
+    for guess, anchor in default_starts(anchors) if starts is None else starts:
+        if guess not in GUESSES:
+            raise ValueError(f"guess {guess!r}: expected one of {sorted(GUESSES)}")
+        if float(anchor) in placed and (guess, placed[float(anchor)]) not in plan_sweep.starts:
+            plan_sweep.starts.append((guess, placed[float(anchor)]))
+    if plan_sweep.feasible and not plan_sweep.starts:
+        raise ValueError(f"no start of the family search falls on the grid: starts {starts!r}, "
+                         f"anchors {anchors!r}")
+    key = fingerprint(configuration, plan_sweep.plan)
+    digest = _configuration_digest(configuration)
+    with contextlib.ExitStack() as stack:
+        if solver is not None or (executor is None and workers > 1):
+            # this process's solver, for its own solves and for the workers forked from it
+            previous = _SOLVERS.get(digest)
+            _SOLVERS[digest] = solver or previous or CycleSolver(configuration)
+            stack.callback(_restore_solver, digest, previous)
+        if store is not None:
+            plan_sweep.store = stack.enter_context(PointStore(store, key, PowerCurvePoint,
+                                                              plan_sweep.plan))
+        if executor is None:
+            executor = InlineExecutor() if workers == 1 else stack.enter_context(process_pool(workers))
+        plan_sweep.executor = executor
+        curve = plan_sweep.run()
+    curve.fingerprint = key
+    return curve
+
+

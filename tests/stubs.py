@@ -1,0 +1,59 @@
+"""Stand-ins for the cycle solver, for tests of the sweep's logic (no optimisation is run)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from awesopt import load_preset
+from awesopt.config import Numerics, replace
+from awesopt.cycle import SUMMARY, CycleResult, StepReport
+from awesopt.dynamics import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
+
+CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
+
+
+class FamilySolver:
+    """Local optima in named families. A cold start from guess ``g`` at wind ``w`` lands in
+    family ``cold(g, w)``; a warm start stays in its start's family; the power of family ``f`` at
+    ``w`` is ``1000 w factor(f, w)`` [W]. A solve fails where ``fails(w)`` holds, and a warm step
+    longer than ``max_step`` [m/s] fails too.
+
+    ``calls`` lists (wind, family of the warm start or "cold:<guess>"); ``log``, a file, also
+    collects the calls made in forked worker processes.
+    """
+
+    numerics = Numerics()
+    system = CONFIG.system
+
+    def __init__(self, factor=lambda f, w: 1.0, cold=lambda g, w: "A", fails=lambda w: False,
+                 max_step=10.0, log=None):
+        self.factor, self.cold, self.fails, self.max_step = factor, cold, fails, max_step
+        self.calls = []
+        self.log = log
+
+    def solve(self, wind, warm_start=None, fallback=True, guess=None, multipliers=False):
+        if warm_start is None:
+            name = "lemniscate" if not guess else guess.get("guess_shape", "other")
+            family, tag = self.cold(name, wind), f"cold:{name}"
+        else:
+            family = tag = warm_start.message
+        self.calls.append((wind, tag))
+        if self.log is not None:
+            with open(self.log, "a") as fh:
+                fh.write(f"{wind} {tag}\n")
+        too_far = warm_start is not None and abs(wind - warm_start.wind_speed_reference) > self.max_step
+        if self.fails(wind) or too_far:
+            status = "Infeasible_Problem_Detected" if wind >= 14 else "Maximum_Iterations_Exceeded"
+            return CycleResult(wind, "failed", f"IPOPT did not converge: {status}",
+                               [StepReport("power", status, 400, 0.1)], 0.0, 0.1, np.zeros(3),
+                               {}, {}, {}, {}, {k: np.nan for k in SUMMARY}, None)
+        code = float(sum(map(ord, family)))
+        series = {n: np.array([1.0, 0.5, 1.0]) for n in (*STATES, *CONTROLS, *OUTPUTS, *ALGEBRAIC)}
+        series["p_y"] = np.array([0.0, wind, code])        # every cycle is its own
+        series["reel_speed"] = np.array([1.0, -1.0, 1.0])
+        power = 1000.0 * wind * self.factor(family, wind)
+        summary = {k: power for k in SUMMARY}
+        summary.update(period=60.0, tether_length_min=400.0, tether_length_max=700.0)
+        return CycleResult(wind, "verified", family, [StepReport("power", "Solve_Succeeded", 10, 0.1)],
+                           0.0, 0.1, np.array([0.0, 1.0, 2.0]), series, series, series, series,
+                           summary, None)

@@ -1,0 +1,157 @@
+"""The sweep's phases (search, continuation, consistency) on stand-in solvers with known families
+of optima, and on the real solver on a coarse grid."""
+
+import math
+
+import numpy as np
+import pytest
+
+from awesopt.sweep import IMPROVEMENT, anchor_speeds, sweep
+
+from stubs import CONFIG, FamilySolver
+
+
+def b_better_from(speed, margin=0.1):
+    """Family B: ``margin`` above A from ``speed`` up, ``margin`` below it under ``speed``."""
+    return lambda family, w: 1.0 if family == "A" else (1 + margin if w >= speed else 1 - margin)
+
+
+def by_speed(curve):
+    return {p.wind_speed_reference: p for p in curve.points}
+
+
+def test_anchors_move_to_the_grid_and_keep_their_distance():
+    assert anchor_speeds([9.5, 10.0, 10.5]) == {10.0: 10.0}
+    assert anchor_speeds([float(w) for w in range(1, 22)]) == {10.0: 10.0, 4.0: 4.0, 16.0: 16.0}
+    assert anchor_speeds([2.0, 3.0, 12.0], anchors=(10.0, 4.0)) == {10.0: 12.0, 4.0: 3.0}
+    assert anchor_speeds([]) == {}
+
+
+def test_the_curve_follows_the_better_family_where_they_cross_and_names_the_other():
+    # the circle guess finds B at 10 m/s, 1 % below A there, but 1 % above it from 11 m/s: B
+    # stays a branch of the continuation (within the branch margin) and wins from 11 m/s
+    stub = FamilySolver(factor=b_better_from(11, 0.01),
+                        cold=lambda g, w: "B" if g == "circle" else "A")
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12, 13], anchors=[10], solver=stub)
+    points = by_speed(curve)
+    for w in (8, 9, 10):
+        assert points[w].power == pytest.approx(1000 * w)
+        assert points[w].provenance.family == "lemniscate at 10 m/s"
+        assert points[w].alternative == {"family": "circle at 10 m/s", "power": pytest.approx(990 * w)}
+    for w in (11, 12, 13):
+        assert points[w].power == pytest.approx(1010 * w)
+        assert points[w].provenance.family == "circle at 10 m/s"
+        assert points[w].alternative == {"family": "lemniscate at 10 m/s",
+                                         "power": pytest.approx(1000 * w)}
+    assert points[10].provenance.phase == "search" and points[10].provenance.start == "cold"
+    assert points[12].provenance.phase == "continuation"
+    assert points[12].provenance.origin == 11
+    families = {row["family"]: row for row in curve.meta["families"]}
+    assert families["circle at 10 m/s"]["curve_points"] == 3
+    assert families["lemniscate at 10 m/s"]["curve_points"] == 3
+    assert set(curve.meta["phases_s"]) == {"search", "continuation", "consistency"}
+
+
+def test_a_family_far_below_the_best_is_not_followed():
+    # B is 10 % below A at the anchor: outside the branch margin, so it is not continued
+    stub = FamilySolver(factor=b_better_from(11), cold=lambda g, w: "B" if g == "circle" else "A")
+    curve = sweep(CONFIG, [9, 10, 11, 12], anchors=[10], solver=stub)
+    assert all(p.provenance.family == "lemniscate at 10 m/s" for p in curve.points)
+    assert not any(tag == "B" for _, tag in stub.calls)
+
+
+def test_an_optimum_found_at_a_high_anchor_is_carried_down_to_where_it_stops_winning():
+    # B exists only from a cold start at 16 m/s; the down pass carries it to 12 m/s, where it
+    # stops being better (a warm start keeps its family whatever the speed)
+    stub = FamilySolver(factor=b_better_from(12), cold=lambda g, w: "B" if w >= 16 else "A")
+    speeds = [float(w) for w in range(4, 19)]
+    curve = sweep(CONFIG, speeds, solver=stub)
+    power = {p.wind_speed_reference: p.power for p in curve.points}
+    assert power == pytest.approx({w: 1000 * w * (1.1 if w >= 12 else 1.0) for w in speeds})
+    assert by_speed(curve)[17].provenance.family == "lemniscate at 16 m/s"
+
+
+def test_a_failed_warm_step_is_subdivided_and_says_through_where():
+    stub = FamilySolver(max_step=0.3)
+    curve = sweep(CONFIG, [10, 10.5, 11], anchors=[10], solver=stub)
+    points = by_speed(curve)
+    assert all(p.verified for p in curve.points)
+    assert points[10.5].provenance.via == (10.25,)
+    assert points[11].provenance.origin == 10.5 and points[11].provenance.via == (10.75,)
+    assert "via 10.25 m/s" in points[10.5].source
+
+
+def test_a_pass_stops_after_two_consecutive_failures_and_says_so():
+    stub = FamilySolver(fails=lambda w: w >= 13)
+    curve = sweep(CONFIG, [10, 11, 12, 13, 14, 15, 16], anchors=[10], solver=stub)
+    status = {p.wind_speed_reference: (p.status, p.reason) for p in curve.points}
+    assert [status[w][0] for w in (10, 11, 12)] == ["verified"] * 3
+    assert status[13][0] == "failed" and "Maximum_Iterations_Exceeded" in status[13][1]
+    assert status[14][0] == "infeasible" and "no periodic cycle" in status[14][1]
+    assert status[15][0] == "failed" and status[15][1].startswith("not attempted")
+    assert 15 not in {w for w, _ in stub.calls} and 16 not in {w for w, _ in stub.calls}
+    assert curve.cut_out == 12
+
+
+def test_the_finished_curve_is_a_fixed_point_of_warm_starts_from_its_neighbours():
+    factor = b_better_from(11, 0.01)
+    stub = FamilySolver(factor=factor, cold=lambda g, w: "B" if g == "circle" else "A")
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12, 13], anchors=[10], solver=stub)
+    points = curve.points
+
+    def family(p):       # the stand-in's family, read back from its power
+        return "A" if p.power == pytest.approx(1000 * p.wind_speed_reference) else "B"
+
+    for i, p in enumerate(points):
+        for j in (i - 1, i + 1):
+            if 0 <= j < len(points):
+                # a warm start keeps the neighbour's family: its power at this speed
+                from_neighbour = 1000 * p.wind_speed_reference * factor(family(points[j]),
+                                                                        p.wind_speed_reference)
+                assert from_neighbour <= p.power * (1 + 0.005)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_the_same_curve_with_one_or_two_workers_and_a_rerun_solves_nothing(tmp_path, workers):
+    log = tmp_path / "calls.txt"
+    stub = FamilySolver(factor=b_better_from(9.5), cold=lambda g, w: "B" if g == "circle" else "A",
+                        log=log)
+    speeds = [8, 8.5, 9, 9.5, 10, 10.5, 11]
+    reference = sweep(CONFIG, speeds, anchors=[10], solver=FamilySolver(
+        factor=b_better_from(9.5), cold=lambda g, w: "B" if g == "circle" else "A"))
+    curve = sweep(CONFIG, speeds, anchors=[10], store=tmp_path / "points", solver=stub,
+                  workers=workers)
+    assert [(p.status, p.power, p.source) for p in curve.points] == \
+        [(p.status, p.power, p.source) for p in reference.points]
+    assert len(log.read_text().splitlines()) > 0
+    log.write_text("")
+    again = sweep(CONFIG, speeds, anchors=[10], store=tmp_path / "points", solver=stub,
+                  workers=workers)
+    assert log.read_text() == ""                    # resumed whole, in no process a solve
+    assert [p.power for p in again.points] == [p.power for p in curve.points]
+
+
+def test_a_candidate_must_beat_a_point_by_the_improvement_margin():
+    # B is better than A by less than the margin: the curve keeps the chain's family
+    factor = lambda f, w: 1.0 if f == "A" else 1.0 + 0.5 * IMPROVEMENT  # noqa: E731
+    stub = FamilySolver(factor=factor, cold=lambda g, w: "B" if g == "circle" else "A")
+    curve = sweep(CONFIG, [9, 10, 11], anchors=[10], solver=stub)
+    assert all(p.provenance.family == "lemniscate at 10 m/s" for p in curve.points)
+
+
+def test_bad_arguments_are_refused():
+    with pytest.raises(ValueError, match="workers"):
+        sweep(CONFIG, [10], workers=0, solver=FamilySolver())
+    with pytest.raises(ValueError, match="guess 'spiral'"):
+        sweep(CONFIG, [10], starts=[("spiral", 10.0)], solver=FamilySolver())
+
+
+def test_speeds_above_the_envelope_are_classified_without_a_solve():
+    stub = FamilySolver()
+    curve = sweep(CONFIG, [20, 21, 22, 23], anchors=[20], solver=stub)
+    status = {p.wind_speed_reference: p.status for p in curve.points}
+    assert status[22] == status[23] == "infeasible"
+    assert by_speed(curve)[22].provenance.phase == "envelope"
+    assert {w for w, _ in stub.calls} <= {20, 21}
+    assert math.isnan(by_speed(curve)[23].power)
+    assert np.isfinite(by_speed(curve)[21].power)
