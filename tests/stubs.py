@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from awesopt import load_preset
+from awesopt.checks import Check, Checks
 from awesopt.config import Numerics, replace
 from awesopt.cycle import SUMMARY, CycleResult, StepReport
 from awesopt.dynamics import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
@@ -16,7 +17,9 @@ class FamilySolver:
     """Local optima in named families. A cold start from guess ``g`` at wind ``w`` lands in
     family ``cold(g, w)``; a warm start stays in its start's family; the power of family ``f`` at
     ``w`` is ``1000 w factor(f, w)`` [W]. A solve fails where ``fails(w)`` holds, and a warm step
-    longer than ``max_step`` [m/s] fails too.
+    longer than ``max_step`` [m/s] fails too, and a warm step up longer than ``jump_beyond``
+    lands in family "C" (tether range 600-700 m, the others 400-700 m). Where ``unverified(w)``
+    holds, a converged solve fails a check.
 
     ``calls`` lists (wind, family of the warm start or "cold:<guess>"); ``log``, a file, also
     collects the calls made in forked worker processes.
@@ -26,8 +29,9 @@ class FamilySolver:
     system = CONFIG.system
 
     def __init__(self, factor=lambda f, w: 1.0, cold=lambda g, w: "A", fails=lambda w: False,
-                 max_step=10.0, log=None):
+                 max_step=10.0, log=None, jump_beyond=None, unverified=lambda w: False):
         self.factor, self.cold, self.fails, self.max_step = factor, cold, fails, max_step
+        self.jump_beyond, self.unverified = jump_beyond, unverified
         self.calls = []
         self.log = log
 
@@ -37,6 +41,8 @@ class FamilySolver:
             family, tag = self.cold(name, wind), f"cold:{name}"
         else:
             family = tag = warm_start.message
+            if self.jump_beyond is not None and wind - warm_start.wind_speed_reference > self.jump_beyond:
+                family = "C"                 # a long step up lands in family C
         self.calls.append((wind, tag))
         if self.log is not None:
             with open(self.log, "a") as fh:
@@ -53,7 +59,13 @@ class FamilySolver:
         series["reel_speed"] = np.array([1.0, -1.0, 1.0])
         power = 1000.0 * wind * self.factor(family, wind)
         summary = {k: power for k in SUMMARY}
-        summary.update(period=60.0, tether_length_min=400.0, tether_length_max=700.0)
-        return CycleResult(wind, "verified", family, [StepReport("power", "Solve_Succeeded", 10, 0.1)],
-                           0.0, 0.1, np.array([0.0, 1.0, 2.0]), series, series, series, series,
-                           summary, None)
+        summary.update(period=60.0, tether_length_min=600.0 if family == "C" else 400.0,
+                       tether_length_max=700.0)
+        checks = None
+        if self.unverified(wind):
+            checks = Checks((Check("interval_position", 0.05, 0.035, "-", False,
+                                   "re-simulated position deviates by 5 %"),), power, 0.0, 0.0)
+        return CycleResult(wind, "unverified" if checks else "verified", family,
+                           [StepReport("power", "Solve_Succeeded", 10, 0.1)], 0.0, 0.1,
+                           np.array([0.0, 1.0, 2.0]), series, series, series, series, summary,
+                           checks)

@@ -181,3 +181,39 @@ def test_cut_in_rated_cut_out_from_classified_points():
     assert curve.cut_in == pytest.approx(2.25)       # -100 -> 300 between 2 and 3 m/s
     assert curve.rated_power == 10000 and curve.rated_wind_speed == 11
     assert curve.cut_out == 20
+
+
+def _stored_cycles(store_root: Path, curve: PowerCurve):
+    """The cycle of each verified point of ``curve``, found in its store by record."""
+    from awesopt.io import load_cycle
+
+    cycles = {}
+    for record_path in store_root.glob("*/*/w_*/point.json"):
+        record = json.loads(record_path.read_text())
+        for p in curve.points:
+            if p.verified and record["point"]["wind_speed_reference"] == p.wind_speed_reference \
+                    and record["point"]["summary"]["average_power_electrical"] == p.power:
+                names = sorted(record["files"], key=lambda n: not n.endswith(".json"))
+                cycles[p.wind_speed_reference] = load_cycle(record_path.parent, *names)
+    return cycles
+
+
+@slow
+def test_two_workers_give_the_same_curve_as_one_after_an_interruption(study, tmp_path):
+    # the study's curve: one worker, interrupted after two points and resumed
+    curve = sweep(CONFIG, SPEEDS, store=tmp_path / "points", workers=2)
+    first = study["result"].power_curve
+    assert [(p.status, p.power) for p in curve.points] == [(p.status, p.power) for p in first.points]
+
+
+@slow
+def test_no_neighbour_improves_a_point_of_the_finished_curve(study, solver):
+    curve = study["result"].power_curve
+    cycles = _stored_cycles(study["out"] / "points", curve)
+    assert set(cycles) == set(SPEEDS)
+    for i, p in enumerate(curve.points):
+        for j in (i - 1, i + 1):
+            if 0 <= j < len(curve.points):
+                again = solver.solve(p.wind_speed_reference, warm_start=cycles[SPEEDS[j]],
+                                     fallback=False)
+                assert not again.verified or again.average_power <= p.power * (1 + 0.005)

@@ -81,6 +81,33 @@ def test_a_failed_warm_step_is_subdivided_and_says_through_where():
     assert "via 10.25 m/s" in points[10.5].source
 
 
+def test_a_jump_to_a_worse_family_is_avoided_by_smaller_steps():
+    # a 0.5 m/s step up lands in family C, 20 % worse; a 0.25 m/s step stays in A
+    factor = lambda f, w: 0.8 if f == "C" else 1.0  # noqa: E731
+    stub = FamilySolver(factor=factor, jump_beyond=0.3)
+    curve = sweep(CONFIG, [10, 10.5, 11], anchors=[10], starts=[("lemniscate", 10)], solver=stub)
+    points = by_speed(curve)
+    assert points[10.5].power == pytest.approx(10500) and points[10.5].provenance.via == (10.25,)
+    assert points[11].power == pytest.approx(11000)
+    # a jump that loses less than the margin is accepted as it is
+    mild = FamilySolver(factor=lambda f, w: 0.99 if f == "C" else 1.0, jump_beyond=0.3)
+    curve = sweep(CONFIG, [10, 10.5], anchors=[10], starts=[("lemniscate", 10)], solver=mild)
+    assert by_speed(curve)[10.5].provenance.via == ()
+    assert by_speed(curve)[10.5].power == pytest.approx(0.99 * 10500)
+
+
+def test_unverified_optima_carry_the_chain_but_are_not_quoted():
+    stub = FamilySolver(unverified=lambda w: w in (11, 11.5))
+    curve = sweep(CONFIG, [10, 10.5, 11, 11.5, 12, 12.5], anchors=[10], solver=stub)
+    points = by_speed(curve)
+    assert points[11].status == points[11.5].status == "unverified"
+    assert "re-simulated position deviates" in points[11].reason
+    assert points[12].verified and points[12].provenance.origin == 11.5
+    assert points[12.5].verified
+    w, _ = curve.verified_curve()
+    assert list(w) == [10, 10.5, 12, 12.5]
+
+
 def test_a_pass_stops_after_two_consecutive_failures_and_says_so():
     stub = FamilySolver(fails=lambda w: w >= 13)
     curve = sweep(CONFIG, [10, 11, 12, 13, 14, 15, 16], anchors=[10], solver=stub)

@@ -92,12 +92,16 @@ def default_starts(anchors) -> list[tuple[str, float]]:
 #: A failed warm step is retried through its midpoint, recursively, this many times.
 MAX_HALVINGS = 2
 
+#: A warm step up in wind that lands in another family with this much less power (relative)
+#: than its start is retried through its midpoint (:func:`_jumped`).
+JUMP_DROP = 0.03
+
 #: A continuation pass follows at most this many families at once: its best and the next best
 #: within BRANCH_MARGIN of it (relative power).
 MAX_BRANCHES = 2
 BRANCH_MARGIN = 0.02
 
-#: After this many consecutive wind speeds without a verified cycle, a pass stops.
+#: After this many consecutive wind speeds without a converged optimum, a pass stops.
 GIVE_UP_AFTER = 2
 
 #: A candidate replaces a point when its verified power is higher by this fraction.
@@ -196,6 +200,15 @@ class _Outcome:
     def verified(self) -> bool:
         return self.point.verified
 
+    @property
+    def converged(self) -> bool:
+        """A converged optimum (verified or not): it can carry a chain of warm starts."""
+        return self.cycle is not None
+
+    @property
+    def rank(self) -> int:
+        return 2 if self.verified else (1 if self.converged else 0)
+
 
 @dataclass
 class _Cost:
@@ -249,6 +262,7 @@ class Sweep:
                 "guesses": {g: GUESSES[g] for g, _ in self.starts},
                 "max_halvings": MAX_HALVINGS, "give_up_after": GIVE_UP_AFTER,
                 "max_branches": MAX_BRANCHES, "branch_margin": BRANCH_MARGIN,
+                "jump_drop": JUMP_DROP,
                 "improvement": IMPROVEMENT, "max_rounds": MAX_ROUNDS}
 
     # ---- the phases --------------------------------------------------------------------------
@@ -357,12 +371,15 @@ class Sweep:
             best = self._best(candidates)
             results[w] = best
             if curve is not None:
-                branches = [best] if best.verified else []
+                branches = [best] if best.converged else []
                 continue
-            misses = 0 if best.verified else misses + 1
+            # an unverified optimum carries the chain: a check of its accuracy failed, not the
+            # solve (measured on the AP2: the low-wind family's optima at 11 and 11.5 m/s fail
+            # the interval check, and from them the chain reaches 10.4 kW at 12 m/s)
+            misses = 0 if best.converged else misses + 1
             if misses >= GIVE_UP_AFTER:
                 branches = []
-            elif best.verified:
+            elif best.converged:
                 branches = [best] + self._runners_up(best, candidates)
         return results
 
@@ -400,15 +417,13 @@ class Sweep:
         return outcome
 
     def _step(self, start: CycleResult, target: float, cost: _Cost, depth: int = 0):
-        """Warm step from ``start`` to ``target``. Where it fails, or lands in another family
-        than its start's (a jump a smaller step may avoid), it is retried through the midpoint
-        (recursively, :data:`MAX_HALVINGS` deep), and the better of the two routes is kept.
-        Returns the result and the intermediate speeds of its route."""
+        """Warm step from ``start`` to ``target``. Where it fails, or jumps (:func:`_jumped`),
+        it is retried through the midpoint (recursively, :data:`MAX_HALVINGS` deep), and the
+        better of the two routes is kept. Returns the result and the intermediate speeds of its
+        route."""
         result = yield Request(target, start)
         cost.add(result)
-        stayed = result.verified and start.verified and \
-            features(result).same_family(features(start))
-        if stayed or depth >= MAX_HALVINGS:
+        if (result.verified and not _jumped(start, result)) or depth >= MAX_HALVINGS:
             return result, ()
         mid = round(0.5 * (start.wind_speed_reference + target), MIDPOINT_DECIMALS)
         bridge, via_bridge = yield from self._step(start, mid, cost, depth + 1)
@@ -476,12 +491,12 @@ class Sweep:
 
     @staticmethod
     def _best(candidates: list[_Outcome]) -> _Outcome:
-        """The first verified candidate, unless a later one beats it by more than
-        :data:`IMPROVEMENT`; the first candidate when none is verified."""
+        """The best candidate: verified before converged-but-unverified before failed; among
+        equals the first, unless a later one has more power by more than :data:`IMPROVEMENT`."""
         best = candidates[0]
         for c in candidates[1:]:
-            if c.verified and (not best.verified or c.point.power > best.point.power
-                               + IMPROVEMENT * abs(best.point.power)):
+            if c.rank > best.rank or (c.rank == best.rank and c.rank > 0 and c.point.power
+                                      > best.point.power + IMPROVEMENT * abs(best.point.power)):
                 best = c
         return best
 
@@ -534,6 +549,17 @@ class Sweep:
     def _report(self, phase, done, total, outcome: _Outcome) -> None:
         if self.progress is not None:
             self.progress(done, total, outcome.point, outcome.resumed)
+
+
+def _jumped(start: CycleResult, result: CycleResult) -> bool:
+    """Whether a verified warm step up in wind landed in another family with less power than
+    its start by more than :data:`JUMP_DROP`: a jump to a worse family, which a smaller step
+    may avoid (measured on the AP2 at 11.5 -> 12 m/s: 10.03 -> 8.96 kW, the tether range from
+    220-484 m to 571-700 m, where 10.42 kW exists). Power falls naturally with the wind below
+    rated and its family's features drift at low wind, so only this case is retried."""
+    return (result.wind_speed_reference > start.wind_speed_reference
+            and result.average_power < start.average_power - JUMP_DROP * abs(start.average_power)
+            and not features(result).same_family(features(start)))
 
 
 def _continues(neighbour: _Outcome, point: _Outcome) -> bool:
