@@ -22,7 +22,8 @@ def by_speed(curve):
 
 def test_anchors_move_to_the_grid_and_keep_their_distance():
     assert anchor_speeds([9.5, 10.0, 10.5]) == {10.0: 10.0}
-    assert anchor_speeds([float(w) for w in range(1, 22)]) == {10.0: 10.0, 4.0: 4.0, 16.0: 16.0}
+    assert anchor_speeds([float(w) for w in range(1, 22)]) == {10.0: 10.0, 4.0: 4.0, 16.0: 16.0,
+                                                               7.0: 7.0}
     assert anchor_speeds([2.0, 3.0, 12.0], anchors=(10.0, 4.0)) == {10.0: 12.0, 4.0: 3.0}
     assert anchor_speeds([]) == {}
 

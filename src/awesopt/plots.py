@@ -13,13 +13,17 @@ import numpy as np
 from awesopt.units import QUANTITIES
 
 
-def _pyplot():
-    import matplotlib
+def _figure(**options):
+    """A matplotlib Figure of its own, outside pyplot: no backend is chosen or switched (a
+    notebook's stays as it is), and nothing needs closing."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    return Figure(**options)
 
-    return plt
+
+def _subplots(*shape, figsize, **options):
+    figure = _figure(figsize=figsize)
+    return figure, figure.subplots(*shape, **options)
 
 
 def _save(figure, path, **options) -> Path:
@@ -51,10 +55,8 @@ def plot_path(result, ax=None):
 
     Axes: north (downwind), east, altitude [m].
     """
-    plt = _pyplot()
     if ax is None:
-        fig = plt.figure(figsize=(7, 5.5))
-        ax = fig.add_subplot(projection="3d")
+        ax = _figure(figsize=(7, 5.5)).add_subplot(projection="3d")
     x, y, h = result.states["p_x"], result.states["p_y"], -result.states["p_z"]
     power = _display("power_electrical", result.outputs["power_electrical"])
     sc = ax.scatter(x, y, h, c=power, cmap="coolwarm", s=8)
@@ -78,9 +80,8 @@ TIMESERIES = ("power_electrical", "tension", "reel_speed", "tether_length", "air
 
 def plot_timeseries(result, axes=None):
     """Time series of power, tension, reel speed, tether length, airspeed, alpha, beta, altitude."""
-    plt = _pyplot()
     if axes is None:
-        fig, axes = plt.subplots(4, 2, figsize=(10, 9), sharex=True)
+        fig, axes = _subplots(4, 2, figsize=(10, 9), sharex=True)
         axes = axes.ravel()
     for ax, name in zip(axes, TIMESERIES):
         values = result.outputs.get(name, result.states.get(name))
@@ -98,27 +99,23 @@ def plot_timeseries(result, axes=None):
 
 def save_cycle_figures(result, directory) -> list[Path]:
     """Write ``path.png`` and ``timeseries.png`` for a cycle; return their paths."""
-    plt = _pyplot()
     directory = Path(directory)
     paths = []
     ax = plot_path(result)
     paths.append(directory / "path.png")
     _save(ax.figure, paths[-1], dpi=120, bbox_inches="tight")
-    plt.close(ax.figure)
     axes = plot_timeseries(result)
     paths.append(directory / "timeseries.png")
     axes[0].figure.tight_layout()
     _save(axes[0].figure, paths[-1], dpi=120)
-    plt.close(axes[0].figure)
     return paths
 
 
 def plot_power_curve(power_curve, ax=None, paper=True):
     """Power curve [kW] against the reference wind speed, by point status; optionally the
     reference paper's Fig. 8 curve beside it."""
-    plt = _pyplot()
     if ax is None:
-        _, ax = plt.subplots(figsize=(7, 3.5))
+        _, ax = _subplots(figsize=(7, 3.5))
     w, p = power_curve.verified_curve()
     ax.plot(w, p / 1e3, "o-", ms=3, label="awesopt (verified cycles)")
     for status, marker in (("unverified", "x"), ("failed", "v"), ("infeasible", "s")):
@@ -142,9 +139,8 @@ def plot_power_curve(power_curve, ax=None, paper=True):
 
 def plot_wind_densities(resources, wind_max=30.0, ax=None):
     """Probability densities of the wind resources [s/m]."""
-    plt = _pyplot()
     if ax is None:
-        _, ax = plt.subplots(figsize=(7, 3))
+        _, ax = _subplots(figsize=(7, 3))
     w = np.linspace(0, wind_max, 301)
     for r in resources:
         ax.plot(w, r.pdf(w), label=r.name)
@@ -159,9 +155,8 @@ def plot_energy_per_bin(power_curve, resources, ax=None):
     """Annual energy of each wind-speed bin [MWh] for each resource (as Fig. 8, bottom)."""
     from awesopt.aep import energy_per_bin
 
-    plt = _pyplot()
     if ax is None:
-        _, ax = plt.subplots(figsize=(7, 3))
+        _, ax = _subplots(figsize=(7, 3))
     w, p = power_curve.verified_curve()
     centres = 0.5 * (w[1:] + w[:-1])
     width = np.diff(w) / (len(resources) + 0.5)
@@ -178,12 +173,11 @@ def plot_energy_per_bin(power_curve, resources, ax=None):
 def save_assessment_figure(study, path) -> Path:
     """The three panels of Fig. 8: power curve, wind densities, annual energy per bin (the power
     curve alone, with the status of each point, when there is no energy yield)."""
-    plt = _pyplot()
     if not study.yields:
-        fig, ax = plt.subplots(figsize=(7.5, 3.5))
+        fig, ax = _subplots(figsize=(7.5, 3.5))
         plot_power_curve(study.power_curve, ax)
     else:
-        fig, axes = plt.subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
+        fig, axes = _subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
         resources = [y.resource for y in study.yields]
         plot_power_curve(study.power_curve, axes[0])
         plot_wind_densities(resources, axes[0].get_xlim()[1], axes[1])
@@ -192,15 +186,12 @@ def save_assessment_figure(study, path) -> Path:
             ax.set_xlabel("")
     fig.tight_layout()
     _save(fig, path, dpi=120)
-    plt.close(fig)
     return Path(path)
 
 
 def save_power_curve_figure(power_curve, path) -> Path:
     """The power curve alone, with the reference paper's beside it."""
-    plt = _pyplot()
     ax = plot_power_curve(power_curve)
     ax.figure.tight_layout()
     _save(ax.figure, path, dpi=120)
-    plt.close(ax.figure)
     return Path(path)

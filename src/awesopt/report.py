@@ -40,6 +40,13 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
         f"<td>{_fmt(p.summary['period'], 1)}</td><td>{_fmt(p.summary['tension_max'] / 1e3)}</td>"
         f"<td>{p.iterations}</td><td>{html.escape(p.source)}</td>"
         f"<td style=\"text-align:left\">{html.escape(p.reason)}</td></tr>" for p in pc.points)
+    families = "".join(
+        f"<tr><td>{html.escape(f['family'])}</td><td>{html.escape(f['status'])}</td>"
+        f"<td>{_fmt(f['average_power_electrical_W'] / 1e3)}</td><td>{_fmt(f['period_s'], 1)}</td>"
+        f"<td>{_fmt(f['tether_length_min_m'], 0)}&ndash;{_fmt(f['tether_length_max_m'], 0)}</td>"
+        f"<td>{f['strokes']}</td><td>{f['winding']:+d}</td><td>{f['curve_points']}</td></tr>"
+        for f in s.get("families", []))
+    phases = ", ".join(f"{k} {v:.0f} s" for k, v in s.get("sweep_phases_s", {}).items())
     counts = ", ".join(f"{v} {k}" for k, v in s["points"].items())
     household = study.yields[0].household_energy if study.yields else HOUSEHOLD_ENERGY
     notice = (f'<p class="bad"><b>No energy yield:</b> {html.escape(problem)}</p>' if problem
@@ -76,6 +83,14 @@ period {env.period_min:g} to {env.period_max:g} s.</li>
 points; negative power counts; zero below the first point and beyond the last (cut-out). Capacity
 factor c<sub>f</sub> = AEP / (8760 h P<sub>max</sub>); households at
 {household / 3.6e6:g} kWh per year.</li></ul>
+<h2>Families of optima</h2>
+<p>The problem is non-convex. The sweep's search started cold at anchor wind speeds from several
+guesses; each optimum found is below with its features (reel-out strokes per period; winding 0
+for a lemniscate, &plusmn;n for n loops), and how many points of the curve descend from it. Each
+point below names its family and, where another family was found at the same speed, its power
+(<code>power_curve.csv</code>). Sweep: {phases}.</p>
+<table><tr><th>family (search start)</th><th>status</th><th>P [kW]</th><th>T [s]</th>
+<th>tether [m]</th><th>strokes</th><th>winding</th><th>curve points</th></tr>{families}</table>
 <h2>Points</h2>
 <table><tr><th>w<sub>ref</sub> [m/s]</th><th>status</th><th>P [kW]</th><th>T [s]</th>
 <th>max tension [kN]</th><th>iterations</th><th>source</th><th>reason</th></tr>{points}</table>

@@ -67,27 +67,33 @@ from awesopt.store import PointStore, fingerprint
 #: an anchor already placed (so a short grid has one). Low speeds belong among them: on the AP2
 #: the best family at 10 m/s was reached only by continuation from below 4 m/s, never by a cold
 #: start at 10 m/s (eight guesses tried).
-ANCHORS = (10.0, 4.0, 16.0)
+ANCHORS = (10.0, 4.0, 16.0, 7.0)
 ANCHOR_GAP = 3.0
 
 #: Generated-guess variants of the search, by name: ``guess_*`` values of the numerics.
 GUESSES: dict[str, dict] = {
     "lemniscate": {},
     "circle": {"guess_shape": "circle"},
+    "wide": {"guess_tether_length": 600.0, "guess_elevation": 0.3},
 }
 
 
 
 def default_starts(anchors) -> list[tuple[str, float]]:
-    """The search's cold starts, (guess, anchor) pairs: the lemniscate at every anchor and the
-    circle at the first (a cold start costs 20 to 60 s on the default grid).
+    """The search's cold starts, (guess, anchor) pairs: the lemniscate at the first three
+    anchors, the circle at the first and the fourth, the wide guess at the second (a cold start
+    costs 20 to 60 s on the default grid). Measured on the AP2 (40 x 4) at 4 m/s: lemniscate
+    2.575 kW (3 strokes), circle 2.639 kW, wide 2.710 kW (a loop, period 43 s); at 7 m/s:
+    lemniscate 7.27 kW, circle 7.88 kW (two loops, tether 337-540 m).
 
     >>> default_starts(ANCHORS)
-    [('lemniscate', 10.0), ('circle', 10.0), ('lemniscate', 4.0), ('lemniscate', 16.0)]
+    [('lemniscate', 10.0), ('circle', 10.0), ('lemniscate', 4.0), ('wide', 4.0), ('lemniscate', 16.0), ('circle', 7.0)]
     """
+    plan = (("lemniscate", 0), ("circle", 0), ("lemniscate", 1), ("wide", 1), ("lemniscate", 2),
+            ("circle", 3))
     anchors = [float(a) for a in anchors]
-    starts = [("lemniscate", a) for a in anchors]
-    return starts[:1] + [("circle", anchors[0])] + starts[1:] if anchors else []
+    return [(guess, anchors[i]) for guess, i in plan if i < len(anchors)]
+
 
 #: A failed warm step is retried through its midpoint, recursively, this many times.
 MAX_HALVINGS = 2
@@ -591,7 +597,7 @@ def anchor_speeds(feasible: list[float], anchors=ANCHORS) -> dict[float, float]:
     >>> anchor_speeds([9.5, 10.0, 10.5])
     {10.0: 10.0}
     >>> anchor_speeds([float(w) for w in range(1, 22)])
-    {10.0: 10.0, 4.0: 4.0, 16.0: 16.0}
+    {10.0: 10.0, 4.0: 4.0, 16.0: 16.0, 7.0: 7.0}
     """
     placed: dict[float, float] = {}
     if not feasible:
