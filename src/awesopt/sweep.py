@@ -297,7 +297,7 @@ class Sweep:
             saved = self._load(f"search-{guess}", anchor)
             if saved is not None:
                 self.found[(guess, anchor)] = saved
-                self._report("search", len(self.found), len(self.starts), saved)
+                self._report(len(self.found), len(self.starts), saved)
             else:
                 pending[(guess, anchor)] = self._submit(Request(anchor, guess=guess))
         for (guess, anchor), future in pending.items():
@@ -308,7 +308,7 @@ class Sweep:
                 "search", "cold", family=f"{guess} at {anchor:g} m/s"), cost)
             self._save(f"search-{guess}", outcome)
             self.found[(guess, anchor)] = outcome
-            self._report("search", len(self.found), len(self.starts), outcome)
+            self._report(len(self.found), len(self.starts), outcome)
         self.found = {start: self.found[start] for start in self.starts}   # a fixed order
         return self.found
 
@@ -419,7 +419,7 @@ class Sweep:
                 start.point.provenance.family), cost)
             self._save(section, outcome)
         self._memo[key] = outcome
-        self._report(phase, *position, outcome)
+        self._report(*position, outcome)
         return outcome
 
     def _step(self, start: CycleResult, target: float, cost: _Cost, depth: int = 0):
@@ -492,7 +492,7 @@ class Sweep:
                                             {k: math.nan for k in SUMMARY}, 0, 0.0), None)
         return _Outcome(PowerCurvePoint(
             w, "failed", f"not attempted: no pass reached it (each stops after {GIVE_UP_AFTER} "
-            "consecutive wind speeds without a verified cycle)", Provenance("skipped", "none"),
+            "consecutive wind speeds without a converged optimum)", Provenance("skipped", "none"),
             {k: math.nan for k in SUMMARY}, 0, 0.0), None)
 
     @staticmethod
@@ -552,7 +552,7 @@ class Sweep:
         if self.store is not None:
             self.store.save(outcome.point, outcome.cycle, section)
 
-    def _report(self, phase, done, total, outcome: _Outcome) -> None:
+    def _report(self, done, total, outcome: _Outcome) -> None:
         if self.progress is not None:
             self.progress(done, total, outcome.point, outcome.resumed)
 
