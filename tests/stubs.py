@@ -19,7 +19,9 @@ class FamilySolver:
     ``w`` is ``1000 w factor(f, w)`` [W]. A solve fails where ``fails(w)`` holds, and a warm step
     longer than ``max_step`` [m/s] fails too, and a warm step up longer than ``jump_beyond``
     lands in family "C" (tether range 600-700 m, the others 400-700 m). Where ``unverified(w)``
-    holds, a converged solve fails a check.
+    holds, a converged solve fails a check; on a refined grid (:meth:`refined`) it fails where
+    ``unverified_refined(w)`` holds. A warm start that ``slow(w)`` marks needs 300 iterations:
+    it fails under a lower ``max_iterations``.
 
     ``calls`` lists (wind, family of the warm start or "cold:<guess>"); ``log``, a file, also
     collects the calls made in forked worker processes.
@@ -29,27 +31,48 @@ class FamilySolver:
     system = CONFIG.system
 
     def __init__(self, factor=lambda f, w: 1.0, cold=lambda g, w: "A", fails=lambda w: False,
-                 max_step=10.0, log=None, jump_beyond=None, unverified=lambda w: False):
+                 max_step=10.0, log=None, jump_beyond=None, unverified=lambda w: False,
+                 unverified_refined=lambda w: False, slow=lambda w: False):
         self.factor, self.cold, self.fails, self.max_step = factor, cold, fails, max_step
         self.jump_beyond, self.unverified = jump_beyond, unverified
+        self.unverified_refined, self.slow = unverified_refined, slow
         self.calls = []
+        self.limits = []                 # (wind, max_iterations) of each warm start
         self.log = log
+        self.intervals = 0
+        self._grids = {}
 
-    def solve(self, wind, warm_start=None, fallback=True, guess=None, multipliers=False):
+    def refined(self, intervals):
+        """The same stand-in on a finer grid (its calls are tagged ``@<intervals>``)."""
+        if intervals not in self._grids:
+            fine = FamilySolver(self.factor, self.cold, self.fails, self.max_step, self.log,
+                                self.jump_beyond, self.unverified_refined)
+            fine.intervals, fine.calls, fine.limits = intervals, self.calls, self.limits
+            self._grids[intervals] = fine
+        return self._grids[intervals]
+
+    def solve(self, wind, warm_start=None, fallback=True, guess=None, multipliers=False,
+              max_iterations=None):
         if warm_start is None:
             name = "lemniscate" if not guess else guess.get("guess_shape", "other")
             family, tag = self.cold(name, wind), f"cold:{name}"
         else:
             family = tag = warm_start.message
+            tag += f"@{self.intervals}" if self.intervals else ""
             if self.jump_beyond is not None and wind - warm_start.wind_speed_reference > self.jump_beyond:
                 family = "C"                 # a long step up lands in family C
         self.calls.append((wind, tag))
+        if warm_start is not None:
+            self.limits.append((wind, max_iterations))
         if self.log is not None:
             with open(self.log, "a") as fh:
                 fh.write(f"{wind} {tag}\n")
         too_far = warm_start is not None and abs(wind - warm_start.wind_speed_reference) > self.max_step
-        if self.fails(wind) or too_far:
+        stopped = (warm_start is not None and self.slow(wind) and max_iterations is not None
+                   and max_iterations < 300)
+        if self.fails(wind) or too_far or stopped:
             status = "Infeasible_Problem_Detected" if wind >= 14 else "Maximum_Iterations_Exceeded"
+            status = "User_Requested_Stop" if stopped and not self.fails(wind) else status
             return CycleResult(wind, "failed", f"IPOPT did not converge: {status}",
                                [StepReport("power", status, 400, 0.1)], 0.0, 0.1, np.zeros(3),
                                {}, {}, {}, {}, {k: np.nan for k in SUMMARY}, None)

@@ -1,5 +1,6 @@
 """The power-optimal cycle of the AP2 (issue: periodic OCP of eqs. 23-24)."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -7,8 +8,10 @@ import pytest
 
 from awesopt import aerodynamics, atmosphere, load_preset
 from awesopt.cli import main
+from awesopt.collocation import RadauCollocation
 from awesopt.config import replace
-from awesopt.cycle import CycleSolver
+from awesopt.cycle import CycleSolver, resample
+from awesopt.families import features
 from awesopt.io import load_cycle, save_cycle
 
 pytestmark = pytest.mark.slow
@@ -226,3 +229,35 @@ def test_a_re_simulation_that_cannot_finish_fails_the_check(solver, cycle10, mon
     assert again.status == "unverified"
     assert again.checks.failures == ("the re-simulation of interval 0 did not finish within 60 "
                                      "evaluations (stiff or diverging dynamics)",)
+
+
+def test_resampling_onto_its_own_grid_changes_nothing_and_onto_another_interpolates(cycle10):
+    states, controls, _ = resample(cycle10, 30, 4)
+    assert states is cycle10.states and controls is cycle10.controls
+    # a state linear in t / T is reproduced exactly on the new points (45 intervals)
+    tau = cycle10.time / cycle10.period
+    linear = dataclasses.replace(cycle10, states={**cycle10.states, "p_x": 3.0 * tau + 1.0})
+    fine_states, fine_controls, fine_lam = resample(linear, 45, 4)
+    fine_tau = np.concatenate([[0.0], RadauCollocation(4, 45).collocation_times.reshape(-1)])
+    np.testing.assert_allclose(fine_states["p_x"], 3.0 * fine_tau + 1.0, rtol=1e-12)
+    assert fine_lam.size == fine_states["v_x"].size == 45 * 4 + 1
+    for name, values in linear.states.items():
+        assert fine_states[name][0] == values[0]          # t = 0 exactly: eq. 23k holds there
+    # controls: constant on each new interval, the old interval's value at its midpoint
+    for name, values in cycle10.controls.items():
+        old, new = values[1::4], fine_controls[name][1::4]
+        np.testing.assert_array_equal(new, old[((np.arange(45) + 0.5) / 45 * 30).astype(int)])
+        assert np.all(fine_controls[name][1:].reshape(45, 4) == new[:, None])
+
+
+def test_a_finer_grid_warm_starts_from_a_coarser_optimum(solver, cycle10):
+    # the refinement of the sweep: 45 intervals from the 30-interval optimum, the same family
+    fine = solver.refined(45)
+    assert fine is solver.refined(45) and solver.refined(30) is solver
+    result = fine.solve(10.0, warm_start=cycle10, fallback=False)
+    assert result.verified and result.numerics == {"intervals": 45, "degree": 4}
+    assert [s.name for s in result.steps] == ["power"]
+    assert result.iterations < cycle10.iterations
+    assert features(result).same_family(features(cycle10))
+    # the finer grid's optimum has a little more power: measured 9.015 against 8.833 kW (+2.1 %)
+    assert 1.0 < result.average_power / cycle10.average_power < 1.03

@@ -50,7 +50,7 @@ def test_the_curve_follows_the_better_family_where_they_cross_and_names_the_othe
     families = {row["family"]: row for row in curve.meta["families"]}
     assert families["circle at 10 m/s"]["curve_points"] == 3
     assert families["lemniscate at 10 m/s"]["curve_points"] == 3
-    assert set(curve.meta["phases_s"]) == {"search", "continuation", "consistency"}
+    assert set(curve.meta["phases_s"]) == {"search", "continuation", "consistency", "refinement"}
 
 
 def test_a_family_far_below_the_best_is_not_followed():
@@ -98,7 +98,8 @@ def test_a_jump_to_a_worse_family_is_avoided_by_smaller_steps():
 
 
 def test_unverified_optima_carry_the_chain_but_are_not_quoted():
-    stub = FamilySolver(unverified=lambda w: w in (11, 11.5))
+    stub = FamilySolver(unverified=lambda w: w in (11, 11.5),
+                        unverified_refined=lambda w: w in (11, 11.5))
     curve = sweep(CONFIG, [10, 10.5, 11, 11.5, 12, 12.5], anchors=[10], solver=stub)
     points = by_speed(curve)
     assert points[11].status == points[11.5].status == "unverified"
@@ -107,6 +108,38 @@ def test_unverified_optima_carry_the_chain_but_are_not_quoted():
     assert points[12.5].verified
     w, _ = curve.verified_curve()
     assert list(w) == [10, 10.5, 12, 12.5]
+
+
+def test_points_the_grid_cannot_verify_are_solved_again_on_a_finer_one():
+    # 11 and 11.5 m/s fail a check on the 30-interval grid, not on 45 intervals (1.5 x)
+    stub = FamilySolver(unverified=lambda w: w in (11, 11.5))
+    curve = sweep(CONFIG, [10, 10.5, 11, 11.5, 12], anchors=[10], starts=[("lemniscate", 10)],
+                  solver=stub)
+    points = by_speed(curve)
+    assert all(p.verified for p in curve.points)
+    for w in (11, 11.5):
+        assert points[w].provenance.phase == "refinement"
+        assert points[w].provenance.intervals == 45
+        assert "on 45 intervals" in points[w].source
+    assert points[12].provenance.phase == "continuation"        # verified on the default grid
+    refined = sorted(w for w, tag in stub.calls if tag.endswith("@45"))
+    # at 11: its own optimum (from 10.5, a refined start is resampled) and the warm start from the
+    # verified 10.5; at 11.5: its own optimum and the warm start from the refined 11
+    assert refined == [11, 11, 11.5, 11.5]
+    assert "refinement" in curve.meta["phases_s"]
+
+
+def test_a_consistency_warm_start_stops_at_its_iteration_limit_and_is_not_subdivided():
+    # B wins from 11 m/s, so the consistency pass warm-starts 10 m/s (A, the search's) from B's
+    # optimum at 11; every warm start at 10 m/s needs 300 iterations, above the limit of 150
+    stub = FamilySolver(factor=b_better_from(11, 0.01), slow=lambda w: w == 10,
+                        cold=lambda g, w: "B" if g == "circle" else "A")
+    curve = sweep(CONFIG, [10, 11, 12, 13], anchors=[10], solver=stub)
+    assert stub.limits.count((10, 150)) == 1              # stopped, and not retried
+    assert all(limit is None for w, limit in stub.limits if w != 10)   # continuation: no limit
+    assert {w for w, _ in stub.calls} == {10, 11, 12, 13}  # no midpoint: not subdivided
+    point = by_speed(curve)[10]
+    assert point.verified and point.provenance.phase == "search"
 
 
 def test_a_pass_stops_after_two_consecutive_failures_and_says_so():

@@ -10,6 +10,7 @@ import numpy as np
 
 from awesopt import atmosphere, homotopy
 from awesopt import checks as checks_module
+from awesopt.collocation import RadauCollocation
 from awesopt.config import Configuration, Numerics, System
 from awesopt.dynamics import TetheredAircraft
 from awesopt.ocp import TRACKED_STATES, PeriodicOCP
@@ -156,11 +157,24 @@ class CycleSolver:
         self.verifier = checks_module.Verifier(self.model)
         self.build_time = time.perf_counter() - start
         self._built_reported = False
+        self._ipopt_options = ipopt_options
+        self._grids: dict[int, CycleSolver] = {}
+
+    def refined(self, intervals: int) -> CycleSolver:
+        """A solver of the same system and numerics on a grid of ``intervals`` collocation
+        intervals (itself for its own grid), built on first use and kept. Its :meth:`solve`
+        warm-starts from a result of any grid (:func:`resample`)."""
+        if intervals == self.numerics.intervals:
+            return self
+        if intervals not in self._grids:
+            numerics = dataclasses.replace(self.numerics, intervals=int(intervals))
+            self._grids[intervals] = CycleSolver(self.system, numerics, self._ipopt_options)
+        return self._grids[intervals]
 
     # ------------------------------------------------------------------------------------------
     def solve(self, wind_speed_reference: float, warm_start: CycleResult | None = None,
               fallback: bool = True, multipliers: bool = False,
-              guess: dict | None = None) -> CycleResult:
+              guess: dict | None = None, max_iterations: int | None = None) -> CycleResult:
         """Solve the power-optimal cycle at ``wind_speed_reference`` [m/s].
 
         From nothing, the homotopy of :mod:`awesopt.homotopy` starts at the generated guess
@@ -170,6 +184,8 @@ class CycleSolver:
         from the warm start's multipliers too (primal-dual warm start), where it has them.
         ``guess``: other values of the numerics' ``guess_*`` fields for the generated guess of a
         cold start (e.g. ``{"guess_shape": "circle"}``); the NLP is the same.
+        ``max_iterations``: a lower iteration limit for the warm start's solve (a warm start that
+        needs more is abandoned: status failed); the homotopy keeps the numerics' limit.
         """
         wind = float(wind_speed_reference)
         if not (np.isfinite(wind) and wind >= 0.0):
@@ -183,7 +199,7 @@ class CycleSolver:
         if warm_start is not None:
             duals = warm_start.multipliers if multipliers else None
             sol = self._run(self._pack(warm_start), self._reference(warm_start), wind,
-                            (homotopy.POWER,), steps, duals)
+                            (homotopy.POWER,), steps, duals, max_iterations)
         if sol is None or (not sol["success"] and fallback):
             sol = self._cold(wind, steps, self._guess_numerics(guess))
         solve_time = time.perf_counter() - start
@@ -223,16 +239,17 @@ class CycleSolver:
         integral phase condition for a warm start (None without that condition)."""
         if self.numerics.phase_condition != "integral":
             return None
-        return np.array([result.states[n][1:] for n in TRACKED_STATES])
+        states, _, _ = resample(result, self.numerics.intervals, self.numerics.degree)
+        return np.array([states[n][1:] for n in TRACKED_STATES])
 
-    def _run(self, w0, reference, wind, sequence, steps, multipliers=None):
+    def _run(self, w0, reference, wind, sequence, steps, multipliers=None, max_iterations=None):
         """Run homotopy steps in order, each from the previous solution; stop at a failure."""
         sol = {"w": w0, "success": False}
         for step in sequence:
             t = time.perf_counter()
             sol = self.ocp.solve(sol["w"], self.ocp.parameters(wind, step.relaxation,
                                                                 step.power_weight, reference),
-                                 multipliers)
+                                 multipliers, max_iterations)
             multipliers = None
             steps.append(StepReport(step.name, sol["status"], sol["iterations"],
                                     time.perf_counter() - t))
@@ -241,16 +258,14 @@ class CycleSolver:
         return sol
 
     def _pack(self, result: CycleResult) -> np.ndarray:
-        """NLP vector from a result's trajectories (the inverse of the time-grid layout)."""
-        names = [v.name for v in self.model.states]
+        """NLP vector from a result's trajectories (the inverse of the time-grid layout), on this
+        solver's grid (see :func:`resample` for a result of another grid)."""
         n = self.numerics
-        grid = n.intervals * n.degree + 1
-        if result.time.size != grid:
-            raise ValueError(f"warm start has {result.time.size} time points; this grid has {grid}"
-                             " (intervals and degree must match)")
-        states = np.array([result.states[k] for k in names])
-        controls = np.array([result.controls[v.name][1::n.degree] for v in self.model.controls])
-        return self.ocp.pack(states[:, 0], states[:, 1:], result.algebraic["lambda"][1:], controls,
+        states, controls, lam = resample(result, n.intervals, n.degree)
+        names = [v.name for v in self.model.states]
+        xs = np.array([states[k] for k in names])
+        us = np.array([controls[v.name][1::n.degree] for v in self.model.controls])
+        return self.ocp.pack(xs[:, 0], xs[:, 1:], lam[1:], us,
                              np.zeros((self.ocp.nf, n.intervals)), result.period)
 
     # ------------------------------------------------------------------------------------------
@@ -307,6 +322,9 @@ class CycleSolver:
                 message += (f" (a homotopy step did not converge within numerics.max_step_seconds = "
                             f"{n.max_step_seconds:g} s; on grids much finer than the default, "
                             "raise it)")
+            elif sol["status"] == "User_Requested_Stop":
+                message += (f" (stopped at the limit of this warm start, {sol['iterations']} "
+                            "iterations)")
             elif sol["status"] == "Maximum_Iterations_Exceeded":
                 message += (f" (a homotopy step did not converge within numerics.max_iterations = "
                             f"{n.max_iterations} iterations)")
@@ -316,6 +334,43 @@ class CycleSolver:
             controls=controls, algebraic={"lambda": zs}, outputs=outputs, summary=summary,
             checks=checks, numerics={"intervals": N, "degree": d},
             multipliers=(sol["lam_x"], sol["lam_g"]) if "lam_x" in sol else None)
+
+
+def resample(result: CycleResult, intervals: int, degree: int
+             ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
+    """A result's states, controls and lambda on the time grid of ``intervals`` Radau intervals
+    of ``degree`` (t = 0 and the collocation points), e.g. to warm-start a finer grid.
+
+    On the result's own grid they are returned as they are. Otherwise, in normalised time
+    t / T: states and lambda are interpolated linearly between the result's points (exact at
+    t = 0, so the consistency conditions of eq. 23k still hold there), and each new interval's
+    control is that of the result's interval containing its midpoint.
+
+    Returns
+    -------
+    states, controls : dict of ndarray
+        By name, each (intervals * degree + 1,), controls constant on each interval.
+    lam : ndarray
+        lambda [N/m] at the same points.
+    """
+    tau = np.concatenate([[0.0], RadauCollocation(degree, intervals).collocation_times.reshape(-1)])
+    own = result.numerics.get("intervals"), result.numerics.get("degree")
+    if own == (intervals, degree) or (None in own and np.size(result.time) == tau.size):
+        return result.states, result.controls, np.asarray(result.algebraic["lambda"])
+    if None in own:
+        raise ValueError(f"the result has {np.size(result.time)} time points and no grid "
+                         f"(numerics) to resample from; this grid has {tau.size}")
+    old_intervals, old_degree = own
+    old_tau = np.asarray(result.time) / result.period
+    states = {k: np.interp(tau, old_tau, v) for k, v in result.states.items()}
+    lam = np.interp(tau, old_tau, result.algebraic["lambda"])
+    midpoints = (np.arange(intervals) + 0.5) / intervals
+    source = np.minimum((midpoints * old_intervals).astype(int), old_intervals - 1)
+    controls = {}
+    for k, v in result.controls.items():
+        per_interval = np.asarray(v)[1::old_degree][source]
+        controls[k] = np.concatenate([[per_interval[0]], np.repeat(per_interval, degree)])
+    return states, controls, lam
 
 
 def solve_cycle(system: System | Configuration, wind_speed_reference: float,

@@ -53,6 +53,41 @@ class Layout:
     size: int
 
 
+class IterationLimit(ca.Callback):
+    """IPOPT's iteration callback that stops a solve after :attr:`limit` iterations (None: no
+    limit beyond the solver's ``max_iter``). IPOPT's own ``max_iter`` is fixed when the solver
+    is built (about 8 s for the default grid); this limit can change from one solve to the next.
+    A stopped solve returns the status ``User_Requested_Stop``."""
+
+    def __init__(self, n_variables: int, n_constraints: int):
+        ca.Callback.__init__(self)
+        self._sizes = {"f": (1, 1), "x": (n_variables, 1), "lam_x": (n_variables, 1),
+                       "g": (n_constraints, 1), "lam_g": (n_constraints, 1)}
+        self.limit: int | None = None
+        self.count = 0
+        self.construct("iteration_limit", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "stop"
+
+    def get_sparsity_in(self, i):
+        size = self._sizes.get(ca.nlpsol_out(i))
+        return ca.Sparsity.dense(*size) if size else ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        self.count += 1                       # called at iteration 0 too
+        return [1 if self.limit is not None and self.count > self.limit else 0]
+
+
 class PeriodicOCP:
     """The NLP of eq. 23 for one system and one set of numerics, built once.
 
@@ -202,6 +237,8 @@ class PeriodicOCP:
             "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-4,
         }
         opts.update({f"ipopt.{k}": v for k, v in (ipopt_options or {}).items()})
+        self._limit = IterationLimit(self.n_variables, self.n_constraints)
+        opts["iteration_callback"] = self._limit
         self._nlp = {"x": w, "p": params, "f": objective, "g": g}
         self._options = opts
         self.solver = ca.nlpsol("periodic_ocp", "ipopt", self._nlp, opts)
@@ -309,14 +346,16 @@ class PeriodicOCP:
                           "ipopt.warm_start_slack_bound_push": 1e-9,
                           "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6}
 
-    def solve(self, w0, params, multipliers=None) -> dict:
+    def solve(self, w0, params, multipliers=None, max_iterations: int | None = None) -> dict:
         """One IPOPT solve from ``w0``; returns the solution, its multipliers and IPOPT's
         statistics.
 
         Without relaxation (params[1] == 0) the fictitious forces are fixed at zero, and IPOPT
         removes them from the problem. With ``multipliers`` (``lam_x``, ``lam_g`` of a previous
         solution) the solve starts from that primal-dual point with IPOPT's warm-start options
-        (a second solver of the same NLP, built on first use).
+        (a second solver of the same NLP, built on first use). ``max_iterations``: stop after
+        that many iterations (status ``User_Requested_Stop``) if it is below the numerics'
+        ``max_iterations``.
         """
         lbx, ubx = self.variable_bounds(params[1])
         args = dict(x0=np.clip(w0, lbx, ubx) if params[1] == 0.0 else w0, p=params,
@@ -328,7 +367,11 @@ class PeriodicOCP:
                                               {**self._options, **self.WARM_START_OPTIONS})
             solver = self._warm_solver
             args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
-        sol = solver(**args)
+        self._limit.limit, self._limit.count = max_iterations, 0
+        try:
+            sol = solver(**args)
+        finally:
+            self._limit.limit = None
         stats = solver.stats()
         return {"w": np.asarray(sol["x"]).ravel(), "f": float(sol["f"]),
                 "g": np.asarray(sol["g"]).ravel(),

@@ -22,7 +22,7 @@ from awesopt.store import WIND_SPEED_DECIMALS
 from awesopt.units import column_name
 
 #: Phases of a sweep that can produce a point (:class:`Provenance`).
-PHASES = ("search", "continuation", "consistency", "envelope", "skipped")
+PHASES = ("search", "continuation", "consistency", "refinement", "envelope", "skipped")
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,8 @@ class Provenance:
     phase : str
         One of :data:`PHASES`: the family search (a cold start at an anchor), the continuation
         (a warm start from the neighbour of a pass), the consistency pass (a warm start from the
-        neighbour of the finished curve), the envelope bound (infeasible, no solve) or skipped
+        neighbour of the finished curve), the refinement (a solve on a finer grid, for a point
+        the default grid could not verify), the envelope bound (infeasible, no solve) or skipped
         (not attempted).
     start : str
         ``"cold"`` (from a generated guess), ``"warm"`` or ``"none"``.
@@ -46,6 +47,9 @@ class Provenance:
         Intermediate wind speeds of a step that was subdivided after a failure [m/s].
     family : str
         The search start this optimum descends from, e.g. ``"lemniscate at 4 m/s"``.
+    intervals : int
+        Collocation intervals of the grid the cycle was solved on, where that is not the
+        configuration's (a refined point); 0 otherwise.
     """
 
     phase: str
@@ -54,6 +58,7 @@ class Provenance:
     origin_cycle: str = ""
     via: tuple[float, ...] = ()
     family: str = ""
+    intervals: int = 0
 
     def __post_init__(self):
         if self.phase not in PHASES:
@@ -65,6 +70,8 @@ class Provenance:
             text = f"warm from {self.origin:g} m/s"
             if self.via:
                 text += " via " + ", ".join(f"{v:g}" for v in self.via) + " m/s"
+            if self.intervals:
+                text += f" on {self.intervals} intervals"
         elif self.start == "cold":
             text = "cold"
         else:

@@ -119,6 +119,17 @@ MAX_ROUNDS = 4
 #: Where a step's midpoint is rounded [m/s decimals]: a midpoint is not a stored point.
 MIDPOINT_DECIMALS = 4
 
+#: Iteration limit of a consistency warm start (not subdivided). Measured on the AP2 (40 x 4):
+#: the warm starts from a neighbour that improved a point took 40 to 106 iterations; those
+#: above 150 (up to 383 iterations, 285 s) improved none by more than 0.2 %.
+CONSISTENCY_ITERATIONS = 150
+
+#: The refinement's grid has this many times the configuration's intervals (rounded up).
+#: Measured on the AP2 at 17.5 to 19.5 m/s: on 40 intervals the re-simulated velocity deviates by
+#: up to 10 % (7 % allowed) and the altitude dips up to 2.8 m below its floor between
+#: collocation points (1 m allowed); the interval error falls about as h^5 (degree 4).
+REFINEMENT = 1.5
+
 
 # --------------------------------------------------------------------------------------------
 # Solving on an executor
@@ -131,6 +142,8 @@ class Request:
     wind: float
     warm_start: CycleResult | None = None
     guess: str = ""
+    intervals: int = 0                     # another grid than the configuration's (refinement)
+    max_iterations: int | None = None      # a lower iteration limit for a warm start
 
 
 #: Solvers of this process, by configuration digest (forked workers inherit the parent's).
@@ -151,8 +164,11 @@ def solve_request(configuration: Configuration, request: Request) -> CycleResult
     solver = _SOLVERS.get(key)
     if solver is None:
         solver = _SOLVERS[key] = CycleSolver(configuration)
+    if request.intervals:
+        solver = solver.refined(request.intervals)
     if request.warm_start is not None:
-        return solver.solve(request.wind, warm_start=request.warm_start, fallback=False)
+        return solver.solve(request.wind, warm_start=request.warm_start, fallback=False,
+                            max_iterations=request.max_iterations)
     return solver.solve(request.wind, guess=GUESSES[request.guess])
 
 
@@ -269,11 +285,13 @@ class Sweep:
                 "max_halvings": MAX_HALVINGS, "give_up_after": GIVE_UP_AFTER,
                 "max_branches": MAX_BRANCHES, "branch_margin": BRANCH_MARGIN,
                 "jump_drop": JUMP_DROP,
-                "improvement": IMPROVEMENT, "max_rounds": MAX_ROUNDS}
+                "improvement": IMPROVEMENT, "max_rounds": MAX_ROUNDS,
+                "consistency_iterations": CONSISTENCY_ITERATIONS, "refinement": REFINEMENT}
 
     # ---- the phases --------------------------------------------------------------------------
     def run(self) -> PowerCurve:
-        """Search, continuation, consistency; the curve with its families and phase timings."""
+        """Search, continuation, consistency, refinement; the curve with its families and phase
+        timings."""
         t = time.perf_counter()
         self.search()
         self.timings["search"] = time.perf_counter() - t
@@ -283,6 +301,9 @@ class Sweep:
         t = time.perf_counter()
         curve, rounds = self.consistency(curve)
         self.timings["consistency"] = time.perf_counter() - t
+        t = time.perf_counter()
+        curve = self.refinement(curve)
+        self.timings["refinement"] = time.perf_counter() - t
         points = [self._labelled(curve[float(w)]) for w in self.speeds]
         numerics = self.configuration.numerics
         return PowerCurve(points, meta={
@@ -344,6 +365,47 @@ class Sweep:
                 return curve, number
         return curve, MAX_ROUNDS
 
+    @property
+    def refined_intervals(self) -> int:
+        """Intervals of the refinement's grid (:data:`REFINEMENT` times the configuration's)."""
+        return math.ceil(REFINEMENT * self.configuration.numerics.intervals)
+
+    def refinement(self, curve: dict[float, _Outcome]) -> dict[float, _Outcome]:
+        """Phase 4: the feasible points the default grid did not verify, solved again on a grid
+        of :attr:`refined_intervals`, in one pass up in wind.
+
+        At each such speed the candidates are the point's own optimum (when it converged: its
+        checks failed, typically the re-simulation between collocation points) and the warm
+        start from the previous speed, where that is verified (refined or not); both are
+        resampled onto the finer grid (:func:`awesopt.cycle.resample`). So a run of failed
+        speeds beyond the last verified one is continued on the finer grid. A refined point
+        replaces the curve's only if it ranks higher (verified over unverified)."""
+        order = [w for w in self.feasible if not curve[w].verified]
+        if not order:
+            return curve
+        passes = self._drive({"refinement": self._refine(order, curve)})
+        for w, outcome in passes["refinement"].items():
+            curve[w] = self._best([curve[w], outcome])
+        return curve
+
+    def _refine(self, order: list[float], curve: dict[float, _Outcome]):
+        intervals = self.refined_intervals
+        refined: dict[float, _Outcome] = {}
+        for number, w in enumerate(order, 1):
+            i = self.feasible.index(w)
+            previous = None
+            if i > 0:
+                below = self.feasible[i - 1]
+                previous = refined.get(below) or curve[below]
+                previous = previous if previous.verified else None
+            starts = [o for o in (curve[w], previous) if o is not None and o.converged]
+            if not starts:
+                continue
+            outcomes = yield from _together([self._warm(o, w, "refinement", (number, len(order)),
+                                                        intervals=intervals) for o in starts])
+            refined[w] = self._best(outcomes)
+        return refined
+
     # ---- one pass ----------------------------------------------------------------------------
     def _pass(self, phase: str, order: list[float], seeds: dict | None = None,
               curve: dict | None = None) -> Generator[Request, CycleResult, dict[float, _Outcome]]:
@@ -362,11 +424,10 @@ class Sweep:
         misses = 0
         for number, w in enumerate(order, 1):
             candidates = [] if curve is None else [curve[w]]
-            for branch in branches:
-                if curve is not None and _continues(branch, curve[w]):
-                    continue
-                outcome = yield from self._warm(branch, w, phase, (number, len(order)))
-                candidates.append(outcome)
+            steps = [self._warm(branch, w, phase, (number, len(order)))
+                     for branch in branches
+                     if curve is None or not _continues(branch, curve[w])]
+            candidates += yield from _together(steps)
             candidates += (seeds or {}).get(w, [])
             if not candidates:
                 results[w] = self._unattempted(w)
@@ -402,65 +463,84 @@ class Sweep:
             others.append(c)
         return others[:MAX_BRANCHES - 1]
 
-    def _warm(self, start: _Outcome, w: float, phase: str, position: tuple[int, int]):
-        """The warm solve at ``w`` from ``start``'s cycle (subdivided on failure): from the memo
-        when that exact start was solved at ``w`` before, in any phase or run."""
+    def _warm(self, start: _Outcome, w: float, phase: str, position: tuple[int, int],
+              intervals: int = 0):
+        """The warm solve at ``w`` from ``start``'s cycle: from the memo when that exact start
+        was solved at ``w`` (on the same grid) before, in any phase or run. In the continuation
+        a failed step is subdivided (:meth:`_step`), in the other phases not; a consistency warm
+        start stops after :data:`CONSISTENCY_ITERATIONS`. ``intervals``: another grid."""
         digest = cycle_digest(start.cycle)
-        key = (w, digest)
+        key = (w, digest, intervals)
         if key in self._memo:
             return self._memo[key]
-        section = f"warm-from-{digest}"
+        section = f"warm-from-{digest}" + (f"-on-{intervals}" if intervals else "")
         outcome = self._load(section, w)
         if outcome is None:
             cost = _Cost()
-            result, via = yield from self._step(start.cycle, w, cost)
+            consistency = phase == "consistency"
+            result, via = yield from self._step(
+                start.cycle, w, cost, depth=0 if phase == "continuation" else MAX_HALVINGS,
+                request=Request(
+                    w, intervals=intervals,
+                    max_iterations=CONSISTENCY_ITERATIONS if consistency else None))
             outcome = self._outcome(w, result, Provenance(
                 phase, "warm", start.point.wind_speed_reference, digest, via,
-                start.point.provenance.family), cost)
+                start.point.provenance.family, intervals), cost)
             self._save(section, outcome)
         self._memo[key] = outcome
         self._report(*position, outcome)
         return outcome
 
-    def _step(self, start: CycleResult, target: float, cost: _Cost, depth: int = 0):
+    def _step(self, start: CycleResult, target: float, cost: _Cost, depth: int = 0,
+              request: Request | None = None):
         """Warm step from ``start`` to ``target``. Where it fails, or jumps (:func:`_jumped`),
         it is retried through the midpoint (recursively, :data:`MAX_HALVINGS` deep), and the
-        better of the two routes is kept. Returns the result and the intermediate speeds of its
-        route."""
-        result = yield Request(target, start)
+        better of the two routes is kept. ``request``: the grid and iteration limit of the
+        solves (their speed and start are set here). Returns the result and the intermediate
+        speeds of its route."""
+        request = request or Request(target)
+        result = yield replace(request, wind=target, warm_start=start)
         cost.add(result)
         if (result.verified and not _jumped(start, result)) or depth >= MAX_HALVINGS:
             return result, ()
         mid = round(0.5 * (start.wind_speed_reference + target), MIDPOINT_DECIMALS)
-        bridge, via_bridge = yield from self._step(start, mid, cost, depth + 1)
+        bridge, via_bridge = yield from self._step(start, mid, cost, depth + 1, request)
         if not bridge.verified:
             return result, ()
-        retry, via_retry = yield from self._step(bridge, target, cost, depth + 1)
+        retry, via_retry = yield from self._step(bridge, target, cost, depth + 1, request)
         if retry.verified and (not result.verified or retry.average_power > result.average_power
                                + IMPROVEMENT * abs(result.average_power)):
             return retry, (*via_bridge, mid, *via_retry)
         return result, ()
 
     def _drive(self, passes: dict[str, Generator]) -> dict[str, dict[float, _Outcome]]:
-        """Run the passes at once on the executor: each has at most one solve in flight; each
-        receives its own results only, so their order of completion changes nothing."""
+        """Run the passes at once on the executor. A pass yields a list of solve requests (its
+        independent solves, e.g. one per branch) and receives their results in the same order,
+        once all are done; each receives its own results only, so their order of completion
+        changes nothing."""
         results: dict[str, dict] = {}
-        flight: dict[futures.Future, str] = {}
+        flight: dict[futures.Future, tuple[str, int]] = {}
+        waiting: dict[str, list] = {}
 
         def advance(name, value):
             try:
-                request = passes[name].send(value)
+                requests = passes[name].send(value)
             except StopIteration as stop:
                 results[name] = stop.value
                 return
-            flight[self._submit(request)] = name
+            waiting[name] = [None] * len(requests)
+            for i, request in enumerate(requests):
+                flight[self._submit(request)] = (name, i)
 
         for name in passes:
             advance(name, None)
         while flight:
             done, _ = futures.wait(list(flight), return_when=futures.FIRST_COMPLETED)
             for future in sorted(done, key=lambda f: flight[f]):
-                advance(flight.pop(future), future.result())
+                name, i = flight.pop(future)
+                waiting[name][i] = future.result()
+                if all(r is not None for r in waiting[name]):
+                    advance(name, waiting.pop(name))
         return results
 
     # ---- points ------------------------------------------------------------------------------
@@ -555,6 +635,29 @@ class Sweep:
     def _report(self, done, total, outcome: _Outcome) -> None:
         if self.progress is not None:
             self.progress(done, total, outcome.point, outcome.resumed)
+
+
+def _together(steps: list[Generator]):
+    """Drive several solve generators (each yielding one request at a time) in lock-step: yield
+    the list of their pending requests, send each its result; return their return values in
+    order. Independent solves then run at once on the executor."""
+    values: list = [None] * len(steps)
+    pending: dict[int, Request] = {}
+    for i, step in enumerate(steps):
+        try:
+            pending[i] = next(step)
+        except StopIteration as stop:
+            values[i] = stop.value
+    while pending:
+        order = sorted(pending)
+        answers = yield [pending[i] for i in order]
+        pending = {}
+        for i, answer in zip(order, answers):
+            try:
+                pending[i] = steps[i].send(answer)
+            except StopIteration as stop:
+                values[i] = stop.value
+    return values
 
 
 def _jumped(start: CycleResult, result: CycleResult) -> bool:
