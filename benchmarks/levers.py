@@ -9,7 +9,12 @@ run).
 ``--warm`` measures the warm-start variants instead, on the baseline problem, over several steps
 of the curve (10 -> 10.5, 10 -> 9.5, 18 -> 18.5, 4 -> 4.5, 4 -> 3.5 m/s): the primal point alone
 (what the sweep does), with the multipliers, with the algebraic variable recomputed for the new
-wind, and the secant predictor through the optima at w - 0.5 and w.
+wind, the secant predictor through the optima at w - 0.5 and w, and the tangent predictor: the
+derivative of the NLP's primal-dual solution with respect to the wind speed (CasADi's parametric
+sensitivity of the IPOPT solution, its KKT system solved by MUMPS), without and with the
+predicted multipliers. Measured on 2026-12-15 (40 x 4): 10 -> 10.5 m/s primal 130 iterations,
+tangent 112, tangent with multipliers 185; 10 -> 11: 101, 113, 265; 10 -> 9.5: 57, 60, 98. The
+iterations are those of the interior point re-centering, not of the distance to the new optimum.
 
 ``--reverse`` measures what the consistency pass assumes when it skips a warm start back along a
 regular continuation step: that it returns to the same optimum.
@@ -20,6 +25,7 @@ Run: python benchmarks/levers.py [--intervals 40] [--levers baseline ...] [--war
 import argparse
 import time
 
+import casadi as ca
 import numpy as np
 
 from awesopt import load_preset
@@ -107,6 +113,25 @@ def warm_variants(args):
         sol = ocp.solve(w0, ocp.parameters(wind, 0.0, 1.0, None), multipliers)
         return sol, time.perf_counter() - t
 
+    lbx, ubx = ocp.variable_bounds(0.0)
+    options = {k: v for k, v in ocp._options.items() if k != "iteration_callback"}
+    sensitivity = ca.nlpsol("sensitivity", "ipopt", ocp._nlp, {
+        **options, **ocp.WARM_START_OPTIONS, "sens_linsol": "mumps", "error_on_fail": False})
+
+    def tangent(result, wind):
+        """Primal point and multipliers at ``wind`` and their derivatives in wind speed [per
+        m/s], from the optimum ``result`` (re-solved from its primal-dual point: 0 iterations)."""
+        p0 = ocp.parameters(wind, 0.0, 1.0, None)
+        P = ca.MX.sym("p", p0.size)
+        sol = sensitivity(x0=solver._pack(result), p=P, lbx=lbx, ubx=ubx, lbg=ocp.lbg,
+                          ubg=ocp.ubg, lam_x0=result.multipliers[0], lam_g0=result.multipliers[1])
+        seed = ca.DM.zeros(p0.size)
+        seed[0] = 1.0
+        keys = ("x", "lam_x", "lam_g")
+        f = ca.Function("tangent", [P], [sol[k] for k in keys]
+                        + [ca.jtimes(sol[k], P, seed) for k in keys])
+        return [np.asarray(v).ravel() for v in f(p0)]
+
     print(f"AP2, {N} x {d}: warm steps, iterations (seconds) and power [kW]; the secant runs "
           "through the optimum at the start and its warm-started neighbour on the far side")
     for a, b in WARM_STEPS:
@@ -116,6 +141,10 @@ def warm_variants(args):
                 "consistent lambda": run(consistent_lambda(x, b), b)}
         if other.verified:
             rows["secant"] = run(2 * x - solver._pack(other), b)
+        x0, lx, lg, dx, dlx, dlg = tangent(cold, a)
+        h = b - a
+        rows["tangent"] = run(x0 + h * dx, b)
+        rows["tangent + multipliers"] = run(x0 + h * dx, b, (lx + h * dlx, lg + h * dlg))
         text = " | ".join(f"{k} {s['iterations']} ({sec:.1f} s) {-s['f'] * 10:.3f}"
                           f"{'' if s['success'] else ' ' + s['status']}" for k, (s, sec) in rows.items())
         print(f"{a:g} -> {b:g} m/s: {text}", flush=True)

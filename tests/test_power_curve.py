@@ -181,6 +181,16 @@ def test_cut_in_rated_cut_out_from_classified_points():
     assert curve.cut_in == pytest.approx(2.25)       # -100 -> 300 between 2 and 3 m/s
     assert curve.rated_power == 10000 and curve.rated_wind_speed == 11
     assert curve.cut_out == 20
+    assert curve.gaps == []
+
+
+def test_cut_out_is_the_last_verified_speed_and_a_gap_before_it_is_named():
+    # 18 m/s converged but failed a check: the energy yield bridges it, cut-out is 19 m/s
+    curve = PowerCurve([point(10, "verified", 9000), point(11, "verified", 10000),
+                        point(17, "verified", 9200), point(18, "unverified", 9000),
+                        point(19, "verified", 7700), point(20, "failed", np.nan)])
+    assert curve.cut_out == 19
+    assert curve.gaps == [18]
 
 
 def _stored_cycles(store_root: Path, curve: PowerCurve):

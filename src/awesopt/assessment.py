@@ -59,6 +59,7 @@ class Assessment:
             "rated_power_W": pc.rated_power,
             "rated_wind_speed_m_s": pc.rated_wind_speed,
             "cut_out_wind_speed_m_s": pc.cut_out,
+            "interpolated_gaps_m_s": pc.gaps,
             "power_at_10_m_s_W": _power_at(pc, 10.0),
             "points": pc.status_counts,
             "numerics": pc.meta.get("numerics", {}),

@@ -291,7 +291,9 @@ def _assess(args) -> None:
     pc = study.power_curve
     print(f"cut-in {pc.cut_in:.2f} m/s, power at 10 m/s {study.summary()['power_at_10_m_s_W'] / 1e3:.2f} kW, "
           f"rated {pc.rated_power / 1e3:.2f} kW at {pc.rated_wind_speed:.1f} m/s, "
-          f"cut-out {pc.cut_out:.1f} m/s")
+          f"cut-out {pc.cut_out:.1f} m/s"
+          + (f" (interpolated across {', '.join(f'{w:g}' for w in pc.gaps)} m/s: not verified)"
+             if pc.gaps else ""))
     _print_sweep(pc)
     _print_yields(study.yields)
     print(f"report: {Path(args.out) / 'report.html'}")

@@ -195,19 +195,22 @@ class PowerCurve:
 
     @property
     def cut_out(self) -> float:
-        """Highest wind speed of the verified region above cut-in [m/s]: the last verified point
-        before the first point (above rated) with no verified cycle."""
-        if not self.points:
-            return math.nan
-        rated = self.rated_wind_speed
-        last = math.nan
-        for p in self.points:
-            if p.wind_speed_reference < rated:
-                continue
-            if not p.verified:
-                break
-            last = p.wind_speed_reference
-        return last
+        """Highest verified wind speed at or above rated [m/s]: the end of the range the energy
+        yield integrates (a point inside it without a verified cycle is bridged by linear
+        interpolation between its verified neighbours: see :attr:`gaps`)."""
+        w, _ = self.verified_curve()
+        above = w[w >= self.rated_wind_speed] if w.size else w
+        return float(above[-1]) if above.size else math.nan
+
+    @property
+    def gaps(self) -> list[float]:
+        """Wind speeds between the first and the last verified point without a verified cycle
+        [m/s]: the energy yield interpolates across them."""
+        w, _ = self.verified_curve()
+        if w.size < 2:
+            return []
+        return [p.wind_speed_reference for p in self.points
+                if w[0] < p.wind_speed_reference < w[-1] and not p.verified]
 
     # ------------------------------------------------------------------------------------------
     COLUMNS = ("average_power_electrical", "average_power_mechanical", "period",

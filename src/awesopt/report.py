@@ -48,6 +48,8 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
         for f in s.get("families", []))
     phases = ", ".join(f"{k} {v:.0f} s" for k, v in s.get("sweep_phases_s", {}).items())
     counts = ", ".join(f"{v} {k}" for k, v in s["points"].items())
+    gaps = (" (the energy yield interpolates across " + ", ".join(f"{w:g}" for w in pc.gaps)
+            + " m/s, not verified)") if pc.gaps else ""
     household = study.yields[0].household_energy if study.yields else HOUSEHOLD_ENERGY
     notice = (f'<p class="bad"><b>No energy yield:</b> {html.escape(problem)}</p>' if problem
               else "")
@@ -60,7 +62,7 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
 <tr><td>net cut-in wind speed (10 m)</td><td>{_fmt(pc.cut_in)} m/s</td></tr>
 <tr><td>power at 10 m/s</td><td>{_fmt(s['power_at_10_m_s_W'] / 1e3)} kW</td></tr>
 <tr><td>rated power (curve maximum)</td><td>{_fmt(pc.rated_power / 1e3)} kW at {_fmt(pc.rated_wind_speed, 1)} m/s</td></tr>
-<tr><td>cut-out wind speed (last verified point)</td><td>{_fmt(pc.cut_out, 1)} m/s</td></tr>
+<tr><td>cut-out wind speed (last verified point)</td><td>{_fmt(pc.cut_out, 1)} m/s{gaps}</td></tr>
 <tr><td>power-curve points</td><td>{counts}</td></tr></table>
 <table><tr><th>wind resource</th><th>AEP [MWh]</th><th>AEP, IEC bin method [MWh]</th>
 <th>capacity factor [%]</th><th>P_max [kW]</th><th>households</th></tr>{rows}</table>
