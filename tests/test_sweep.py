@@ -29,7 +29,7 @@ def test_anchors_move_to_the_grid_and_keep_their_distance():
 
 
 def test_the_curve_follows_the_better_family_where_they_cross_and_names_the_other():
-    # the circle guess finds B at 10 m/s, 1 % below A there, but 1 % above it from 11 m/s: B
+    # the stroke guess (a circle) finds B at 10 m/s, 1 % below A there, but 1 % above it from 11 m/s: B
     # stays a branch of the continuation (within the branch margin) and wins from 11 m/s
     stub = FamilySolver(factor=b_better_from(11, 0.01),
                         cold=lambda g, w: "B" if g == "circle" else "A")
@@ -38,17 +38,17 @@ def test_the_curve_follows_the_better_family_where_they_cross_and_names_the_othe
     for w in (8, 9, 10):
         assert points[w].power == pytest.approx(1000 * w)
         assert points[w].provenance.family == "lemniscate at 10 m/s"
-        assert points[w].alternative == {"family": "circle at 10 m/s", "power": pytest.approx(990 * w)}
+        assert points[w].alternative == {"family": "stroke at 10 m/s", "power": pytest.approx(990 * w)}
     for w in (11, 12, 13):
         assert points[w].power == pytest.approx(1010 * w)
-        assert points[w].provenance.family == "circle at 10 m/s"
+        assert points[w].provenance.family == "stroke at 10 m/s"
         assert points[w].alternative == {"family": "lemniscate at 10 m/s",
                                          "power": pytest.approx(1000 * w)}
     assert points[10].provenance.phase == "search" and points[10].provenance.start == "cold"
     assert points[12].provenance.phase == "continuation"
     assert points[12].provenance.origin == 11
     families = {row["family"]: row for row in curve.meta["families"]}
-    assert families["circle at 10 m/s"]["curve_points"] == 3
+    assert families["stroke at 10 m/s"]["curve_points"] == 3
     assert families["lemniscate at 10 m/s"]["curve_points"] == 3
     assert set(curve.meta["phases_s"]) == {"search", "continuation", "consistency", "refinement"}
 
@@ -69,7 +69,7 @@ def test_an_optimum_found_at_a_high_anchor_is_carried_down_to_where_it_stops_win
     curve = sweep(CONFIG, speeds, solver=stub)
     power = {p.wind_speed_reference: p.power for p in curve.points}
     assert power == pytest.approx({w: 1000 * w * (1.1 if w >= 12 else 1.0) for w in speeds})
-    assert by_speed(curve)[17].provenance.family == "lemniscate at 16 m/s"
+    assert by_speed(curve)[17].provenance.family == "stroke at 16 m/s"
 
 
 def test_a_failed_warm_step_is_subdivided_and_says_through_where():

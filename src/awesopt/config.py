@@ -343,6 +343,9 @@ class Numerics(_Validated):
                                         default=0.45)
     guess_elevation_amplitude: float = _q("rad", "half-height of the guess pattern", gt=0,
                                           default=0.12)
+    guess_stroke: float = _q("m", "reel-out length of the guess: its tether length rises by this "
+                             "much over the first half of the period and falls back over the "
+                             "second (0: constant)", ge=0, default=0.0)
     guess_airspeed: float = _q("m/s", "airspeed aimed at by the guess (its ground speed follows the "
                                "wind)", gt=0, default=27.0)
     orthonormality_gain: float = _q("1/s", "kappa of the attitude stabilisation dR/dt = R Omega + "

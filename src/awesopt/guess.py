@@ -3,6 +3,10 @@
 The aircraft flies a lemniscate (or a circle) on the sphere of constant tether length, at a constant
 ground speed chosen for a target airspeed in the wind at the pattern's mean altitude, its attitude
 set so that it sees a nominal angle of attack with the lift pointing away from the ground station.
+With a stroke (``Numerics.guess_stroke``, Delta l) the tether length follows
+l(tau) = l_0 + Delta l (1 - cos 2 pi tau) / 2: one reel-out over the first half of the period and
+one reel-in over the second, the pattern scaled radially with it; the position and velocity
+then still satisfy |p| = l and p . v = l dl/dt (eq. 23k) at every point.
 """
 
 from __future__ import annotations
@@ -99,13 +103,23 @@ def generate(system: System, numerics: Numerics, wind_speed_reference: float, ta
     s_of_arc = CubicSpline(arc, fine)
     tau = np.asarray(tau, dtype=float)
 
+    l0, stroke = numerics.guess_tether_length, numerics.guess_stroke
+    omega = 2.0 * np.pi / period
+
+    def reel(t_norm):
+        """Tether length [m], reel speed [m/s] and reel acceleration [m/s^2]."""
+        phase = 2.0 * np.pi * t_norm
+        return (l0 + 0.5 * stroke * (1.0 - np.cos(phase)), 0.5 * stroke * omega * np.sin(phase),
+                0.5 * stroke * omega**2 * np.cos(phase))
+
     def sample(t_norm):
         s = s_of_arc((t_norm % 1.0) * length)
-        p = _position(numerics, s)
+        tether, reel_speed, _ = reel(t_norm)
+        p = _position(numerics, s) * (tether / l0)[..., None]
         ds = 1e-4
         tangent = (_position(numerics, s + ds) - _position(numerics, s - ds)) / (2 * ds)
         tangent /= np.linalg.norm(tangent, axis=-1, keepdims=True)
-        v = speed * tangent
+        v = speed * tangent + reel_speed[..., None] * p / tether[..., None]
         wind = atmosphere.wind_speed(system.site, -p[..., 2], wind_speed_reference)
         v_air = v - np.stack([wind, 0 * wind, 0 * wind], axis=-1)
         R = np.stack([_attitude(pi, vi, GUESS_ALPHA) for pi, vi in zip(p, v_air)])
@@ -115,6 +129,7 @@ def generate(system: System, numerics: Numerics, wind_speed_reference: float, ta
     dt = 1e-4
     _, _, R_plus = sample(tau + dt)
     _, _, R_minus = sample(tau - dt)
+    tether, reel_speed, reel_acceleration = reel(tau)
     states = np.zeros((tau.size, 24))
     for i in range(tau.size):
         Rdot = (R_plus[i] - R_minus[i]) / (2 * dt * period)
@@ -125,5 +140,5 @@ def generate(system: System, numerics: Numerics, wind_speed_reference: float, ta
         states[i, 3:6] = v[i]
         states[i, 6:15] = R[i].reshape(9)
         states[i, 15:18] = omega_b
-        states[i, 18] = numerics.guess_tether_length
+        states[i, 18:21] = tether[i], reel_speed[i], reel_acceleration[i]
     return Guess(period=period, tau=tau, states=states)

@@ -70,26 +70,33 @@ from awesopt.store import PointStore, fingerprint
 ANCHORS = (10.0, 4.0, 16.0, 7.0)
 ANCHOR_GAP = 3.0
 
-#: Generated-guess variants of the search, by name: ``guess_*`` values of the numerics.
+#: Generated-guess variants of the search, by name: ``guess_*`` values of the numerics. The
+#: ``stroke`` guess is a circle whose tether reels out from 440 to 700 m over half the period
+#: and back: the optima differ in stroke more than in pattern, and without a stroke in the guess
+#: no cold start reached the one-stroke family of long reel-out (436-700 m) that v0.2.0 found only
+#: by continuation from 3.5 m/s (measured on the AP2, 40 x 4: the stroke guess finds it at 10,
+#: 12 and 16 m/s: 10.35, 10.21 and 9.74 kW, against 9.06, 9.00 and 8.61 kW without a stroke).
 GUESSES: dict[str, dict] = {
     "lemniscate": {},
     "circle": {"guess_shape": "circle"},
     "wide": {"guess_tether_length": 600.0, "guess_elevation": 0.3},
+    "stroke": {"guess_shape": "circle", "guess_tether_length": 440.0, "guess_stroke": 260.0},
 }
 
 
-
 def default_starts(anchors) -> list[tuple[str, float]]:
-    """The search's cold starts, (guess, anchor) pairs: the lemniscate at the first three
-    anchors, the circle at the first and the fourth, the wide guess at the second (a cold start
-    costs 20 to 60 s on the default grid). Measured on the AP2 (40 x 4) at 4 m/s: lemniscate
-    2.575 kW (3 strokes), circle 2.639 kW, wide 2.710 kW (a loop, period 43 s); at 7 m/s:
-    lemniscate 7.27 kW, circle 7.88 kW (two loops, tether 337-540 m).
+    """The search's cold starts, (guess, anchor) pairs: the lemniscate at the first two
+    anchors, the stroke guess at the first and the third, the wide guess at the second and the
+    circle at the fourth (a cold start costs 20 to 60 s on the default grid). Measured on the
+    AP2 (40 x 4) at 4 m/s: lemniscate 2.575 kW (3 strokes), circle 2.639 kW, wide 2.710 kW (a
+    loop, period 43 s); at 7 m/s: lemniscate 7.27 kW, circle 7.88 kW (two loops, tether
+    337-540 m); at 10 m/s: lemniscate 9.06 kW (two strokes, 587-700 m), circle 9.00 kW, stroke
+    10.35 kW (one stroke, 437-700 m); at 16 m/s: lemniscate 8.61 kW, stroke 9.74 kW.
 
     >>> default_starts(ANCHORS)
-    [('lemniscate', 10.0), ('circle', 10.0), ('lemniscate', 4.0), ('wide', 4.0), ('lemniscate', 16.0), ('circle', 7.0)]
+    [('lemniscate', 10.0), ('stroke', 10.0), ('lemniscate', 4.0), ('wide', 4.0), ('stroke', 16.0), ('circle', 7.0)]
     """
-    plan = (("lemniscate", 0), ("circle", 0), ("lemniscate", 1), ("wide", 1), ("lemniscate", 2),
+    plan = (("lemniscate", 0), ("stroke", 0), ("lemniscate", 1), ("wide", 1), ("stroke", 2),
             ("circle", 3))
     anchors = [float(a) for a in anchors]
     return [(guess, anchors[i]) for guess, i in plan if i < len(anchors)]
