@@ -47,7 +47,8 @@ def test_assess_command_on_a_short_range(tmp_path, capsys):
         assert (out / name).exists()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["points"]["verified"] == 3
-    assert set(summary["sweep_phases_s"]) == {"search", "continuation", "consistency"}
-    assert [f["family"] for f in summary["families"]] == ["circle at 10 m/s", "lemniscate at 10 m/s"]
+    assert set(summary["sweep_phases_s"]) == {"search", "continuation", "consistency",
+                                              "refinement"}
+    assert [f["family"] for f in summary["families"]] == ["lemniscate at 10 m/s", "stroke at 10 m/s"]
     assert "w = 10.00 m/s" in printed.err  # progress with the current wind speed
     assert "sweep: search " in printed.out and "family lemniscate at 10 m/s" in printed.out
