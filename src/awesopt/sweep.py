@@ -3,7 +3,7 @@ make the curve a fixed point of warm starts from its neighbours.
 
 The periodic OCP is non-convex: at one wind speed, optima of different stroke, period or pattern
 differ by up to 15 % in power (measured on the AP2), and a chain of warm starts keeps to the
-family it started in. The sweep therefore runs in three named phases (:meth:`Sweep.run`):
+family it started in. The sweep therefore runs in four named phases (:meth:`Sweep.run`):
 
 1. **search**: cold starts from a few generated guesses at anchor wind speeds (low, middle and
    high: :data:`ANCHORS`). Each optimum found is classified (:mod:`awesopt.families`) and
@@ -21,9 +21,14 @@ family it started in. The sweep therefore runs in three named phases (:meth:`Swe
    any phase) is not repeated, nor one back along a regular continuation step (the neighbour was
    warm-started from this very point and stayed in its family, so the step back returns to it).
    Rounds repeat until one changes nothing (at most :data:`MAX_ROUNDS`): then no neighbour's
-   optimum improves any point, the curve is a fixed point.
+   optimum improves any point, the curve is a fixed point. A consistency warm start is not
+   subdivided and stops after :data:`CONSISTENCY_ITERATIONS`.
+4. **refinement**: the feasible points still without a verified cycle are solved again on a
+   grid of :data:`REFINEMENT` times the intervals, from their own optimum and from the verified
+   neighbour below (:meth:`Sweep.refinement`).
 
-Determinism: the two passes of a phase never read each other's results, every decision depends
+Determinism: the two passes of a phase never read each other's results (a pass's own
+independent solves run at once, and it decides only when all are back), every decision depends
 on iterations and powers only (no time limit decides: see ``Numerics.max_step_seconds``), and
 the merge is a fixed rule. So the curve is the same with one worker or two, loaded or idle, and
 after any interruption (every solve is stored the moment it ends, see :mod:`awesopt.store`).
@@ -396,6 +401,8 @@ class Sweep:
         return curve
 
     def _refine(self, order: list[float], curve: dict[float, _Outcome]):
+        """The refinement's pass (a generator of solve requests, see :meth:`_drive`): the refined
+        outcome at each speed of ``order`` that had a start."""
         intervals = self.refined_intervals
         refined: dict[float, _Outcome] = {}
         for number, w in enumerate(order, 1):
