@@ -25,6 +25,11 @@ from awesopt.collocation import RadauCollocation
 from awesopt.config import Numerics
 from awesopt.dynamics import FICTITIOUS, TetheredAircraft, rotation_matrix
 
+# IPOPT's MUMPS calls the OpenBLAS bundled with CasADi, whose threads on small dense fronts
+# mostly contend: on a 2-core machine they added about 10 s of system time to a 12 s solve.
+# One thread, unless the user chose otherwise; it must be set before the first solver loads it.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 #: Indices of the states that periodicity eq. 24 ties together (p_x and v_x are left free).
 PERIODIC_STATES = ("p_y", "p_z", "v_y", "v_z", "omega_x", "omega_y", "omega_z",
                    "tether_length", "reel_speed", "reel_acceleration", "aileron", "elevator", "rudder")
@@ -33,17 +38,6 @@ TRACKED_STATES = ("p_x", "p_y", "p_z", "v_x", "v_y", "v_z",
                   "R_11", "R_12", "R_13", "R_21", "R_22", "R_23", "R_31", "R_32", "R_33")
 #: Outputs bounded along the path (eq. 23e, 23f, 23h).
 PATH_OUTPUTS = ("airspeed", "alpha", "beta", "tension", "speed")
-
-
-def limit_blas_threads() -> None:
-    """One OpenBLAS thread for IPOPT's MUMPS, unless the user chose otherwise
-    (``OMP_NUM_THREADS``).
-
-    The OpenBLAS bundled with CasADi is loaded with the IPOPT plugin, at the first solver built;
-    its threads on MUMPS's small dense fronts mostly contend (on a 2-core machine they added
-    about 10 s of system time to a 12 s solve). Called when a problem is built, never at import.
-    """
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
 @dataclass(frozen=True)
@@ -247,7 +241,6 @@ class PeriodicOCP:
         opts["iteration_callback"] = self._limit
         self._nlp = {"x": w, "p": params, "f": objective, "g": g}
         self._options = opts
-        limit_blas_threads()
         self.solver = ca.nlpsol("periodic_ocp", "ipopt", self._nlp, opts)
         self._warm_solver = None
         self._bounds()
