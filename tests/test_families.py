@@ -76,7 +76,7 @@ def test_the_family_search_finds_two_families_at_4_m_s_on_a_coarse_grid():
     from awesopt.sweep import sweep
 
     coarse = replace(CONFIG, numerics={"intervals": 20, "degree": 3})
-    curve = sweep(coarse, [4.0], anchors=[4.0])
+    curve = sweep(coarse, [4.0], anchors=[4.0], starts=[("lemniscate", 4.0), ("circle", 4.0)])
     rows = {row["guess"]: row for row in curve.meta["families"]}
     assert rows["lemniscate"]["status"] == rows["circle"]["status"] == "verified"
     assert (rows["lemniscate"]["strokes"], rows["lemniscate"]["winding"]) == (3, 0)

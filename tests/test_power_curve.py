@@ -84,8 +84,8 @@ def test_sweep_starts_cold_at_10_and_continues_both_ways(study):
         assert points[w].provenance.start == "warm" and points[w].provenance.origin == 10.0
     assert all(p.verified for p in points.values())
     families = study["result"].power_curve.meta["families"]
-    assert [(r["guess"], r["anchor_m_s"]) for r in families] == [("circle", 10.0),
-                                                                 ("lemniscate", 10.0)]
+    assert [(r["guess"], r["anchor_m_s"]) for r in families] == [("lemniscate", 10.0),
+                                                                 ("stroke", 10.0)]
 
 
 @slow
@@ -101,7 +101,7 @@ def test_resume_re_solves_nothing_already_saved(study):
 def test_each_solve_is_on_disk_the_moment_it_ends(study):
     root = next((study["out"] / "points").iterdir())
     sections = sorted(p.name for p in root.iterdir() if p.is_dir())
-    assert sections[:2] == ["search-circle", "search-lemniscate"]
+    assert sections[:2] == ["search-lemniscate", "search-stroke"]
     assert all(name.startswith("warm-from-") for name in sections[2:])
     warm = sorted(p.name for name in sections[2:] for p in (root / name).iterdir())
     assert {"w_009.50", "w_010.50"} <= set(warm)
