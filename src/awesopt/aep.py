@@ -16,6 +16,10 @@ from awesopt.wind_resource import WindResource
 HOURS_PER_YEAR = 8760.0
 #: Household consumption used by the reference paper [J per year] (3500 kWh).
 HOUSEHOLD_ENERGY = 3500.0 * KWH
+#: The household consumption a count of households may be made from [J per year]: 1 kWh to
+#: 1 GWh a year covers any household (and any other unit of consumption) without the count
+#: overflowing to infinity.
+HOUSEHOLD_ENERGY_RANGE = (1.0 * KWH, 1e6 * KWH)
 #: A rated power below this fraction of the curve's maximum gets a warning (ratings are rounded:
 #: the paper rates its 10.31 kW curve at 10.3 kW).
 RATED_POWER_SLACK = 0.99
@@ -120,6 +124,16 @@ class EnergyYield:
     household_energy: float
 
 
+def check_household_energy(household_energy: float) -> float:
+    """``household_energy`` [J per year] if it lies in :data:`HOUSEHOLD_ENERGY_RANGE`, else an
+    :class:`InputError` naming the range in kWh per year (checked before a sweep, too)."""
+    low, high = HOUSEHOLD_ENERGY_RANGE
+    if not (isinstance(household_energy, (int, float)) and low <= household_energy <= high):
+        raise InputError(f"household energy = {household_energy / KWH:g} kWh per year: must be "
+                         f"from {low / KWH:g} to {high / KWH:g} kWh per year")
+    return float(household_energy)
+
+
 def energy_yield(wind_speeds, power, resource: WindResource, rated_power: float | None = None,
                  household_energy: float = HOUSEHOLD_ENERGY) -> EnergyYield:
     """AEP (exact and bin method), capacity factor and households.
@@ -127,6 +141,7 @@ def energy_yield(wind_speeds, power, resource: WindResource, rated_power: float 
     ``rated_power`` [W] defaults to the curve's maximum; one more than 1 % below it gets a warning (the capacity
     factor then exceeds what the system can deliver at its rating).
     """
+    check_household_energy(household_energy)
     w, p = _curve(wind_speeds, power)
     rated = float(np.max(p)) if rated_power is None else float(rated_power)
     if rated_power is None and not rated > 0:

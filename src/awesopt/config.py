@@ -545,7 +545,7 @@ def loads(text: str, source: str = "<string>") -> Configuration:
 
 def load(path: str | Path) -> Configuration:
     """Load a configuration from a TOML file (see :func:`loads`)."""
-    text = read_user_text(path, "the configuration", ConfigError)
+    text = read_user_text(path, "the configuration", ConfigError, "configuration")
     return loads(text, source=str(path))
 
 

@@ -23,7 +23,7 @@ class AwesoptWarning(UserWarning):
     """A computed result that may not be what the user meant."""
 
 
-def read_user_text(path, what: str, error: type[InputError]) -> str:
+def read_user_text(path, what: str, error: type[InputError], kind: str) -> str:
     """The text of a user's file, UTF-8 (a byte-order mark is allowed).
 
     Parameters
@@ -33,16 +33,20 @@ def read_user_text(path, what: str, error: type[InputError]) -> str:
     what : str
         What the file holds, for the message ("the configuration", "the power curve", ...).
     error : type
-        The :class:`InputError` subclass to raise when the file is missing, unreadable or not
-        UTF-8 text.
+        The :class:`InputError` subclass to raise when the file is missing, unreadable, not a
+        regular file, too large for its kind or not UTF-8 text.
+    kind : str
+        Its kind, a key of :data:`awesopt.files.SIZE_LIMITS` (its size limit).
     """
     from pathlib import Path
 
+    from awesopt.files import NotARegularFile, read_regular
+
     path = Path(path)
     try:
-        data = path.read_bytes()
-    except IsADirectoryError:
-        raise error(f"{path}: is a folder, expected a file with {what}") from None
+        data = read_regular(path, kind)
+    except NotARegularFile as exc:
+        raise error(f"{path}: {exc.strerror}, expected a file with {what}") from None
     except OSError as exc:
         raise error(f"{path}: cannot read {what} ({exc.strerror})") from None
     try:

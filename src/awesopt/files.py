@@ -1,23 +1,77 @@
-"""Files written so that no reader, and no crash, ever sees one half-written."""
+"""Files written so that no reader, and no crash, ever sees one half-written; files read only
+when they are what they claim to be (a regular file of bounded size)."""
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import stat
 import tempfile
 from pathlib import Path
+
+#: Size limits of what awesopt reads [bytes], by kind: a configuration or study file is a page
+#: of TOML, a power curve a few hundred rows; a wind record of ten years of 10-minute means is
+#: about 20 MB; a saved cycle (its trajectory CSV) of the finest grids is under 2 MB, a record
+#: of the store or of a study (JSON) a few kB.
+SIZE_LIMITS = {"configuration": 1 << 20, "study": 1 << 20, "power curve": 16 << 20,
+               "wind data": 256 << 20, "cycle": 64 << 20, "record": 1 << 20}
+
+
+class NotARegularFile(OSError):
+    """A path that is not a regular file (a folder, a FIFO, a device) or is larger than its
+    kind allows: never read, so that ``/dev/zero`` or a named pipe cannot exhaust memory or
+    hang."""
+
+
+def read_regular(path: str | Path, kind: str) -> bytes:
+    """The bytes of ``path``, if it is a regular file within ``SIZE_LIMITS[kind]``.
+
+    Raises
+    ------
+    NotARegularFile
+        For a folder, a FIFO, a device or socket, or a file over the limit (``strerror`` says
+        which).
+    OSError
+        As ``open`` raises it (missing file, no permission).
+    """
+    path = Path(path)
+    limit = SIZE_LIMITS[kind]
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)      # a FIFO opens at once, and is refused
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise NotARegularFile(errno.EISDIR, "is a folder, not a file", str(path))
+        if not stat.S_ISREG(info.st_mode):
+            raise NotARegularFile(errno.EINVAL, "is not a regular file (a device, pipe or "
+                                  "socket)", str(path))
+        if info.st_size > limit:
+            raise NotARegularFile(errno.EFBIG, f"is {info.st_size} bytes, more than the "
+                                  f"{limit >> 20} MiB a {kind} file may have", str(path))
+        with os.fdopen(os.dup(fd), "rb") as fh:
+            data = fh.read(limit + 1)
+        if len(data) > limit:
+            raise NotARegularFile(errno.EFBIG, f"is more than the {limit >> 20} MiB a {kind} "
+                                  "file may have", str(path))
+        return data
+    finally:
+        os.close(fd)
 
 
 def write_atomically(path: str | Path, content: str | bytes) -> Path:
     """Write a file so that no reader, and no crash, ever sees it half-written.
 
     The content goes to a temporary file with a unique name in the same folder, is flushed and
-    fsynced, then replaces ``path`` in one ``os.replace``; two writers of the same path never
-    share a temporary file, and the last replace wins whole.
+    fsynced, then replaces ``path`` in one ``os.replace``, and the folder is fsynced; two
+    writers of the same path never share a temporary file, and the last replace wins whole. On
+    any error (a full disk) the temporary file is removed and ``path`` is as it was.
     """
     path = Path(path)
     data = content.encode("utf-8") if isinstance(content, str) else content
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:                            # named by the file it was to write
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
@@ -25,8 +79,26 @@ def write_atomically(path: str | Path, content: str | bytes) -> Path:
             os.fsync(fh.fileno())
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+    _sync_folder(path.parent)
     return path
+
+
+def _sync_folder(folder: Path) -> None:
+    """fsync a folder, so that a rename in it survives a power cut (where the OS can)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:                                   # a platform without folder handles
+        return
+    try:
+        with contextlib.suppress(OSError):
+            os.fsync(fd)
+    finally:
+        os.close(fd)

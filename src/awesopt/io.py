@@ -15,7 +15,7 @@ from awesopt import __version__
 from awesopt.checks import Checks
 from awesopt.cycle import SUMMARY, CycleResult, StepReport
 from awesopt.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
-from awesopt.files import write_atomically
+from awesopt.files import read_regular, write_atomically
 from awesopt.units import column_name
 
 CYCLE_JSON = "cycle.json"
@@ -69,11 +69,17 @@ def save_cycle(result: CycleResult, directory: str | Path) -> tuple[Path, Path]:
 
 def load_cycle(directory: str | Path, cycle_file: str = CYCLE_JSON,
                trajectory_file: str = TRAJECTORY_CSV) -> CycleResult:
-    """Load a cycle written by :func:`save_cycle` (or stored under other file names)."""
+    """Load a cycle written by :func:`save_cycle` (or stored under other file names); each file
+    must be a regular file within :data:`awesopt.files.SIZE_LIMITS` ``["cycle"]``."""
     directory = Path(directory)
-    doc = json.loads((directory / cycle_file).read_text())
-    with (directory / trajectory_file).open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    return cycle_from_texts(*(read_regular(directory / name, "cycle").decode("utf-8")
+                              for name in (cycle_file, trajectory_file)))
+
+
+def cycle_from_texts(document: str, trajectory: str) -> CycleResult:
+    """The cycle of the two texts :func:`cycle_texts` made (``cycle.json``, ``trajectory.csv``)."""
+    doc = json.loads(document)
+    rows = list(csv.reader(_io.StringIO(trajectory, newline="")))
     header, data = rows[0], np.array(rows[1:], dtype=float)
     column = {name: data[:, i] for i, name in enumerate(header)}
 

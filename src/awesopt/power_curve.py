@@ -293,7 +293,7 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         When the largest |P| does not fit the declared unit (outside :data:`PLAUSIBLE_POWER`).
     """
     path = Path(path)
-    text = read_user_text(path, "the power curve", DataError)
+    text = read_user_text(path, "the power curve", DataError, "power curve")
     numbered = [(n, ln) for n, ln in enumerate(text.splitlines(), 1)
                 if ln.strip() and not ln.lstrip().startswith("#")]
     if not numbered:
@@ -352,6 +352,36 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 # Wind-speed grids
 # --------------------------------------------------------------------------------------------
 
+#: The highest wind speed a sweep or a cycle is asked for [m/s]: far above any cut-out (the
+#: envelope's own limit, :func:`awesopt.cycle.highest_feasible_wind_speed`, is about 21 m/s
+#: for the AP2), low enough that a typing slip (1000 for 10.00) is caught.
+MAX_WIND_SPEED = 60.0
+#: The most wind speeds one sweep takes: a point costs seconds to minutes, so a longer grid is
+#: a slip (a step of 1e-3 for 1e-1), refused before anything is built.
+MAX_WIND_SPEEDS = 1000
+
+
+def grid_from_range(start: float, stop: float, step: float) -> np.ndarray:
+    """The wind speeds start, start + step, ... up to stop [m/s] (inclusive), checked before the
+    grid is built: finite, 0 <= start <= stop <= :data:`MAX_WIND_SPEED`, at most
+    :data:`MAX_WIND_SPEEDS` speeds.
+
+    Raises
+    ------
+    InputError
+        Naming the bound that is broken.
+    """
+    if not all(math.isfinite(v) for v in (start, stop, step)):
+        raise InputError("need finite numbers")
+    if not (0 <= start <= stop <= MAX_WIND_SPEED and step > 0):
+        raise InputError(f"need 0 <= START <= STOP <= {MAX_WIND_SPEED:g} m/s and STEP > 0")
+    count = math.floor((stop - start) / step + 1e-9) + 1
+    if count > MAX_WIND_SPEEDS:
+        raise InputError(f"{count} wind speeds; a sweep takes at most {MAX_WIND_SPEEDS} "
+                         "(a larger STEP?)")
+    return wind_speed_grid(start + step * np.arange(count))
+
+
 def default_wind_speeds() -> np.ndarray:
     """1 to 25 m/s in steps of 0.5 m/s (49 speeds)."""
     return wind_speed_grid(np.arange(1.0, 25.0 + 1e-9, 0.5))
@@ -364,18 +394,22 @@ def wind_speed_grid(speeds) -> np.ndarray:
     Raises
     ------
     InputError
-        For an empty list, a speed that is not a finite number >= 0, or two speeds that round to
-        the same 0.01 m/s (e.g. 22.005 and 22.01).
+        For an empty list, more than :data:`MAX_WIND_SPEEDS` speeds, a speed that is not a
+        number from 0 to :data:`MAX_WIND_SPEED`, or two speeds that round to the same 0.01 m/s
+        (e.g. 22.005 and 22.01).
     """
     try:
         raw = np.asarray(speeds, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"wind speeds {speeds!r}: expected a list of numbers [m/s]") from None
+        raise InputError("wind speeds: expected a list of numbers [m/s]") from None
     if raw.ndim != 1 or raw.size == 0:
         raise InputError("wind speeds: expected a non-empty list of numbers [m/s]")
-    bad = raw[~(np.isfinite(raw) & (raw >= 0))]
+    if raw.size > MAX_WIND_SPEEDS:
+        raise InputError(f"{raw.size} wind speeds; a sweep takes at most {MAX_WIND_SPEEDS}")
+    bad = raw[~(np.isfinite(raw) & (raw >= 0) & (raw <= MAX_WIND_SPEED))]
     if bad.size:
-        raise InputError(f"wind speed {bad[0]!r}: must be a finite number >= 0 [m/s]")
+        raise InputError(f"wind speed {float(bad[0])!r}: must be a number from 0 to "
+                         f"{MAX_WIND_SPEED:g} m/s")
     rounded = np.round(raw, WIND_SPEED_DECIMALS)
     order = np.argsort(rounded, kind="stable")
     for a, b in zip(order[:-1], order[1:]):

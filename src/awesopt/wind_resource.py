@@ -20,6 +20,17 @@ from awesopt.errors import DataError, read_user_text
 IEC_CLASS_MEAN = {"I": 10.0, "II": 8.5, "III": 7.5}
 
 
+#: The Weibull parameters a wind resource may have: shape k [-] and scale A [m/s]. Measured
+#: sites lie well inside (k about 1.2 to 4, A 3 to 15 m/s); far outside, the distribution's
+#: moments overflow (k = 1e-300) and the result would be a silent wrong number.
+RESOURCE_RANGE = {"shape": (0.5, 20.0, ""), "scale": (0.1, 100.0, " m/s")}
+
+
+def _number(value) -> bool:
+    """A finite int or float, not a bool (TOML's ``true`` is no height)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 @dataclass(frozen=True)
 class WindResource:
     """A Weibull distribution of the wind speed at the reference height.
@@ -39,10 +50,11 @@ class WindResource:
     scale: float
 
     def __post_init__(self):
-        for field_name in ("shape", "scale"):
+        for field_name, (low, high, unit) in RESOURCE_RANGE.items():
             value = getattr(self, field_name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ConfigError(f"wind resource {field_name} = {value!r}: must be a number > 0")
+            if not (_number(value) and low <= value <= high):
+                raise ConfigError(f"wind resource {field_name} = {value!r}: must be a number "
+                                  f"from {low:g} to {high:g}{unit}")
 
     @property
     def mean(self) -> float:
@@ -85,7 +97,7 @@ def weibull(shape: float, scale: float, name: str | None = None) -> WindResource
 
 def rayleigh(mean: float, name: str | None = None) -> WindResource:
     """A Rayleigh resource of mean speed [m/s]: Weibull with k = 2, A = 2 mean / sqrt(pi)."""
-    if not (isinstance(mean, (int, float)) and math.isfinite(mean) and mean > 0):
+    if not (_number(mean) and mean > 0):
         raise ConfigError(f"mean wind speed = {mean!r}: must be a number > 0 [m/s]")
     return WindResource(name or f"Rayleigh (mean {mean:g} m/s)", 2.0, 2.0 * mean / math.sqrt(math.pi))
 
@@ -113,7 +125,7 @@ def iec_class(wind_class: str, mean: float | None = None, height: float | None =
         return rayleigh(v, f"IEC class {key} (Rayleigh, mean {v:g} m/s{note})")
     if site is None:
         raise ValueError("a class mean at a height needs the site's wind profile")
-    if not (isinstance(height, (int, float)) and math.isfinite(height) and height > 0):
+    if not (_number(height) and height > 0):
         raise ConfigError(f"class mean height = {height!r}: must be a number > 0 [m]")
     at_reference = float(atmosphere.reference_wind_speed(site, height, v))
     return rayleigh(at_reference, f"IEC class {key} (Rayleigh, mean {v:g} m/s at {height:g} m"
@@ -144,7 +156,7 @@ def fit_weibull(samples) -> tuple[float, float]:
 def read_wind_speeds(path: str | Path, column: str | None = None) -> np.ndarray:
     """Wind speeds [m/s] from a CSV file: the named column, or the only numeric column."""
     path = Path(path)
-    text = read_user_text(path, "the wind data", DataError)
+    text = read_user_text(path, "the wind data", DataError, "wind data")
     rows = [r for r in csv.reader(text.splitlines()) if r and not r[0].lstrip().startswith("#")]
     if len(rows) < 2:
         raise DataError(f"{path}: expected a header line and wind speeds, found {len(rows)} lines")
