@@ -9,11 +9,13 @@ Layout (``ROOT`` is the folder given to the sweep, ``SECTION`` a phase of the sw
     ROOT/<fingerprint[:16]>/SECTION/w_010.00/point.json  the point's record, written last
     ROOT/<fingerprint[:16]>/SECTION/w_010.00/cycle-<digest>.json, trajectory-<digest>.csv
 
-Every file is written atomically (:func:`awesopt.io.write_atomically`). A point's cycle files are
-named by their content's digest and written before the record that names them, so a crash at any
-moment leaves either the old record with its old files or the new record with its new files:
-never a record paired with another solve's trajectory. A record whose files are missing or do not
-match their digests, or that cannot be parsed, is named in a warning and solved again.
+Every file is written atomically (:func:`awesopt.files.write_atomically`). A point's cycle files
+are named by their content's digest and written before the record that names them, so a crash at
+any moment leaves either the old record with its old files or the new record with its new files:
+never a record paired with another solve's trajectory. A record carries the digest of its own
+content, so a record edited by hand (a forged status or power, a NaN wind speed) is told from a
+solved one. A record that fails its digest, whose files are missing, are not regular files or do
+not match their digests, or that cannot be parsed, is named in a warning and solved again.
 """
 
 from __future__ import annotations
@@ -34,8 +36,8 @@ from typing import Any
 from awesopt import __version__
 from awesopt.config import Configuration, dumps
 from awesopt.errors import AwesoptWarning, InputError
-from awesopt.files import write_atomically
-from awesopt.io import cycle_texts, load_cycle
+from awesopt.files import read_regular, write_atomically
+from awesopt.io import cycle_from_texts, cycle_texts
 
 #: Wind speeds key the store to this many decimals (0.01 m/s); every sweep rounds its speeds so.
 WIND_SPEED_DECIMALS = 2
@@ -113,6 +115,12 @@ def _digest(content: str | bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+def _record_digest(record: dict) -> str:
+    """The digest a record carries: of its point and its files, in a canonical JSON form."""
+    return _digest(json.dumps({"point": record.get("point"), "files": record.get("files")},
+                              sort_keys=True))
+
+
 class PointStore:
     """The solved points of one sweep, ``directory/<key[:16]>/w_XX.XX/``.
 
@@ -169,7 +177,7 @@ class PointStore:
 
     def _holder(self) -> str:
         try:
-            h = json.loads((self.root / "holder.json").read_text())
+            h = json.loads(read_regular(self.root / "holder.json", "record"))
             return f"process {h['pid']} on {h['host']} (since {h['since']})"
         except (OSError, ValueError, KeyError, TypeError):
             return "another process"
@@ -185,11 +193,18 @@ class PointStore:
         if not path.exists():
             return None
         try:
-            record = json.loads(path.read_text())
+            record = json.loads(read_regular(path, "record"))
+            if not isinstance(record, dict) or record.get("digest") != _record_digest(record):
+                raise ValueError("its content does not match its digest: edited after it was "
+                                 "saved")
             fields = {f.name for f in dataclasses.fields(self.point_type)}
-            if not isinstance(record, dict) or set(record.get("point", {})) != fields:
+            if not isinstance(record["point"], dict) or set(record["point"]) != fields:
                 raise ValueError("its fields are not those of a point")
-            if abs(record["point"]["wind_speed_reference"] - wind) > 0.5 * 10 ** -WIND_SPEED_DECIMALS:
+            files = record["files"]
+            if not (isinstance(files, dict) and all(isinstance(k, str) and isinstance(v, str)
+                                                    for k, v in files.items())):
+                raise ValueError("its files are not a table of names and digests")
+            if not abs(record["point"]["wind_speed_reference"] - wind) <= 0.5 * 10 ** -WIND_SPEED_DECIMALS:
                 raise ValueError("it belongs to another wind speed")
             return record
         except (OSError, ValueError, KeyError, TypeError) as exc:
@@ -208,7 +223,7 @@ class PointStore:
             return None
         try:
             point = self.point_type(**record["point"])
-        except (TypeError, ValueError, KeyError) as exc:
+        except (TypeError, ValueError, KeyError, AttributeError) as exc:
             self._discard(self._dir(wind, section) / RECORD, f"unreadable record ({exc})")
             return None
         files = record.get("files")
@@ -216,12 +231,19 @@ class PointStore:
             return point, None
         folder = self._dir(wind, section)
         try:
+            texts = {}
             for name, digest in files.items():
-                if _digest((folder / name).read_bytes()) != digest:
+                if Path(name).name != name:
+                    raise ValueError(f"{name!r} is not a file name of the point's folder")
+                data = read_regular(folder / name, "cycle")
+                if _digest(data) != digest:
                     raise ValueError(f"{name} does not match the digest of its record")
+                texts[name] = data.decode("utf-8")
             names = sorted(files, key=lambda n: not n.endswith(".json"))
-            cycle = load_cycle(folder, *names)
-        except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+            if len(names) != 2:
+                raise ValueError(f"{len(names)} files, expected a cycle and a trajectory")
+            cycle = cycle_from_texts(*(texts[n] for n in names))
+        except (OSError, ValueError, KeyError, TypeError, IndexError, AttributeError) as exc:
             self._discard(folder / RECORD, f"incomplete point ({exc})")
             return None
         return point, cycle
@@ -239,6 +261,7 @@ class PointStore:
                 write_atomically(folder / name, text)
                 files[name] = digest
         record = {"point": dataclasses.asdict(point), "files": files, "saved": time.time()}
+        record["digest"] = _record_digest(record)
         write_atomically(folder / RECORD, json.dumps(record, indent=1) + "\n")
         for stale in folder.iterdir():
             if stale.name != RECORD and stale.name not in files:
