@@ -214,9 +214,22 @@ def _benchmark(name):
 
 
 @pytest.mark.slow
-def test_a_sweep_killed_at_ten_random_moments_resumes_to_the_same_curve(tmp_path):
-    stats = _benchmark("kill_resume").kill_and_resume(tmp_path, kills=10, seed=20261215,
-                                                      speeds=[9.5, 10.0, 10.5])
-    assert stats["kills"] >= 10
+def test_a_sweep_stopped_by_kill_ctrl_c_and_term_at_random_moments_resumes_to_the_same_curve(
+        tmp_path):
+    # the real CLI, 1 and 2 workers in turn, SIGKILL, SIGINT and SIGTERM to the process group
+    bench = _benchmark("kill_resume")
+    stats = bench.interrupt_and_resume(tmp_path, kills=6, seed=20261216,
+                                       speeds=(9.5, 10.5, 0.5))
+    assert stats["kills"] >= 6
     assert stats["lost"] == 0 and stats["corrupt"] == 0
     assert stats["identical"]           # every resumed curve equals the uninterrupted one exactly
+    stops = stats["stops"]
+    assert {(s["signal"], s["workers"]) for s in stops} == {(g, n) for g in ("KILL", "INT", "TERM")
+                                                           for n in (1, 2)}
+    for s in stops:
+        if s["signal"] == "KILL":
+            assert s["status"] == -signal.SIGKILL
+            continue
+        assert s["status"] == 128 + getattr(signal, f"SIG{s['signal']}"), s
+        assert s["last_line"] == bench.INTERRUPTED and not s["traceback"], s
+        assert s["seconds"] < 10.0, s   # measured: 0.3 to 0.5 s, workers included

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from awesopt import __version__
-from awesopt.aep import HOUSEHOLD_ENERGY, EnergyYield, energy_yield
+from awesopt.aep import HOUSEHOLD_ENERGY, EnergyYield, check_household_energy, energy_yield
 from awesopt.config import Configuration
 from awesopt.power_curve import PowerCurve, ProgressCallback
 from awesopt.sweep import sweep
@@ -101,7 +101,8 @@ def _too_few_points(curve: PowerCurve) -> str | None:
 def assess(configuration: Configuration, resources: list[WindResource],
            store: str | Path | None = None, wind_speeds=None,
            progress: ProgressCallback | None = None, rated_power=None,
-           household_energy: float = HOUSEHOLD_ENERGY, workers: int = 1) -> Assessment:
+           household_energy: float = HOUSEHOLD_ENERGY, workers: int = 1,
+           executor=None) -> Assessment:
     """Run the whole study: the power curve, then the energy yield for each resource.
 
     Parameters
@@ -122,6 +123,9 @@ def assess(configuration: Configuration, resources: list[WindResource],
         Consumption per household [J per year] (default 3500 kWh).
     workers : int
         Processes of the sweep (see :func:`awesopt.sweep.sweep`).
+    executor : concurrent.futures.Executor, optional
+        Where the sweep's solves run (see :func:`awesopt.sweep.sweep`); ``workers`` is then
+        unused.
 
     Returns
     -------
@@ -129,7 +133,9 @@ def assess(configuration: Configuration, resources: list[WindResource],
         With no yields and the reason in ``problem`` when fewer than two points verified.
         :func:`awesopt.outputs.write_assessment` writes it to disk.
     """
-    curve = sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers)
+    check_household_energy(household_energy)
+    curve = sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers,
+                  executor=executor)
     problem = _too_few_points(curve)
     yields = [] if problem else yields_of(curve, resources, rated_power, household_energy)
     return Assessment(configuration, curve, yields, problem)

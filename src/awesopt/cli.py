@@ -7,6 +7,7 @@ exits with status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import os
 import sys
@@ -16,7 +17,7 @@ from pathlib import Path
 
 from awesopt import config as cfg
 from awesopt.errors import AwesoptWarning, InputError
-from awesopt.runtime import limit_blas_threads
+from awesopt.runtime import Interrupted, interrupts_raise, limit_blas_threads
 from awesopt.units import KWH, MWH
 
 #: Processes of a sweep: its two passes at once where there are two cores.
@@ -57,12 +58,15 @@ def _numerics_configuration(args) -> cfg.Configuration:
 
 
 def _wind(value: str) -> float:
+    from awesopt.power_curve import MAX_WIND_SPEED
+
     try:
         wind = float(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
-    if not (0.0 <= wind <= 60.0):
-        raise argparse.ArgumentTypeError(f"{wind:g} m/s is outside the allowed range 0 to 60 m/s")
+    if not (0.0 <= wind <= MAX_WIND_SPEED):
+        raise argparse.ArgumentTypeError(f"{wind:g} m/s is outside the allowed range 0 to "
+                                         f"{MAX_WIND_SPEED:g} m/s")
     return wind
 
 
@@ -125,6 +129,7 @@ def _model_info(args) -> None:
 def _cycle(args) -> None:
     from awesopt.cycle import infeasibility, solve_cycle
     from awesopt.io import save_cycle, summary_table
+    from awesopt.outputs import remove_stale
 
     configuration = _numerics_configuration(args)
     reason = infeasibility(configuration.system, args.wind)
@@ -141,6 +146,7 @@ def _cycle(args) -> None:
         from awesopt.plots import save_cycle_figures
 
         paths += save_cycle_figures(result, out)
+    remove_stale(out, paths)
     print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     if not result.verified:
         raise SolveFailure(f"the cycle at {args.wind:g} m/s is {result.status}: {result.message}"
@@ -192,17 +198,13 @@ def _resources(args, site, default_classes):
 
 
 def _wind_speeds(args):
-    import numpy as np
-
-    from awesopt.power_curve import wind_speed_grid
+    from awesopt.power_curve import grid_from_range
 
     if args.wind_speeds is None:
         return None
     start, stop, step = args.wind_speeds
-    if not (0 <= start <= stop and step > 0):
-        raise UsageError(f"--wind-speeds {start:g} {stop:g} {step:g}: need 0 <= START <= STOP and STEP > 0")
     try:
-        return wind_speed_grid(np.arange(start, stop + 1e-9, step))
+        return grid_from_range(start, stop, step)
     except InputError as exc:
         raise UsageError(f"--wind-speeds {start:g} {stop:g} {step:g}: {exc}") from None
 
@@ -241,6 +243,7 @@ def _print_yields(yields) -> None:
 
 
 def _power_curve(args) -> None:
+    from awesopt.outputs import remove_stale
     from awesopt.power_curve import text_progress
     from awesopt.sweep import sweep
 
@@ -249,12 +252,12 @@ def _power_curve(args) -> None:
     out = _output_folder(args.out)
     curve = sweep(configuration, speeds, store=out / "points",
                   progress=text_progress(sys.stderr), workers=args.workers)
-    curve.to_csv(out / "power_curve.csv")
-    curve.families_to_csv(out / "families.csv")
+    written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv")]
     if not args.no_plots:
         from awesopt.plots import save_power_curve_figure
 
-        save_power_curve_figure(curve, out / "power_curve.png")
+        written.append(save_power_curve_figure(curve, out / "power_curve.png"))
+    remove_stale(out, written)
     print(f"wrote {out / 'power_curve.csv'}", file=sys.stderr)
     counts = curve.status_counts
     if counts["verified"] == 0:
@@ -281,8 +284,11 @@ def _assess(args) -> None:
     from awesopt.outputs import write_assessment
     from awesopt.power_curve import text_progress
 
+    from awesopt.aep import check_household_energy
+
     configuration = _numerics_configuration(args)
     resources = _resources(args, configuration.system.site, ["I", "II"])
+    check_household_energy(args.household_kwh * KWH)
     speeds = _wind_speeds(args)
     out = _output_folder(args.out)
     print(f"assessing {configuration.name}: power curve, then AEP for "
@@ -364,6 +370,12 @@ def build_parser() -> argparse.ArgumentParser:
                        "tcp://host:8786 (default: a local cluster)")
     study.add_argument("--workers", type=_at_least_one, default=None, metavar="N",
                        help="worker processes of the local cluster (default: one per core)")
+    study.add_argument("--dashboard", metavar="ADDRESS", default=None,
+                       help="where the local cluster's Dask dashboard listens (default "
+                            "127.0.0.1 on a free port, this machine only; :8787 opens it to "
+                            "the network, unauthenticated)")
+    study.add_argument("--max-cases", type=_at_least_one, default=None, metavar="N",
+                       help="run a study of more cases than the limit (default 200)")
     study.set_defaults(func=_study)
     return parser
 
@@ -371,10 +383,11 @@ def build_parser() -> argparse.ArgumentParser:
 def _study(args) -> None:
     from awesopt import study as study_module
 
-    spec = study_module.load(args.file)           # every case validated before any work
-    out = _output_folder(args.out)
+    spec = study_module.load(args.file, args.max_cases or study_module.MAX_CASES)
+    out = _output_folder(args.out)                # every case validated before any work
     try:
-        result = study_module.run(spec, out, scheduler=args.scheduler, workers=args.workers)
+        result = study_module.run(spec, out, scheduler=args.scheduler, workers=args.workers,
+                                  dashboard=args.dashboard or study_module.DASHBOARD_ADDRESS)
     except study_module.StudyIncomplete as exc:
         raise SolveFailure(str(exc)) from None
     table = result.table
@@ -407,19 +420,41 @@ def main(argv: list[str] | None = None) -> int:
         return _run(args)
 
 
+#: What to do about a file-system error, by errno (the message names the path and the error).
+FILE_SYSTEM_ADVICE = {
+    errno.ENOSPC: "free some space, then rerun the same command to resume",
+    errno.EDQUOT: "free some space, then rerun the same command to resume",
+    errno.EROFS: "the file system is read-only: choose another --out",
+    errno.EACCES: "make it writable or choose another --out",
+    errno.EPERM: "make it writable or choose another --out",
+    errno.ENOENT: "it was removed while awesopt ran: rerun the same command to resume",
+}
+
+
+def _file_system_message(exc: OSError) -> str:
+    """One line for a file-system error: the path, the error, what to do."""
+    where = exc.filename if exc.filename is not None else "a file"
+    advice = FILE_SYSTEM_ADVICE.get(exc.errno, "rerun the same command to resume")
+    return f"{where}: {exc.strerror or exc}; {advice}"
+
+
 def _run(args) -> int:
     """Run a parsed command; map each kind of failure to its exit status and one line."""
     try:
-        args.func(args)
+        with interrupts_raise():
+            args.func(args)
     except (InputError, UsageError) as exc:
         print(f"awesopt: error: {exc}", file=sys.stderr)
         return 2
     except SolveFailure as exc:
         print(f"awesopt: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print("awesopt: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:                  # Interrupted (SIGINT, SIGTERM) included
+        print("awesopt: interrupted; rerun the same command to resume", file=sys.stderr)
+        return exc.exit_status if isinstance(exc, Interrupted) else 130
+    except OSError as exc:                            # disk full, read-only, removed folder
+        print(f"awesopt: error: {_file_system_message(exc)}", file=sys.stderr)
+        return 2
     return 0
 
 if __name__ == "__main__":

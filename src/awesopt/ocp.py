@@ -30,6 +30,7 @@ import numpy as np
 from awesopt.collocation import RadauCollocation
 from awesopt.config import Numerics
 from awesopt.dynamics import TetheredAircraft, rotation_matrix
+from awesopt.runtime import Interrupted, interrupted, interrupts_deferred
 from awesopt.variables import ALGEBRAIC, CONTROLS, FICTITIOUS, OUTPUTS, STATES
 
 #: The states that periodicity eq. 24 ties together: all but p_x and v_x (they follow from
@@ -105,7 +106,8 @@ class IterationLimit(ca.Callback):
 
     def eval(self, arg):
         self.count += 1                       # called at iteration 0 too
-        return [1 if self.limit is not None and self.count > self.limit else 0]
+        stop = interrupted() is not None or (self.limit is not None and self.count > self.limit)
+        return [1 if stop else 0]
 
 
 @dataclass(frozen=True)
@@ -426,6 +428,12 @@ class PeriodicOCP:
         solver of the same NLP, built on first use). ``max_iterations``: stop after that many
         iterations (status ``User_Requested_Stop``) if it is below the numerics'
         ``max_iterations``.
+
+        Raises
+        ------
+        awesopt.runtime.Interrupted
+            When the process was interrupted during the solve (Ctrl-C, SIGTERM): IPOPT stops at
+            its next iteration and the solve counts for nothing.
         """
         relaxed = parameters.relaxation != 0.0
         lbx, ubx = self.variable_bounds(parameters.relaxation)
@@ -441,10 +449,18 @@ class PeriodicOCP:
             args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
         self._limit.limit, self._limit.count = max_iterations, 0
         try:
-            sol = solver(**args)
+            with interrupts_deferred():
+                sol = solver(**args)
         finally:
             self._limit.limit = None
         stats = solver.stats()
+        # an interrupt stopped the solve (its callback, or, where no handler defers it, CasADi
+        # catching the KeyboardInterrupt: this status): it did not fail, nothing of it is kept
+        stop = interrupted()
+        if stop is not None:
+            raise stop
+        if stats["return_status"] == "NonIpopt_Exception_Thrown":
+            raise Interrupted()
         return Solution(w=np.asarray(sol["x"]).ravel(), f=float(sol["f"]),
                         g=np.asarray(sol["g"]).ravel(), lam_x=np.asarray(sol["lam_x"]).ravel(),
                         lam_g=np.asarray(sol["lam_g"]).ravel(), success=bool(stats["success"]),

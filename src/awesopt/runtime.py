@@ -1,11 +1,15 @@
 """What a process that runs awesopt's solvers should set, and when: its entry points (the CLI,
-the benchmarks, the test suite) call :func:`limit_blas_threads` before the first solver is built.
-The library itself changes nothing in the process at import.
+the benchmarks, the test suite) call :func:`limit_blas_threads` before the first solver is built,
+and the CLI turns SIGINT and SIGTERM into :class:`Interrupted` (:func:`interrupts_raise`). The
+library itself changes nothing in the process at import.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import threading
 import warnings
 
 from awesopt.errors import AwesoptWarning
@@ -35,3 +39,86 @@ def warn_if_blas_threads_unset() -> None:
                       "OpenBLAS threads, slower on small machines and not reproducible to the "
                       f"iteration; set {BLAS_THREADS}=1 (awesopt.runtime.limit_blas_threads()) "
                       "before the first solve", AwesoptWarning, stacklevel=3)
+
+
+class Interrupted(KeyboardInterrupt):
+    """The process was asked to stop (SIGINT, Ctrl-C, or SIGTERM) while awesopt worked.
+
+    A solve that it stops is discarded, never taken for a failed step: nothing of it is stored.
+
+    Attributes
+    ----------
+    signum : int
+        The signal (``signal.SIGINT`` or ``signal.SIGTERM``).
+    """
+
+    def __init__(self, signum: int = signal.SIGINT):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = int(signum)
+
+    @property
+    def exit_status(self) -> int:
+        """The shell's status of a process ended by this signal: 128 + its number (130, 143)."""
+        return 128 + self.signum
+
+
+#: The signal that interrupted this process, once one has (see :func:`interrupts_raise`).
+_received: list[int] = []
+#: How many blocks defer an interrupt (:func:`interrupts_deferred`) now.
+_deferring: list[int] = [0]
+
+
+def interrupted() -> Interrupted | None:
+    """The interrupt this process received under :func:`interrupts_raise`, or None.
+
+    The solver reads it after each IPOPT call: CasADi turns an exception raised inside IPOPT's
+    callbacks into the return status ``NonIpopt_Exception_Thrown``, which must not pass for an
+    ordinary failed homotopy step.
+    """
+    return Interrupted(_received[0]) if _received else None
+
+
+def _raise(signum, frame) -> None:
+    if not _received:
+        _received.append(signum)
+    if not _deferring[0]:
+        raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def interrupts_deferred():
+    """Around a call into a solver: an interrupt under :func:`interrupts_raise` is only
+    remembered, not raised, inside it. IPOPT's iteration callback then stops the solve at the
+    next iteration (:class:`awesopt.ocp.IterationLimit`), and the caller raises
+    :func:`interrupted` after it, once the solver has returned cleanly."""
+    _deferring[0] += 1
+    try:
+        yield
+    finally:
+        _deferring[0] -= 1
+
+
+@contextlib.contextmanager
+def interrupts_raise(signals=(signal.SIGINT, signal.SIGTERM)):
+    """For its duration, SIGINT and SIGTERM raise :class:`Interrupted` in the main thread (and
+    are remembered, :func:`interrupted`), so that a command stops within an IPOPT iteration with
+    its store intact; the previous handlers come back on exit. Outside the main thread it does
+    nothing (Python delivers signals to the main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _raise) for s in signals}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        _received.clear()
+
+
+def ignore_interrupts() -> None:
+    """In a worker process of a sweep: SIGINT and SIGTERM ignored. A Ctrl-C reaches the whole
+    process group; the sweep's process alone decides, and it kills its workers at once
+    (:func:`awesopt.sweep.process_pool`), so a worker never reports a half-done solve."""
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, signal.SIG_IGN)

@@ -66,6 +66,7 @@ from awesopt.power_curve import (
     default_wind_speeds,
     wind_speed_grid,
 )
+from awesopt.runtime import ignore_interrupts
 from awesopt.store import PointStore, fingerprint
 
 #: Anchor wind speeds of the family search [m/s], in order of priority: each moves to the
@@ -212,9 +213,28 @@ class InlineExecutor(futures.Executor):
         return future
 
 
-def _watch_parent() -> None:
-    """In a worker: exit as soon as the sweep's process is gone (killed, even with -9), instead
-    of solving on for nobody."""
+class NotStored(LookupError):
+    """A sweep on :class:`StoredOnly` needed a solve that its store does not hold."""
+
+
+class StoredOnly(futures.Executor):
+    """An executor that runs nothing: a sweep on it rebuilds a finished curve from its store
+    alone (a study's finished case, read back as data), and stops with :class:`NotStored` at
+    the first solve the store does not hold."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future: futures.Future = futures.Future()
+        request = next((a for a in args if isinstance(a, Request)), None)
+        future.set_exception(NotStored(f"a solve at {request.wind:g} m/s is not in the store"
+                                       if request else "a solve is not in the store"))
+        return future
+
+
+def _start_worker() -> None:
+    """In a worker: leave interrupts to the sweep's process (:func:`ignore_interrupts`), and
+    exit as soon as that process is gone (killed, even with -9), instead of solving on for
+    nobody."""
+    ignore_interrupts()
     parent = multiprocessing.parent_process()
 
     def watch():
@@ -225,13 +245,30 @@ def _watch_parent() -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+class _Pool(futures.ProcessPoolExecutor):
+    """A process pool whose workers die with the block that uses it when that block ends on an
+    exception (an interrupt above all): their half-done solves are of no use, and waiting for
+    them took minutes."""
+
+    def __exit__(self, kind, value, traceback):
+        if kind is None:
+            return super().__exit__(kind, value, traceback)
+        processes = list((self._processes or {}).values())   # the executor's own table
+        self.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.kill()
+        for process in processes:
+            process.join()
+        return False
+
+
 def process_pool(workers: int) -> futures.Executor:
     """A pool of ``workers`` processes, forked where the platform can (each inherits the built
-    problem), spawned elsewhere (each builds its own)."""
+    problem), spawned elsewhere (each builds its own). Used as a context manager, it waits for
+    its workers on a normal exit and kills them on an exception."""
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    return futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                                       initializer=_watch_parent)
+    return _Pool(max_workers=workers, mp_context=context, initializer=_start_worker)
 
 
 # --------------------------------------------------------------------------------------------
@@ -364,6 +401,8 @@ class Sweep:
 
     def continuation(self) -> dict[float, _Outcome]:
         """Phase 2: the ``up`` and ``down`` passes, at once; at each speed the better one."""
+        if not self.anchors:                   # no feasible speed: nothing to continue
+            return {float(w): self._unattempted(float(w)) for w in self.speeds}
         seeds: dict[float, list[_Outcome]] = {}
         for (_, anchor), outcome in self.found.items():
             seeds.setdefault(anchor, []).append(outcome)
@@ -798,16 +837,17 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     key = fingerprint(configuration, plan_sweep.plan)
     digest = _configuration_digest(configuration)
     with contextlib.ExitStack() as stack:
-        if solver is not None or (executor is None and workers > 1):
+        if store is not None:                 # the lock first: a second sweep builds nothing
+            plan_sweep.store = stack.enter_context(PointStore(store, key, PowerCurvePoint,
+                                                              plan_sweep.plan))
+        parallel = executor is None and workers > 1 and bool(plan_sweep.feasible)
+        if solver is not None or parallel:
             # this process's solver, for its own solves and for the workers forked from it
             previous = _SOLVERS.get(digest)
             _SOLVERS[digest] = solver or previous or CycleSolver(configuration)
             stack.callback(_restore_solver, digest, previous)
-        if store is not None:
-            plan_sweep.store = stack.enter_context(PointStore(store, key, PowerCurvePoint,
-                                                              plan_sweep.plan))
         if executor is None:
-            executor = InlineExecutor() if workers == 1 else stack.enter_context(process_pool(workers))
+            executor = stack.enter_context(process_pool(workers)) if parallel else InlineExecutor()
         plan_sweep.executor = executor
         curve = plan_sweep.run()
     curve.fingerprint = key
