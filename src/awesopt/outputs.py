@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -14,7 +15,34 @@ import yaml
 
 from awesopt import atmosphere, plots, report
 from awesopt.assessment import Assessment
+from awesopt.errors import AwesoptWarning
 from awesopt.files import write_atomically
+
+
+#: Every file an awesopt command writes into its output folder (``points/`` aside): a run's
+#: outputs are one set, and those of an earlier run that this one does not write are removed
+#: (:func:`remove_stale`), so no figure of another configuration stays beside new tables.
+OUTPUT_FILES = ("power_curve.csv", "families.csv", "power_curve.awesio.yml", "summary.json",
+                "assessment.png", "report.html", "power_curve.png", "cycle.json",
+                "trajectory.csv", "path.png", "timeseries.png", "study.csv", "study_aep.png",
+                "study_power_curves.png", "study.html")
+
+
+def remove_stale(folder: str | Path, written: list[Path]) -> list[Path]:
+    """Remove from ``folder`` the files of :data:`OUTPUT_FILES` that are not in ``written``
+    (an earlier run's), saying so in a warning; return what was removed."""
+    folder = Path(folder)
+    kept = {Path(p).name for p in written if Path(p).parent == folder}
+    removed = []
+    for name in OUTPUT_FILES:
+        path = folder / name
+        if name not in kept and path.is_file():
+            path.unlink()
+            removed.append(path)
+    if removed:
+        warnings.warn(f"{folder}: removed {', '.join(p.name for p in removed)}, the outputs of "
+                      "an earlier run that this run does not write", AwesoptWarning, stacklevel=2)
+    return removed
 
 
 def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -> list[Path]:
@@ -32,7 +60,8 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -
     Returns
     -------
     list of Path
-        The files written.
+        The files written; the outputs of an earlier run there that this one does not write are
+        removed (:func:`remove_stale`).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -44,6 +73,7 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -
         written.append(plots.save_assessment_figure(study, out / "assessment.png"))
         written.append(report.write_report(study, out / "report.html", out / "assessment.png",
                                            study.problem))
+    remove_stale(out, written)
     return written
 
 

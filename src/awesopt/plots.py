@@ -5,12 +5,28 @@ Labels come from the unit registry; values are converted to kW, kN or deg only h
 
 from __future__ import annotations
 
+import functools
 import io
 from pathlib import Path
 
 import numpy as np
 
 from awesopt.units import MWH, QUANTITIES
+
+
+def _plain_text(save):
+    """A figure-saving function whose texts are shown as written: names from a user's files
+    (a case ``$\\foo$``, a system name) are no matplotlib math text, which could fail to parse
+    after all the work is done."""
+
+    @functools.wraps(save)
+    def wrapped(*args, **kwargs):
+        import matplotlib
+
+        with matplotlib.rc_context({"text.parse_math": False}):
+            return save(*args, **kwargs)
+
+    return wrapped
 
 
 def _figure(**options):
@@ -97,6 +113,7 @@ def plot_timeseries(result, axes=None):
     return axes
 
 
+@_plain_text
 def save_cycle_figures(result, directory) -> list[Path]:
     """Write ``path.png`` and ``timeseries.png`` for a cycle; return their paths."""
     directory = Path(directory)
@@ -170,6 +187,7 @@ def plot_energy_per_bin(power_curve, resources, ax=None):
     return ax
 
 
+@_plain_text
 def save_assessment_figure(study, path) -> Path:
     """The three panels of Fig. 8: power curve, wind densities, annual energy per bin (the power
     curve alone, with the status of each point, when there is no energy yield)."""
@@ -189,6 +207,7 @@ def save_assessment_figure(study, path) -> Path:
     return Path(path)
 
 
+@_plain_text
 def save_power_curve_figure(power_curve, path) -> Path:
     """The power curve alone, with the reference paper's beside it."""
     ax = plot_power_curve(power_curve)
@@ -205,6 +224,7 @@ def _cases_of_field(result, field):
     return [r for r in cases if not r.case.values or set(r.case.values) == {field}]
 
 
+@_plain_text
 def save_study_figures(result, folder) -> list[Path]:
     """A study's figures: ``study_aep.png`` (AEP per resource against each varied field, the
     base marked; for a scaling study also the rated power against the span factor) and

@@ -24,15 +24,18 @@ the worker's machine).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
 import math
 import os
 import re
+import signal
 import sys
 import time
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -41,8 +44,8 @@ from awesopt import config as config_module
 from awesopt.aep import HOUSEHOLD_ENERGY
 from awesopt.assessment import Assessment, assess
 from awesopt.config import ConfigError, Configuration, dumps
-from awesopt.errors import InputError, read_user_text
-from awesopt.files import write_atomically
+from awesopt.errors import AwesoptWarning, InputError, read_user_text
+from awesopt.files import read_regular, write_atomically
 from awesopt.power_curve import wind_speed_grid
 from awesopt.units import MWH
 from awesopt.wind_resource import WindResource, iec_class
@@ -50,6 +53,17 @@ from awesopt.wind_resource import WindResource, iec_class
 KINDS = ("one_at_a_time", "grid", "scale")
 #: Seconds to reach a scheduler given by address.
 CONNECT_TIMEOUT = 10
+#: The most cases a study file may make unless the caller raises it (``--max-cases``): each
+#: case is a whole power curve (minutes to an hour), so a 1000 x 1000 grid is a slip.
+MAX_CASES = 200
+#: The span factors a scaling study takes: a tenth to ten times the base aircraft (beyond,
+#: the scaled masses and inertias leave any physical range and overflow at 1e200).
+SPAN_FACTOR_RANGE = (0.1, 10.0)
+#: Where the local cluster's dashboard listens: this machine only (it has no authentication).
+DASHBOARD_ADDRESS = "127.0.0.1:0"
+#: The largest mass exponent kappa of a scaling study (mass ~ s^kappa): measured aircraft
+#: families lie between 2 and 3 (3 is geometric similarity at constant density).
+MAX_MASS_EXPONENT = 5.0
 #: Topic of the workers' progress events (one per solved point).
 PROGRESS_TOPIC = "awesopt-study-progress"
 
@@ -189,7 +203,15 @@ def _values_table(doc: dict, kind: str) -> dict[str, list]:
     return out
 
 
-def _cases(base: Configuration, kind: str, doc: dict) -> tuple[tuple[str, ...], list[Case]]:
+def _check_count(count: int, max_cases: int) -> None:
+    """Refuse a study of more than ``max_cases`` cases, before any case is built."""
+    if count > max_cases:
+        raise _error("study", f"{count} cases (the base included); a study runs at most "
+                     f"{max_cases} unless --max-cases (max_cases=) raises the limit")
+
+
+def _cases(base: Configuration, kind: str, doc: dict,
+           max_cases: int) -> tuple[tuple[str, ...], list[Case]]:
     """The study's fields and cases (the base first), each validated."""
     specs: list[tuple[str, dict, Configuration]] = [("base", {}, base)]
     if kind == "scale":
@@ -202,23 +224,31 @@ def _cases(base: Configuration, kind: str, doc: dict) -> tuple[tuple[str, ...], 
             raise _error("scale.mass_exponent", "missing required key (mass grows as "
                          "span^mass_exponent; 3 is geometric similarity at constant density)")
         kappa = table["mass_exponent"]
-        if not (isinstance(kappa, (int, float)) and math.isfinite(kappa) and kappa > 0):
-            raise _error("scale.mass_exponent", f"= {kappa!r}: must be a number > 0")
+        if not (isinstance(kappa, (int, float)) and not isinstance(kappa, bool)
+                and 0 < kappa <= MAX_MASS_EXPONENT):
+            raise _error("scale.mass_exponent", f"= {kappa!r}: must be a number > 0 and <= "
+                         f"{MAX_MASS_EXPONENT:g}")
         factors = table.get("span_factors")
+        low, high = SPAN_FACTOR_RANGE
         if not isinstance(factors, list) or not factors or not all(
-                isinstance(f, (int, float)) and math.isfinite(f) and f > 0 for f in factors):
+                isinstance(f, (int, float)) and not isinstance(f, bool) and low <= f <= high
+                for f in factors):
             raise _error("scale.span_factors", f"= {factors!r}: expected a non-empty list of "
-                         "numbers > 0")
+                         f"numbers from {low:g} to {high:g}")
+        _check_count(len(factors) + 1, max_cases)
         fields = ("span_factor",)
         for f in factors:
             try:
                 configuration = scaled(base, f, kappa)
-            except ConfigError as exc:
+            except (ConfigError, OverflowError) as exc:
                 raise ConfigError(f"scale, span factor {f!r}: {exc}") from None
             specs.append((f"span x {f:g}", {"span_factor": float(f)}, configuration))
     else:
         table = _values_table(doc, kind)
         fields = tuple(table)
+        counts = [len(values) for values in table.values()]
+        _check_count(1 + (sum(counts) if kind == "one_at_a_time" else math.prod(counts)),
+                     max_cases)
         if kind == "one_at_a_time":
             combos = [{path: v} for path, values in table.items() for v in values]
         else:
@@ -266,8 +296,10 @@ def _base(doc: dict, root: Path) -> Configuration:
     return configuration
 
 
-def loads(text: str, source: str = "<string>", root: str | Path = ".") -> Study:
-    """Parse and validate a study file's text (``root``: where a relative base file lives)."""
+def loads(text: str, source: str = "<string>", root: str | Path = ".",
+          max_cases: int = MAX_CASES) -> Study:
+    """Parse and validate a study file's text (``root``: where a relative base file lives; at
+    most ``max_cases`` cases)."""
     try:
         doc = config_module._parse(text, source)
     except ConfigError as exc:
@@ -291,15 +323,16 @@ def loads(text: str, source: str = "<string>", root: str | Path = ".") -> Study:
             speeds = wind_speed_grid(speeds)
         except (ValueError, TypeError) as exc:
             raise _error("wind_speeds", str(exc)) from None
-    fields, cases = _cases(base, kinds[0], doc)
+    fields, cases = _cases(base, kinds[0], doc, max_cases)
     name = doc.get("name", Path(source).stem)
     return Study(str(name), kinds[0], fields, tuple(cases), _resources(doc, base), speeds)
 
 
-def load(path: str | Path) -> Study:
-    """Read, parse and validate a study file."""
+def load(path: str | Path, max_cases: int = MAX_CASES) -> Study:
+    """Read, parse and validate a study file (at most ``max_cases`` cases)."""
     path = Path(path)
-    return loads(read_user_text(path, "the study file", ConfigError), str(path), path.parent)
+    return loads(read_user_text(path, "the study file", ConfigError, "study"), str(path),
+                 path.parent, max_cases)
 
 
 # --------------------------------------------------------------------------------------------
@@ -369,26 +402,56 @@ class StudyIncomplete(RuntimeError):
 
 @dataclass
 class StudyResult:
-    """A finished study: its cases' results (in the study's order) and the table of cases."""
+    """A finished study: its cases' results (in the study's order), the cases that failed with
+    their reasons, and the table of cases.
+
+    Attributes
+    ----------
+    study : Study
+    results : list of CaseResult
+        The cases that finished, in the study's order.
+    folder : Path
+        Where its outputs are.
+    failures : dict
+        Case key -> why that case has no result (it is a row of the table all the same).
+    """
 
     study: Study
     results: list[CaseResult]
     folder: Path
+    failures: dict[str, str] = field(default_factory=dict)
 
     @property
     def table(self):
-        """One row per case (a pandas DataFrame): the varied values, AEP and capacity factor
-        per resource, rated power and speed, cut-in, cut-out, points, run time."""
+        """One row per case of the study (a pandas DataFrame): the varied values, AEP and
+        capacity factor per resource, rated power and speed, cut-in, cut-out, points, run time,
+        and for a failed case its reason in ``error`` (empty for the others)."""
         import pandas as pd
 
-        return pd.DataFrame([_row(self.study, r) for r in self.results])
+        done = {r.case.key: r for r in self.results}
+        rows = [_row(self.study, done[c.key]) if c.key in done
+                else _failed_row(self.study, c, self.failures.get(c.key, "not run"))
+                for c in self.study.cases if c.key in done or c.key in self.failures]
+        return pd.DataFrame(rows, columns=_columns(self.study))
+
+
+def _columns(study: Study) -> list[str]:
+    """The table's columns, in order (they exist whether or not any case finished)."""
+    labels = [_resource_label(r.name) for r in study.resources]
+    return ["case", *study.fields,
+            *(c for label in labels for c in (f"aep_{label}_MWh", f"capacity_factor_{label}")),
+            "rated_power_W", "rated_wind_speed_m_s", "cut_in_m_s", "cut_out_m_s",
+            "points_verified", "points_failed", "run_time_s", "error"]
+
+
+def _varied(study: Study, case: Case) -> dict:
+    return {f: case.values[f] if f in case.values else _base_value(study, f)
+            for f in study.fields}
 
 
 def _row(study: Study, result: CaseResult) -> dict:
     pc = result.assessment.power_curve
-    row = {"case": result.case.name}
-    for f in study.fields:
-        row[f] = result.case.values[f] if f in result.case.values else _base_value(study, f)
+    row = {"case": result.case.name, **_varied(study, result.case)}
     for y in result.assessment.yields:
         label = _resource_label(y.resource.name)
         row[f"aep_{label}_MWh"] = y.annual_energy / MWH
@@ -398,8 +461,13 @@ def _row(study: Study, result: CaseResult) -> dict:
                 "cut_in_m_s": pc.cut_in, "cut_out_m_s": pc.cut_out,
                 "points_verified": counts["verified"],
                 "points_failed": counts["failed"] + counts["unverified"],
-                "run_time_s": result.seconds})
+                "run_time_s": result.seconds, "error": result.assessment.problem or ""})
     return row
+
+
+def _failed_row(study: Study, case: Case, reason: str) -> dict:
+    """The row of a case without a result: its values and the reason, no figures."""
+    return {"case": case.name, **_varied(study, case), "error": reason}
 
 
 def _base_value(study: Study, field: str):
@@ -414,58 +482,64 @@ def _resource_label(name: str) -> str:
     return f"class_{match.group(1)}" if match else _slug(name).replace(".", "_")
 
 
-def _cluster(scheduler: str | None, workers: int | None):
+def _cluster(scheduler: str | None, workers: int | None, dashboard: str = DASHBOARD_ADDRESS):
     """A client of the given scheduler, or of a new local cluster of single-threaded worker
-    processes (one per core unless ``workers``)."""
+    processes (one per core unless ``workers``) whose dashboard listens at ``dashboard``."""
     from distributed import Client, LocalCluster
 
     if scheduler:
         try:
             return Client(scheduler, timeout=CONNECT_TIMEOUT), None
-        except (OSError, TimeoutError, ValueError) as exc:
+        except (OSError, TimeoutError) as exc:
             raise InputError(f"--scheduler {scheduler}: cannot connect within "
                              f"{CONNECT_TIMEOUT} s ({exc})") from None
+        except (Exception, MemoryError) as exc:   # a service that is not Dask, a bad address
+            raise InputError(f"--scheduler {scheduler}: not a Dask scheduler, or not an "
+                             f"address of one ({type(exc).__name__})") from None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=":0")
+                           dashboard_address=dashboard)
     return Client(cluster), cluster
 
 
-def _load_done(case: Case, folder: Path) -> CaseResult | None:
-    """A case finished by an earlier run, for the same configuration, or None."""
-    record = folder / "case.json"
-    if not record.is_file():
-        return None
-    try:
-        data = json.loads(record.read_text())
-    except (OSError, ValueError):
-        return None
-    if data.get("digest") != case.digest:
-        return None
-    import pickle
+#: The record of a finished case (its outputs are written before it).
+CASE_RECORD = "case.json"
 
-    try:
-        assessment = pickle.loads((folder / "assessment.pickle").read_bytes())
-    except (OSError, pickle.PickleError, EOFError, AttributeError):
+
+def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str) -> CaseResult | None:
+    """A case finished by an earlier run, for the same configuration, rebuilt from the study's
+    point store alone (no solve, no code from the folder: records are data), or None."""
+    from awesopt.sweep import NotStored, StoredOnly
+
+    record = folder / CASE_RECORD
+    if not record.exists():
         return None
-    return CaseResult(case, assessment, float(data["seconds"]))
+    try:
+        data = json.loads(read_regular(record, "record"))
+        if not isinstance(data, dict) or data.get("digest") != case.digest:
+            return None                                     # another configuration's: re-run
+        seconds = float(data["seconds"])
+        assessment = assess(case.configuration, list(resources), store=store,
+                            wind_speeds=wind_speeds, executor=StoredOnly())
+    except (OSError, ValueError, KeyError, TypeError, NotStored) as exc:
+        warnings.warn(f"{record}: the finished case cannot be read back ({exc}); it is run "
+                      "again", AwesoptWarning, stacklevel=2)
+        return None
+    return CaseResult(case, assessment, seconds)
 
 
 def _save_case(result: CaseResult, folder: Path) -> None:
     """A case's outputs, then its record (written last: a crash leaves the case unfinished)."""
-    import pickle
-
     from awesopt.outputs import write_assessment
 
     write_assessment(result.assessment, folder)
-    write_atomically(folder / "assessment.pickle", pickle.dumps(result.assessment))
-    write_atomically(folder / "case.json", json.dumps({
+    write_atomically(folder / CASE_RECORD, json.dumps({
         "name": result.case.name, "values": result.case.values, "digest": result.case.digest,
         "seconds": result.seconds}, indent=2) + "\n")
 
 
 def run(study: Study, out: str | Path, scheduler: str | None = None, workers: int | None = None,
-        stream=sys.stderr) -> StudyResult:
+        stream=sys.stderr, dashboard: str = DASHBOARD_ADDRESS) -> StudyResult:
     """Run every case not already done in ``out`` and write the study's outputs there.
 
     Parameters
@@ -481,62 +555,105 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
         Worker processes of the local cluster (default: one per core).
     stream : file
         Where progress goes (cases and points done, elapsed time).
-    """
-    from distributed import as_completed
+    dashboard : str
+        Address of the local cluster's dashboard (default: this machine only, a free port;
+        ``":8787"`` opens it to the network).
 
+    Raises
+    ------
+    StudyIncomplete
+        When a case failed, or has no energy yield (fewer than two verified points): every
+        output, the table (such cases with their reasons) included, is written first.
+    """
     out = Path(out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
+    store = str((out / "points").resolve())
     results: dict[str, CaseResult] = {}
     for case in study.cases:
-        done = _load_done(case, out / "cases" / case.key)
+        done = _load_done(case, out / "cases" / case.key, study.resources, study.wind_speeds,
+                          store)
         if done is not None:
             results[case.key] = done
     pending = [c for c in study.cases if c.key not in results]
-    failures: dict[str, str] = {}
     print(f"study {study.name}: {len(study.cases)} cases ({len(results)} done before), "
           f"{study.kind}", file=stream, flush=True)
-    if pending:
-        client, cluster = _cluster(scheduler, workers)
-        try:
-            if client.dashboard_link:
-                print(f"Dask dashboard: {client.dashboard_link}", file=stream, flush=True)
-            points = {"n": 0}
-
-            def on_point(event):
-                _, message = event
-                points["n"] += 1
-                print(_point_line(message, time.perf_counter() - start), file=stream, flush=True)
-
-            client.subscribe_topic(PROGRESS_TOPIC, on_point)
-            store = str((out / "points").resolve())
-            futures = {client.submit(run_case, case, study.resources, study.wind_speeds, store,
-                                     key=f"awesopt-case-{case.key}-{case.digest}", pure=False,
-                                     retries=1): case for case in pending}
-            for future in as_completed(futures):
-                try:
-                    result = future.result()
-                except Exception as exc:        # a case's own error: the others go on
-                    failures[futures[future].name] = f"{type(exc).__name__}: {exc}"
-                    print(f"case failed: {futures[future].name}: {failures[futures[future].name]}",
-                          file=stream, flush=True)
-                    continue
-                _save_case(result, out / "cases" / result.case.key)
-                results[result.case.key] = result
-                print(f"case {len(results)}/{len(study.cases)} done: {result.case.name} "
-                      f"({result.seconds:.0f} s; {points['n']} points so far, "
-                      f"{time.perf_counter() - start:.0f} s elapsed)", file=stream, flush=True)
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    finished = StudyResult(study, [results[c.key] for c in study.cases if c.key in results], out)
+    failures = _run_pending(study, pending, out, store, results, scheduler, workers, dashboard,
+                            stream, start) if pending else {}
+    finished = StudyResult(study, [results[c.key] for c in study.cases if c.key in results], out,
+                           failures)
     write_outputs(finished)
+    names = {c.key: c.name for c in study.cases}
     if failures:
         raise StudyIncomplete(f"{len(failures)} of {len(study.cases)} cases failed ("
-                              + "; ".join(f"{k}: {v}" for k, v in failures.items())
+                              + "; ".join(f"{names[k]}: {v}" for k, v in failures.items())
                               + f"); the others are in {out / 'study.csv'}; rerun to retry", finished)
+    unyielding = {r.case.key: r.assessment.problem for r in finished.results if r.assessment.problem}
+    if unyielding:
+        raise StudyIncomplete(f"{len(unyielding)} of {len(study.cases)} cases have no energy "
+                              "yield (" + "; ".join(f"{names[k]}: {v}" for k, v in
+                                                    unyielding.items())
+                              + f"); their points and reasons are in {out / 'cases'}", finished)
     return finished
+
+
+def _run_pending(study, pending, out, store, results, scheduler, workers, dashboard, stream,
+                 start) -> dict[str, str]:
+    """Run the pending cases on the cluster, saving each as it finishes; their failures."""
+    from distributed import as_completed
+
+    failures: dict[str, str] = {}
+    client, cluster = _cluster(scheduler, workers, dashboard)
+    try:
+        if client.dashboard_link:
+            print(f"Dask dashboard: {client.dashboard_link}", file=stream, flush=True)
+        points = {"n": 0}
+
+        def on_point(event):
+            _, message = event
+            points["n"] += 1
+            print(_point_line(message, time.perf_counter() - start), file=stream, flush=True)
+
+        client.subscribe_topic(PROGRESS_TOPIC, on_point)
+        futures = {client.submit(run_case, case, study.resources, study.wind_speeds, store,
+                                 key=f"awesopt-case-{case.key}-{case.digest}", pure=False,
+                                 retries=1): case for case in pending}
+        for future in as_completed(futures):
+            case = futures[future]
+            try:
+                result = future.result()
+            except Exception as exc:        # a case's own error: the others go on
+                failures[case.key] = f"{type(exc).__name__}: {exc}"
+                print(f"case failed: {case.name}: {failures[case.key]}", file=stream, flush=True)
+                continue
+            _save_case(result, out / "cases" / case.key)
+            results[case.key] = result
+            print(f"case {len(results)}/{len(study.cases)} done: {case.name} "
+                  f"({result.seconds:.0f} s; {points['n']} points so far, "
+                  f"{time.perf_counter() - start:.0f} s elapsed)", file=stream, flush=True)
+    except BaseException:                   # an interrupt: stop the workers now, not politely
+        _stop(client, cluster)
+        raise
+    client.close()
+    if cluster is not None:
+        cluster.close()
+    return failures
+
+
+def _stop(client, cluster) -> None:
+    """End a cluster at once: its worker processes killed (their solves are of no use: nothing
+    of a case is stored but its points, each whole), then the client and scheduler closed."""
+    if cluster is not None:
+        for worker in list(cluster.workers.values()):
+            process = getattr(getattr(worker, "process", None), "pid", None)
+            if process is not None:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(process, signal.SIGKILL)
+    with contextlib.suppress(Exception):
+        client.close(timeout=2)
+    if cluster is not None:
+        with contextlib.suppress(Exception):
+            cluster.close(timeout=2)
 
 
 # --------------------------------------------------------------------------------------------
@@ -547,10 +664,13 @@ def write_outputs(result: StudyResult) -> list[Path]:
     """``study.csv``, the figures and ``study.html`` of a finished study."""
     from awesopt import plots, report
 
+    from awesopt.outputs import remove_stale
+
     out = result.folder
     table = result.table
     written = [write_atomically(out / "study.csv", table.to_csv(index=False))]
     written += plots.save_study_figures(result, out)
     written.append(report.write_study_report(result, out / "study.html",
                                              [p for p in written if p.suffix == ".png"]))
+    remove_stale(out, written)
     return written
