@@ -1,5 +1,6 @@
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -69,3 +70,17 @@ def test_modified_config_through_the_cli(tmp_path, capsys):
     path.write_text('preset = "ap2"\nname = "heavy"\n[aircraft]\nmass = 45.0\n')
     code, out, _ = run(capsys, "model", "info", "--config", str(path))
     assert code == 0 and out.startswith("heavy:")
+
+
+def test_version_is_one_fact_in_the_cli_the_citation_and_the_changelog(capsys):
+    from awesopt import __version__
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"awesopt {__version__}"
+    root = Path(__file__).parent.parent
+    assert f"\nversion: {__version__}\n" in (root / "CITATION.cff").read_text()
+    changelog = (root / "CHANGELOG.md").read_text()
+    assert changelog.split("\n## ")[1].startswith(f"{__version__} (")      # the newest entry
+    assert "MIT License" in (root / "LICENSE").read_text()

@@ -17,7 +17,8 @@ from awesopt.config import (
 )
 from awesopt.errors import AwesoptWarning, DataError, InputError
 
-__version__ = "0.2.0"
+#: The version, bumped whenever results change (CHANGELOG.md); the store key includes it.
+__version__ = "0.3.0"
 
 __all__ = ["AwesoptWarning", "ConfigError", "DataError", "InputError", "Configuration", "Numerics", "System", "load", "load_preset", "loads",
            "preset_names", "__version__"]

@@ -15,6 +15,7 @@ import tempfile
 import warnings
 from pathlib import Path
 
+from awesopt import __version__
 from awesopt import config as cfg
 from awesopt.errors import AwesoptWarning, InputError
 from awesopt.runtime import Interrupted, interrupts_raise, limit_blas_threads
@@ -315,6 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="awesopt",
         description="Viability assessment of rigid-wing pumping-mode airborne wind energy systems.")
+    parser.add_argument("--version", action="version", version=f"awesopt {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     preset = sub.add_parser("preset", help="list, show or export the shipped presets")
