@@ -114,10 +114,11 @@ def test_the_reel_start_phase_condition_puts_t0_where_reel_out_begins():
 
 def test_cli_end_to_end(tmp_path, capsys):
     code = main(["cycle", "--preset", "ap2", "--wind", "10", "--out", str(tmp_path),
-                 "--intervals", "30", "--degree", "4"])
+                 "--intervals", "30", "--degree", "4", "--guess", "stroke"])
     out = capsys.readouterr().out
     assert code == 0, out
     assert "average electrical power" in out and "verified" in out
+    assert "start, family                     stroke guess: 10.15 kW, loop" in out
     for name in ("cycle.json", "trajectory.csv", "path.png", "timeseries.png"):
         assert (tmp_path / name).stat().st_size > 0
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
@@ -154,3 +155,28 @@ def test_a_finer_grid_warm_starts_from_a_coarser_optimum(solver, cycle10):
     assert features(result).same_family(features(cycle10))
     # the finer grid's optimum has a little more power: measured 9.015 against 8.833 kW (+2.1 %)
     assert 1.0 < result.average_power / cycle10.average_power < 1.03
+
+
+def test_the_search_keeps_the_best_verified_start_and_names_the_others():
+    from stubs import FamilySolver
+
+    from awesopt.cycle import best_start
+    from awesopt.guess import GUESSES
+
+    class ByGuess(FamilySolver):
+        """The stand-in, each guess landing in a family of its own name."""
+
+        def solve(self, wind, guess=None, **options):
+            self.current = next(n for n, g in GUESSES.items() if g == (guess or {}))
+            return super().solve(wind, guess=guess, **options)
+
+    power = {"lemniscate": 1.0, "circle": 1.05, "wide": 1.3, "stroke": 1.2, "side": 1.2004}
+    stub = ByGuess(factor=lambda f, w: power[f], cold=lambda g, w: stub.current,
+                   fails=lambda w: stub.current == "wide")
+    best = best_start(stub, 10.0, ["lemniscate", "circle", "wide", "stroke"])
+    assert best.guess == "stroke" and best.average_power == pytest.approx(12000.0)
+    assert list(best.others) == ["circle", "lemniscate", "wide"]      # the most powerful first
+    assert best.others["wide"].status == "failed"
+    # a later start within 0.1 % of the best does not replace it: the guesses' order decides
+    assert best_start(stub, 10.0, ["stroke", "side"]).guess == "stroke"
+    assert best_start(stub, 10.0, ["side", "stroke"]).guess == "side"

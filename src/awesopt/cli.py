@@ -129,24 +129,33 @@ def _model_info(args) -> None:
 
 def _cycle(args) -> None:
     from awesopt.cycle import infeasibility, solve_cycle
+    from awesopt.guess import GUESSES
     from awesopt.io import save_cycle, summary_table
-    from awesopt.outputs import remove_stale
+    from awesopt.outputs import remove_stale, write_provenance
 
     configuration = _numerics_configuration(args)
     reason = infeasibility(configuration.system, args.wind)
     if reason is not None:
         raise SolveFailure(reason)
     out = _output_folder(args.out)
+    guesses = [args.guess] if args.guess else list(GUESSES)
     print(f"solving the power-optimal cycle of {configuration.name} at w_ref = {args.wind:g} m/s "
-          f"({configuration.numerics.intervals} intervals, degree {configuration.numerics.degree})",
-          file=sys.stderr)
-    result = solve_cycle(configuration, args.wind)
+          f"({configuration.numerics.intervals} intervals, degree {configuration.numerics.degree})"
+          f", cold from {len(guesses)} guess{'es' if len(guesses) > 1 else ''}: "
+          + ", ".join(guesses), file=sys.stderr)
+
+    def report(name, result):
+        power = f"{result.average_power / 1e3:.2f} kW " if result.status != "failed" else ""
+        print(f"  {name:<12} {power}{result.status} ({result.solve_time:.0f} s)", file=sys.stderr)
+
+    result = solve_cycle(configuration, args.wind, guess=args.guess, progress=report)
     print(summary_table(result))
     paths = list(save_cycle(result, out))
     if not args.no_plots:
         from awesopt.plots import save_cycle_figures
 
         paths += save_cycle_figures(result, out)
+    paths += write_provenance(out, configuration)
     remove_stale(out, paths)
     print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     if not result.verified:
@@ -222,6 +231,13 @@ def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
     _add_numerics_options(parser)
 
 
+def _rated(curve) -> str:
+    """The rated power said as what it is: the curve's maximum, where it lies, and where 99 % of
+    it is first reached (the rated wind speed)."""
+    return (f"maximum (rated) power {curve.rated_power / 1e3:.2f} kW at "
+            f"{curve.peak_wind_speed:.1f} m/s, 99 % of it from {curve.rated_wind_speed:.1f} m/s")
+
+
 def _print_sweep(curve) -> None:
     """Seconds per phase of the sweep, and the families its search found."""
     phases = curve.meta.get("phases_s", {})
@@ -244,7 +260,7 @@ def _print_yields(yields) -> None:
 
 
 def _power_curve(args) -> None:
-    from awesopt.outputs import remove_stale
+    from awesopt.outputs import remove_stale, write_provenance
     from awesopt.power_curve import text_progress
     from awesopt.sweep import sweep
 
@@ -253,7 +269,8 @@ def _power_curve(args) -> None:
     out = _output_folder(args.out)
     curve = sweep(configuration, speeds, store=out / "points",
                   progress=text_progress(sys.stderr), workers=args.workers)
-    written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv")]
+    written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
+               *write_provenance(out, configuration)]
     if not args.no_plots:
         from awesopt.plots import save_power_curve_figure
 
@@ -264,8 +281,7 @@ def _power_curve(args) -> None:
     if counts["verified"] == 0:
         raise SolveFailure(f"no verified cycle at any of the {len(curve.points)} wind speeds; the "
                            f"reasons are in {out / 'power_curve.csv'}")
-    print(f"cut-in {curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
-          f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s")
+    print(f"cut-in {curve.cut_in:.2f} m/s, {_rated(curve)}, cut-out {curve.cut_out:.1f} m/s")
     _print_sweep(curve)
 
 
@@ -303,8 +319,7 @@ def _assess(args) -> None:
                            f"in {out / 'power_curve.csv'} and {out / 'report.html'}")
     pc = study.power_curve
     print(f"cut-in {pc.cut_in:.2f} m/s, power at 10 m/s {study.summary()['power_at_10_m_s_W'] / 1e3:.2f} kW, "
-          f"rated {pc.rated_power / 1e3:.2f} kW at {pc.rated_wind_speed:.1f} m/s, "
-          f"cut-out {pc.cut_out:.1f} m/s"
+          f"{_rated(pc)}, cut-out {pc.cut_out:.1f} m/s"
           + (f" (interpolated across {', '.join(f'{w:g}' for w in pc.gaps)} m/s: not verified)"
              if pc.gaps else ""))
     _print_sweep(pc)
@@ -313,6 +328,8 @@ def _assess(args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from awesopt.guess import GUESSES
+
     parser = argparse.ArgumentParser(
         prog="awesopt",
         description="Viability assessment of rigid-wing pumping-mode airborne wind energy systems.")
@@ -339,6 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
     cycle.add_argument("--wind", type=_wind, required=True, metavar="W",
                        help="wind speed at the reference height [m/s]")
     cycle.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    cycle.add_argument("--guess", choices=list(GUESSES), metavar="NAME",
+                       help="one cold start from this guess (" + ", ".join(GUESSES) + "); by "
+                            "default all of them, and the best verified optimum is kept")
     _add_numerics_options(cycle)
     cycle.add_argument("--no-plots", action="store_true", help="skip the figures")
     cycle.set_defaults(func=_cycle)

@@ -13,6 +13,7 @@ from awesopt import checks as checks_module
 from awesopt.collocation import RadauCollocation
 from awesopt.config import Configuration, Numerics, System
 from awesopt.dynamics import TetheredAircraft
+from awesopt.guess import GUESSES
 from awesopt.ocp import TRACKED_STATES, Parameters, PeriodicOCP, Solution
 from awesopt.runtime import warn_if_blas_threads_unset
 
@@ -78,6 +79,12 @@ class CycleResult:
     #: IPOPT's multipliers (lam_x, lam_g) of the solution, for a primal-dual warm start; kept in
     #: memory only (None for a result loaded from disk).
     multipliers: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    #: The generated guess (a name of :data:`awesopt.guess.GUESSES`) of a cold start chosen by
+    #: :func:`solve_cycle`'s search; "" otherwise.
+    guess: str = ""
+    #: The search's other starts at this speed, by guess name (best first): the local optima it
+    #: did not keep.
+    others: dict[str, "CycleResult"] = field(default_factory=dict, repr=False)
 
     @property
     def verified(self) -> bool:
@@ -376,8 +383,15 @@ def resample(result: CycleResult, intervals: int, degree: int
 
 
 def solve_cycle(system: System | Configuration, wind_speed_reference: float,
-                numerics: Numerics | None = None, warm_start: CycleResult | None = None) -> CycleResult:
+                numerics: Numerics | None = None, warm_start: CycleResult | None = None,
+                guess: str | None = None, progress=None) -> CycleResult:
     """Solve the power-optimal pumping cycle of ``system`` at one wind speed.
+
+    The OCP has several local optima (families of cycles that differ in strokes, pattern and
+    tether range; up to 15 % apart in power on the AP2). Without a ``warm_start`` or a ``guess``
+    this runs a cold start from each guess of the sweep's family search
+    (:data:`awesopt.guess.GUESSES`) and returns the best verified optimum, with the others in
+    ``result.others``: the best family the sweep knows how to reach at that speed.
 
     Parameters
     ----------
@@ -388,24 +402,71 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     numerics : Numerics, optional
         Grid and solver options (default: the configuration's, or :class:`Numerics()`).
     warm_start : CycleResult, optional
-        A previous result on the same grid to start from.
+        A previous result on the same grid to start from (no search).
+    guess : str, optional
+        One cold start from this guess of :data:`awesopt.guess.GUESSES` (no search).
+    progress : callable, optional
+        ``progress(guess, result)`` after each cold start of the search.
 
     Returns
     -------
     CycleResult
-        Check ``result.status``: only ``"verified"`` results should be quoted.
+        Check ``result.status``: only ``"verified"`` results should be quoted. ``result.guess``
+        names the start it came from.
 
     Raises
     ------
     NoCycleExists
         Above :func:`highest_feasible_wind_speed`, before the problem is built.
+    ValueError
+        For a ``guess`` that is not a name of :data:`awesopt.guess.GUESSES`.
 
     Notes
     -----
-    To solve at many wind speeds, build a :class:`CycleSolver` once and call its ``solve``.
+    To solve at many wind speeds, build a :class:`CycleSolver` once and call its ``solve``, or
+    run a sweep (:func:`awesopt.sweep.sweep`), which continues each family across the speeds.
     """
+    if guess is not None and guess not in GUESSES:
+        raise ValueError(f"guess {guess!r}: expected one of {', '.join(GUESSES)}")
     reason = infeasibility(system.system if isinstance(system, Configuration) else system,
                            float(wind_speed_reference))
     if reason is not None:
         raise NoCycleExists(reason)
-    return CycleSolver(system, numerics).solve(wind_speed_reference, warm_start)
+    solver = CycleSolver(system, numerics)
+    if warm_start is not None:
+        return solver.solve(wind_speed_reference, warm_start)
+    return best_start(solver, wind_speed_reference, [guess] if guess else list(GUESSES),
+                      progress)
+
+
+def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[str],
+               progress=None) -> CycleResult:
+    """Cold starts from ``guesses`` (names of :data:`awesopt.guess.GUESSES`) at one wind speed
+    [m/s], and the best of them (the sweep's rule: verified before converged before failed; a
+    later start replaces an earlier one with more power by more than :data:`BETTER`), named in
+    its ``guess``, with the others in its ``others``, the most powerful first. ``progress``:
+    called as ``progress(guess, result)`` after each start."""
+    tried = []
+    for name in guesses:
+        tried.append(dataclasses.replace(solver.solve(wind_speed_reference, guess=GUESSES[name]),
+                                         guess=name))
+        if progress is not None:
+            progress(name, tried[-1])
+    best = tried[0]
+    for result in tried[1:]:
+        if _rank(result) > _rank(best) or (_rank(result) == _rank(best) == 2 and result.average_power
+                                            > best.average_power + BETTER * abs(best.average_power)):
+            best = result
+    others = sorted((r for r in tried if r is not best), key=lambda r: (-_rank(r), -np.nan_to_num(
+        r.average_power, nan=-np.inf)))
+    return dataclasses.replace(best, others={r.guess: r for r in others})
+
+
+#: A later start replaces an earlier one only with more power than this fraction (as a sweep's
+#: candidate replaces a point: :data:`awesopt.sweep.IMPROVEMENT`).
+BETTER = 1e-3
+
+
+def _rank(result: CycleResult) -> int:
+    """2 verified, 1 converged but unverified, 0 failed."""
+    return {"verified": 2, "unverified": 1}.get(result.status, 0)

@@ -142,3 +142,25 @@ def generate(system: System, numerics: Numerics, wind_speed_reference: float, ta
                                   "reel": [tether[i], reel_speed[i], reel_acceleration[i]],
                                   "deflections": np.zeros(3)}))
     return Guess(period=period, tau=tau, states=np.array(rows))
+
+
+#: Generated-guess variants of a cold start, by name: ``guess_*`` values of the numerics (the
+#: starts of the sweep's family search, and of :func:`awesopt.cycle.solve_cycle`). The
+#: ``stroke`` guess is a circle whose tether reels out from 440 to 700 m over half the period
+#: and back: the optima differ in stroke more than in pattern, and without a stroke in the guess
+#: no cold start reached the one-stroke family of long reel-out (436-700 m) that v0.2.0 found only
+#: by continuation from 3.5 m/s (measured on the AP2, 40 x 4: the stroke guess finds it at 10,
+#: 12 and 16 m/s: 10.35, 10.21 and 9.74 kW, against 9.06, 9.00 and 8.61 kW without a stroke).
+#: The ``side`` guess is the stroke guess centred 0.78 rad (45 deg) to the side of the wind: in
+#: high wind the optima fly their loop there, out of the centre of the wind window, and from the
+#: centred guess the loop settled nearer to it, in a family of less power (measured: 10.17,
+#: 10.02 and 9.57 kW at 15, 16 and 18 m/s against 10.01, 9.74 and 8.90 kW; the family v0.2.0
+#: reached by continuation, mirrored: 10.18, 10.02 and 9.57 kW).
+GUESSES: dict[str, dict] = {
+    "lemniscate": {},
+    "circle": {"guess_shape": "circle"},
+    "wide": {"guess_tether_length": 600.0, "guess_elevation": 0.3},
+    "stroke": {"guess_shape": "circle", "guess_tether_length": 440.0, "guess_stroke": 260.0},
+    "side": {"guess_shape": "circle", "guess_tether_length": 440.0, "guess_stroke": 260.0,
+             "guess_azimuth": 0.78},
+}

@@ -15,6 +15,7 @@ from awesopt import __version__
 from awesopt.checks import Checks
 from awesopt.cycle import SUMMARY, CycleResult, StepReport
 from awesopt.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
+from awesopt.families import features
 from awesopt.files import read_regular, write_atomically
 from awesopt.units import column_name
 
@@ -39,6 +40,10 @@ def cycle_to_dict(result: CycleResult) -> dict:
         "numerics": result.numerics,
         "checks": result.checks.to_dict() if result.checks else None,
     })
+    if result.guess:                          # a searched cycle: its start and the others found
+        doc["guess"] = result.guess
+        doc["others"] = {name: {"status": o.status, column_name("average_power_electrical"):
+                                o.average_power} for name, o in result.others.items()}
     return doc
 
 
@@ -125,7 +130,19 @@ def summary_table(result: CycleResult) -> str:
                      f"{100 * c.value('interval_position'):.2f} %, path bounds "
                      f"{c.value('path_bounds'):.2f} of their allowance")
         lines.extend(f"  failed: {f}" for f in c.failures)
+    if result.guess:
+        lines.append(f"start, family                     {result.guess} guess: {_family(result)}")
+    for name, other in result.others.items():
+        lines.append(f"  another optimum at this speed   {name} guess: {_family(other)}")
     return "\n".join(lines)
+
+
+def _family(result: CycleResult) -> str:
+    """A result's power, status and family features, in one phrase."""
+    if result.status not in ("verified", "unverified"):
+        return result.message
+    text = f"{result.average_power / 1e3:.2f} kW, {features(result).describe()}"
+    return text if result.verified else f"{text} ({result.status})"
 
 
 

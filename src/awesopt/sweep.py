@@ -58,6 +58,7 @@ import numpy as np
 from awesopt.config import Configuration, dumps
 from awesopt.cycle import SUMMARY, CycleResult, CycleSolver, infeasibility
 from awesopt.families import cycle_digest, features
+from awesopt.guess import GUESSES
 from awesopt.power_curve import (
     PowerCurve,
     PowerCurvePoint,
@@ -76,27 +77,6 @@ from awesopt.store import PointStore, fingerprint
 #: start at 10 m/s (eight guesses tried).
 ANCHORS = (10.0, 4.0, 16.0, 7.0)
 ANCHOR_GAP = 3.0
-
-#: Generated-guess variants of the search, by name: ``guess_*`` values of the numerics. The
-#: ``stroke`` guess is a circle whose tether reels out from 440 to 700 m over half the period
-#: and back: the optima differ in stroke more than in pattern, and without a stroke in the guess
-#: no cold start reached the one-stroke family of long reel-out (436-700 m) that v0.2.0 found only
-#: by continuation from 3.5 m/s (measured on the AP2, 40 x 4: the stroke guess finds it at 10,
-#: 12 and 16 m/s: 10.35, 10.21 and 9.74 kW, against 9.06, 9.00 and 8.61 kW without a stroke).
-#: The ``side`` guess is the stroke guess centred 0.78 rad (45 deg) to the side of the wind: in
-#: high wind the optima fly their loop there, out of the centre of the wind window, and from the
-#: centred guess the loop settled nearer to it, in a family of less power (measured: 10.17,
-#: 10.02 and 9.57 kW at 15, 16 and 18 m/s against 10.01, 9.74 and 8.90 kW; the family v0.2.0
-#: reached by continuation, mirrored: 10.18, 10.02 and 9.57 kW).
-GUESSES: dict[str, dict] = {
-    "lemniscate": {},
-    "circle": {"guess_shape": "circle"},
-    "wide": {"guess_tether_length": 600.0, "guess_elevation": 0.3},
-    "stroke": {"guess_shape": "circle", "guess_tether_length": 440.0, "guess_stroke": 260.0},
-    "side": {"guess_shape": "circle", "guess_tether_length": 440.0, "guess_stroke": 260.0,
-             "guess_azimuth": 0.78},
-}
-
 
 def default_starts(anchors) -> list[tuple[str, float]]:
     """The search's cold starts, (guess, anchor) pairs: the lemniscate at the first two
