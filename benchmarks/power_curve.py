@@ -3,11 +3,18 @@ seconds per phase, the curve's figures and AEP, and (with --runs 2) a second run
 empty store to show that the curve is the same.
 
 Run: python benchmarks/power_curve.py [--workers 2] [--runs 2] [--intervals 40] [--out DIR]
+                                    [--record]
 Goal (issue: a power curve in under 3 minutes): <= 180 s on the 2-core machines. Baseline: the
 v0.2.0 sweep, 1181 s on this machine (README), 66.07 MWh in IEC class 1A.
+
+With --record, the last run is kept in benchmarks/records/: power_curve.json (its time, phases,
+machine, versions and AEP; the README's run time is checked against it by tests/test_readme.py)
+and power_curve_<preset>.csv (the curve itself, a reference for later changes).
 """
 
 import argparse
+import json
+import os
 import sys
 import tempfile
 import time
@@ -19,7 +26,10 @@ from awesopt.config import replace
 from awesopt.power_curve import text_progress
 from awesopt.runtime import limit_blas_threads
 from awesopt.sweep import sweep
+from awesopt.outputs import manifest
 from awesopt.units import MWH
+
+RECORDS = Path(__file__).parent / "records"
 
 #: The v0.2.0 sweep on this machine (README): seconds and AEP in class 1A [MWh].
 BASELINE_S = 1181.0
@@ -44,6 +54,8 @@ def main():
     parser.add_argument("--runs", type=int, default=2)
     parser.add_argument("--intervals", type=int, default=None)
     parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--record", action="store_true", help="keep the last run in "
+                        "benchmarks/records/")
     args = parser.parse_args()
     config = load_preset(args.preset)
     if args.intervals:
@@ -60,6 +72,8 @@ def main():
         print(f"  AEP class 1A {aep:.2f} MWh (v0.2.0: {BASELINE_AEP_1A}); cut-in "
               f"{curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
               f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s", flush=True)
+    if args.record:
+        record(config, args, curves[-1], total, aep)
     if len(curves) > 1:
         a, b = curves[0], curves[1]
         same = ([p.status for p in a.points] == [p.status for p in b.points]
@@ -69,6 +83,20 @@ def main():
     for p in curves[-1].points:
         kw = f"{p.power / 1e3:7.3f}" if p.verified else "     --"
         print(f"  {p.wind_speed_reference:5.2f} {p.status:<10} {kw}  {p.source}")
+
+
+def record(config, args, curve, total, aep) -> None:
+    """The run in benchmarks/records/: its figures and the curve."""
+    RECORDS.mkdir(exist_ok=True)
+    curve.to_csv(RECORDS / f"power_curve_{args.preset}.csv")
+    numerics = config.numerics
+    (RECORDS / "power_curve.json").write_text(json.dumps({
+        "benchmark": "benchmarks/power_curve.py", "preset": args.preset,
+        "intervals": numerics.intervals, "degree": numerics.degree, "workers": args.workers,
+        "cores": os.cpu_count(), "seconds": round(total, 1),
+        "phases_s": {k: round(v, 1) for k, v in curve.meta["phases_s"].items()},
+        "points": curve.status_counts, "aep_class_I_MWh": round(aep, 3),
+        "manifest": manifest()}, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -205,7 +205,7 @@ def test_a_study_whose_every_case_failed_writes_its_table_and_figures(tmp_path):
                                                           for c in spec.cases})
     written = study_module.write_outputs(failed)
     assert {p.name for p in written} == {"study.csv", "study_aep.png", "study_power_curves.png",
-                                         "study.html"}
+                                         "study.html", "config.toml", "manifest.json"}
     table = failed.table
     assert list(table["case"]) == ["base", "envelope.altitude_min = 130"]
     assert list(table["envelope.altitude_min"]) == [100.0, 130.0]
@@ -448,7 +448,7 @@ def test_names_with_dollar_signs_are_drawn_as_written(tmp_path):
     spec = study_module.loads('base = "ap2"\n[one_at_a_time]\ndescription = ["$\\\\foo$"]\n')
     results = [study_module.CaseResult(c, stub_study(), 1.0) for c in spec.cases]
     written = study_module.write_outputs(study_module.StudyResult(spec, results, tmp_path))
-    assert (tmp_path / "study_power_curves.png").stat().st_size > 0 and len(written) == 4
+    assert (tmp_path / "study_power_curves.png").stat().st_size > 0 and len(written) == 6
 
 
 # ---- the file system -------------------------------------------------------------------------
@@ -574,7 +574,7 @@ def test_a_run_removes_the_outputs_of_an_earlier_run_it_does_not_write(tmp_path,
     code, _, err = run(capsys, "power-curve", "--wind-speeds", 22, 23, 0.5, "--no-plots",
                        "--out", out)
     assert code == 1
-    assert sorted(p.name for p in out.iterdir()) == ["families.csv", "notes.txt", "points",
-                                                      "power_curve.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["config.toml", "families.csv", "manifest.json",
+                                                      "notes.txt", "points", "power_curve.csv"]
     assert (f"awesopt: warning: {out}: removed assessment.png, report.html, power_curve.png, the "
             "outputs of an earlier run that this run does not write") in err

@@ -16,7 +16,7 @@ def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
     written = write_assessment(study, tmp_path / "new")
     assert {p.name for p in written} == {"power_curve.csv", "families.csv", "summary.json",
                                          "power_curve.awesio.yml", "assessment.png",
-                                         "report.html"}
+                                         "report.html", "config.toml", "manifest.json"}
     assert all(p.parent == tmp_path / "new" for p in written)
     summary = json.loads((tmp_path / "new" / "summary.json").read_text())
     first = summary["wind_resources"][0]
@@ -30,7 +30,7 @@ def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
 
 def test_without_figures_only_the_tables_are_written(tmp_path):
     written = write_assessment(stub_study(), tmp_path, figures=False)
-    assert {p.suffix for p in written} == {".csv", ".yml", ".json"}
+    assert {p.suffix for p in written} == {".csv", ".yml", ".json", ".toml"}
 
 
 def test_the_awesio_profile_is_normalised_at_the_reference_height():
@@ -39,3 +39,20 @@ def test_the_awesio_profile_is_normalised_at_the_reference_height():
     assert profile[CONFIG.system.site.reference_height] == pytest.approx(1.0)
     assert profile[100.0] > 1.0                                     # shear: faster aloft
     assert doc["metadata"]["model_config"]["nominal_power_w"] == pytest.approx(12000.0)
+
+
+def test_a_results_folder_keeps_its_configuration_and_what_made_it(tmp_path):
+    import casadi
+    import numpy
+
+    from awesopt import __version__, load
+
+    study = stub_study()
+    write_assessment(study, tmp_path, figures=False)
+    assert load(tmp_path / "config.toml") == study.configuration        # loadable with --config
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert manifest["awesopt"] == __version__ and manifest["casadi"] == casadi.__version__
+    assert manifest["numpy"] == numpy.__version__ and manifest["ipopt"].startswith("libipopt")
+    assert manifest["date"].endswith("+00:00") and manifest["command"]
+    commit = manifest["git_commit"]             # a checkout's commit, or None when installed
+    assert commit is None or len(commit.split("+")[0]) == 40

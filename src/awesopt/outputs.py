@@ -6,6 +6,10 @@ from __future__ import annotations
 
 import json
 import math
+import platform
+import shlex
+import subprocess
+import sys
 import warnings
 from datetime import datetime, timezone
 from pathlib import Path
@@ -15,8 +19,10 @@ import yaml
 
 from awesopt import atmosphere, plots, report
 from awesopt.assessment import Assessment
+from awesopt.config import Configuration, dumps
 from awesopt.errors import AwesoptWarning
 from awesopt.files import write_atomically
+from awesopt.store import solver_identity
 
 
 #: Every file an awesopt command writes into its output folder (``points/`` aside): a run's
@@ -25,7 +31,41 @@ from awesopt.files import write_atomically
 OUTPUT_FILES = ("power_curve.csv", "families.csv", "power_curve.awesio.yml", "summary.json",
                 "assessment.png", "report.html", "power_curve.png", "cycle.json",
                 "trajectory.csv", "path.png", "timeseries.png", "study.csv", "study_aep.png",
-                "study_power_curves.png", "study.html")
+                "study_power_curves.png", "study.html", "config.toml", "manifest.json")
+
+
+def manifest() -> dict:
+    """What made a results folder: the versions that decide a result (awesopt, its solving
+    code's digest, CasADi, IPOPT, NumPy, SciPy), awesopt's git commit where it runs from a
+    checkout, Python, the platform, the date (UTC) and the command line."""
+    return {**solver_identity(), "git_commit": _git_commit(),
+            "python": platform.python_version(), "platform": platform.platform(),
+            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "command": shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]])}
+
+
+def _git_commit() -> str | None:
+    """The commit of the checkout awesopt runs from (``+dirty`` with changes), or None (an
+    installed package, or no git)."""
+    folder = str(Path(__file__).resolve().parent)
+    try:
+        head = subprocess.run(["git", "-C", folder, "rev-parse", "HEAD"], capture_output=True,
+                              text=True, timeout=10)
+        if head.returncode != 0:
+            return None
+        changes = subprocess.run(["git", "-C", folder, "status", "--porcelain", "--", "."],
+                                 capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.stdout.strip() + ("+dirty" if changes.stdout.strip() else "")
+
+
+def write_provenance(folder: str | Path, configuration: Configuration) -> list[Path]:
+    """``config.toml`` (the configuration, loadable with ``--config``) and ``manifest.json``
+    (:func:`manifest`) in ``folder``."""
+    folder = Path(folder)
+    return [write_atomically(folder / "config.toml", dumps(configuration)),
+            write_atomically(folder / "manifest.json", json.dumps(manifest(), indent=2) + "\n")]
 
 
 def remove_stale(folder: str | Path, written: list[Path]) -> list[Path]:
@@ -68,7 +108,8 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -
     curve = study.power_curve
     written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
                write_awesio(study, out / "power_curve.awesio.yml"),
-               write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n")]
+               write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n"),
+               *write_provenance(out, study.configuration)]
     if figures:
         written.append(plots.save_assessment_figure(study, out / "assessment.png"))
         written.append(report.write_report(study, out / "report.html", out / "assessment.png",

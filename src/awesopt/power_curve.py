@@ -188,6 +188,12 @@ class PowerCurve:
         return float(np.max(p)) if p.size else math.nan
 
     @property
+    def peak_wind_speed(self) -> float:
+        """Wind speed of the largest verified average power [m/s]."""
+        w, p = self.verified_curve()
+        return float(w[np.argmax(p)]) if p.size else math.nan
+
+    @property
     def rated_wind_speed(self) -> float:
         """Lowest wind speed at which 99 % of the rated power is reached [m/s]."""
         w, p = self.verified_curve()

@@ -664,11 +664,12 @@ def write_outputs(result: StudyResult) -> list[Path]:
     """``study.csv``, the figures and ``study.html`` of a finished study."""
     from awesopt import plots, report
 
-    from awesopt.outputs import remove_stale
+    from awesopt.outputs import remove_stale, write_provenance
 
     out = result.folder
     table = result.table
-    written = [write_atomically(out / "study.csv", table.to_csv(index=False))]
+    written = [write_atomically(out / "study.csv", table.to_csv(index=False)),
+               *write_provenance(out, result.study.cases[0].configuration)]
     written += plots.save_study_figures(result, out)
     written.append(report.write_study_report(result, out / "study.html",
                                              [p for p in written if p.suffix == ".png"]))
