@@ -13,11 +13,17 @@ from stubs import CONFIG, STUDY_SPEEDS, stub_study
 
 def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
     study = stub_study()
-    written = write_assessment(study, tmp_path / "new")
-    assert {p.name for p in written} == {"power_curve.csv", "families.csv", "summary.json",
-                                         "power_curve.awesio.yml", "assessment.png",
-                                         "report.html", "config.toml", "manifest.json"}
-    assert all(p.parent == tmp_path / "new" for p in written)
+    out = tmp_path / "new"
+    written = write_assessment(study, out)
+    assert {p.name for p in written if p.parent == out} == {
+        "power_curve.csv", "families.csv", "summary.json", "power_curve.awesio.yml",
+        "assessment.png", "report.html", "config.toml", "manifest.json"}
+    # the cycle behind each point, found by its wind speed, and named in power_curve.csv
+    cycles = {p.relative_to(out).as_posix() for p in written if p.parent != out}
+    assert cycles == {f"cycles/w_{w:05.2f}/{n}" for w in STUDY_SPEEDS
+                      for n in ("cycle.json", "trajectory.csv", "path.png", "timeseries.png")}
+    column = [row.split(",")[-1] for row in (out / "power_curve.csv").read_text().splitlines()]
+    assert column == ["cycle"] + [f"cycles/w_{w:05.2f}" for w in STUDY_SPEEDS]
     summary = json.loads((tmp_path / "new" / "summary.json").read_text())
     first = summary["wind_resources"][0]
     assert first["annual_energy_MWh"] == pytest.approx(study.yields[0].annual_energy / MWH)
@@ -31,6 +37,10 @@ def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
 def test_without_figures_only_the_tables_are_written(tmp_path):
     written = write_assessment(stub_study(), tmp_path, figures=False)
     assert {p.suffix for p in written} == {".csv", ".yml", ".json", ".toml"}
+    # a run with fewer points removes the cycles of the points it does not have
+    write_assessment(stub_study(speeds=STUDY_SPEEDS[:2]), tmp_path, figures=False)
+    assert sorted(p.name for p in (tmp_path / "cycles").iterdir()) == [
+        f"w_{w:05.2f}" for w in STUDY_SPEEDS[:2]]
 
 
 def test_the_awesio_profile_is_normalised_at_the_reference_height():

@@ -52,8 +52,8 @@ def study(solver, tmp_path_factory):
     out = tmp_path_factory.mktemp("study")
     seen = []
 
-    def stop_after_two(done, total, point, resumed):
-        seen.append((point.wind_speed_reference, point.provenance.phase, resumed))
+    def stop_after_two(step):
+        seen.append((step.point.wind_speed_reference, step.phase, step.resumed))
         if len(seen) == 2:
             raise Interrupt
 
@@ -66,7 +66,8 @@ def study(solver, tmp_path_factory):
     original = assessment_module.sweep
     assessment_module.sweep = lambda *a, **k: original(
         *a, **{**k, "solver": solver, "workers": 1,
-               "progress": lambda d, t, p, r: resumed.append((p.wind_speed_reference, r))})
+               "progress": lambda step: resumed.append((step.point.wind_speed_reference,
+                                                        step.resumed))})
     try:
         result = assess(CONFIG, [wr.iec_class("I"), wr.iec_class("II")], store=out / "points",
                         wind_speeds=SPEEDS)

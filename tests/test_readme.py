@@ -50,5 +50,5 @@ def test_assess_command_on_a_short_range(tmp_path, capsys):
     assert set(summary["sweep_phases_s"]) == {"search", "continuation", "consistency",
                                               "refinement"}
     assert [f["family"] for f in summary["families"]] == ["lemniscate at 10 m/s", "stroke at 10 m/s"]
-    assert "w = 10.00 m/s" in printed.err  # progress with the current wind speed
+    assert "w 10.00 m/s" in printed.err  # progress with the current wind speed
     assert "sweep: search " in printed.out and "family lemniscate at 10 m/s" in printed.out

@@ -137,16 +137,17 @@ def test_a_small_study_runs_on_a_local_cluster_and_writes_every_output(small):
     assert np.all(higher <= base * (1 + 1e-3))
 
 
-def test_a_progress_line_names_case_phase_speed_power_and_status():
+def test_a_progress_line_names_case_phase_speed_power_and_outcome():
     message = {"case": "01-envelope-altitude-min-130", "phase": "continuation", "done": 3,
                "total": 41, "wind": 10.5, "power": 10460.0, "status": "verified",
-               "resumed": False}
+               "outcome": "verified", "resumed": False}
     line = study_module._point_line(message, 12.3)
-    assert line.split() == ["01-envelope-altitude-min-130", "continuation", "3/41", "w", "=",
-                            "10.50", "m/s", "P", "=", "10.46", "kW", "verified", "(total",
-                            "12", "s)"]
-    failed = study_module._point_line(message | {"status": "failed", "resumed": True}, 0.0)
-    assert failed.split()[7:12] == ["P", "=", "--", "failed", "resumed"]
+    assert line.split() == ["01-envelope-altitude-min-130", "continuation", "3/41", "w",
+                            "10.50", "m/s", "10.46", "kW", "verified", "(12", "s)"]
+    worse = study_module._point_line(message | {"phase": "consistency", "outcome": "no better",
+                                                "resumed": True}, 0.0)
+    assert worse.split()[8:11] == ["no", "better", "resumed"]
+    assert len(worse) <= 100
 
 
 @pytest.mark.slow
@@ -158,7 +159,7 @@ def test_a_study_reports_the_dashboard_and_each_solved_point_of_each_case(small)
     for case in result.study.cases:
         mine = [line.split() for line in lines if line.split()[0] == case.key]
         assert {w[1] for w in mine} >= {"search", "continuation"}
-        assert {w[5] for w in mine} == {"10.00", "10.50"}       # the study's two speeds
+        assert {w[4] for w in mine} == {"10.00", "10.50"}       # the study's two speeds
     assert sum(line.startswith("case ") for line in lines) == 2
 
 

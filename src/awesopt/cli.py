@@ -260,15 +260,19 @@ def _print_yields(yields) -> None:
 
 
 def _power_curve(args) -> None:
-    from awesopt.outputs import remove_stale, write_provenance
-    from awesopt.power_curve import text_progress
+    from awesopt.outputs import remove_stale, write_cycles, write_provenance
+    from awesopt.progress import progress_display
     from awesopt.sweep import sweep
 
     configuration = _numerics_configuration(args)
     speeds = _wind_speeds(args)
     out = _output_folder(args.out)
-    curve = sweep(configuration, speeds, store=out / "points",
-                  progress=text_progress(sys.stderr), workers=args.workers)
+    display = progress_display(sys.stderr)
+    try:
+        curve = sweep(configuration, speeds, store=out / "points", progress=display,
+                      workers=args.workers)
+    finally:
+        display.close()
     written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
                *write_provenance(out, configuration)]
     if not args.no_plots:
@@ -276,6 +280,7 @@ def _power_curve(args) -> None:
 
         written.append(save_power_curve_figure(curve, out / "power_curve.png"))
     remove_stale(out, written)
+    write_cycles(curve, out, figures=not args.no_plots)
     print(f"wrote {out / 'power_curve.csv'}", file=sys.stderr)
     counts = curve.status_counts
     if counts["verified"] == 0:
@@ -299,7 +304,7 @@ def _aep(args) -> None:
 def _assess(args) -> None:
     from awesopt.assessment import assess
     from awesopt.outputs import write_assessment
-    from awesopt.power_curve import text_progress
+    from awesopt.progress import progress_display
 
     from awesopt.aep import check_household_energy
 
@@ -310,9 +315,13 @@ def _assess(args) -> None:
     out = _output_folder(args.out)
     print(f"assessing {configuration.name}: power curve, then AEP for "
           + "; ".join(r.name for r in resources), file=sys.stderr)
-    study = assess(configuration, resources, store=out / "points", wind_speeds=speeds,
-                   progress=text_progress(sys.stderr), rated_power=args.rated_power,
-                   household_energy=args.household_kwh * KWH, workers=args.workers)
+    display = progress_display(sys.stderr)
+    try:
+        study = assess(configuration, resources, store=out / "points", wind_speeds=speeds,
+                       progress=display, rated_power=args.rated_power,
+                       household_energy=args.household_kwh * KWH, workers=args.workers)
+    finally:
+        display.close()
     write_assessment(study, out)
     if study.problem:
         raise SolveFailure(f"no energy yield: {study.problem}; the points and their reasons are "

@@ -71,6 +71,8 @@ def write_atomically(path: str | Path, content: str | bytes) -> Path:
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     except OSError as exc:                            # named by the file it was to write
+        if exc.errno is None:
+            raise
         raise OSError(exc.errno, exc.strerror, str(path)) from None
     try:
         with os.fdopen(fd, "wb") as fh:
@@ -82,6 +84,8 @@ def write_atomically(path: str | Path, content: str | bytes) -> Path:
     except OSError as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if exc.errno is None:
+            raise
         raise OSError(exc.errno, exc.strerror, str(path)) from None
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

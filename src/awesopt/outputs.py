@@ -1,6 +1,7 @@
 """Every output of an assessment on disk, written after the computation: ``power_curve.csv``,
 ``families.csv`` (the optima of the family search), ``power_curve.awesio.yml`` (awesIO),
-``summary.json``, the figure ``assessment.png`` and ``report.html``."""
+``summary.json``, the figure ``assessment.png``, ``report.html``, the cycle behind each point in
+``cycles/w_XX.XX/``, and what made the folder (``config.toml``, ``manifest.json``)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import json
 import math
 import platform
 import shlex
+import shutil
 import subprocess
 import sys
 import warnings
@@ -22,6 +24,8 @@ from awesopt.assessment import Assessment
 from awesopt.config import Configuration, dumps
 from awesopt.errors import AwesoptWarning
 from awesopt.files import write_atomically
+from awesopt.io import save_cycle
+from awesopt.power_curve import PowerCurve, cycle_folder
 from awesopt.store import solver_identity
 
 
@@ -85,6 +89,24 @@ def remove_stale(folder: str | Path, written: list[Path]) -> list[Path]:
     return removed
 
 
+def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True) -> list[Path]:
+    """The cycle behind each point of ``curve`` in ``out/cycles/w_XX.XX/`` (``cycle.json``,
+    ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``); the folders of
+    an earlier run's points that this curve does not have are removed. Returns the files."""
+    out = Path(out)
+    written = []
+    for wind, cycle in sorted(curve.cycles.items()):
+        folder = out / cycle_folder(wind)
+        written += save_cycle(cycle, folder)
+        if figures:
+            written += plots.save_cycle_figures(cycle, folder)
+    kept = {out / cycle_folder(w) for w in curve.cycles}
+    for stale in sorted((out / "cycles").glob("w_*")) if (out / "cycles").is_dir() else []:
+        if stale.is_dir() and stale not in kept:
+            shutil.rmtree(stale)
+    return written
+
+
 def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -> list[Path]:
     """Write every output of ``study`` into the folder ``out`` (created if needed).
 
@@ -115,6 +137,7 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -
         written.append(report.write_report(study, out / "report.html", out / "assessment.png",
                                            study.problem))
     remove_stale(out, written)
+    written += write_cycles(curve, out, figures)
     return written
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -138,13 +137,25 @@ class PowerCurvePoint:
         return str(self.provenance)
 
 
+def cycle_folder(wind_speed: float) -> str:
+    """Where a curve point's cycle is written, relative to the results folder:
+    ``cycles/w_10.00`` for 10 m/s (two decimals, the curve's resolution; sorted by speed)."""
+    return f"cycles/w_{wind_speed:05.2f}"
+
+
 @dataclass
 class PowerCurve:
-    """Points sorted by wind speed, with the derived cut-in, rated and cut-out values."""
+    """Points sorted by wind speed, with the derived cut-in, rated and cut-out values.
+
+    ``cycles`` holds the cycle behind each point that has one (verified or not), by wind speed
+    [m/s], in memory: :func:`awesopt.outputs.write_cycles` writes them to
+    :func:`cycle_folder`, and ``power_curve.csv`` names that folder in its ``cycle`` column.
+    """
 
     points: list[PowerCurvePoint]
     fingerprint: str = ""
     meta: dict = field(default_factory=dict)
+    cycles: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
         self.points = sorted(self.points, key=lambda p: p.wind_speed_reference)
@@ -232,14 +243,16 @@ class PowerCurve:
                         + [column_name(c) for c in self.COLUMNS]
                         + ["strokes", "winding", "family", "other_family",
                            column_name("other_family_power"), "iterations", "solve_time_s",
-                           "source", "reason"])
+                           "source", "reason", "cycle"])
         for p in self.points:
             other = p.alternative or {}
-            writer.writerow([p.wind_speed_reference, p.status]
+            w = p.wind_speed_reference
+            writer.writerow([w, p.status]
                             + [repr(float(p.summary.get(c, math.nan))) for c in self.COLUMNS]
                             + [p.strokes, p.winding, p.provenance.family, other.get("family", ""),
                                repr(float(other.get("power", math.nan))), p.iterations,
-                               f"{p.seconds:.3f}", p.source, p.reason])
+                               f"{p.seconds:.3f}", p.source, p.reason,
+                               cycle_folder(w) if w in self.cycles else ""])
         return write_atomically(path, table.getvalue())
 
     def families_to_csv(self, path: str | Path) -> Path:
@@ -426,23 +439,37 @@ def wind_speed_grid(speeds) -> np.ndarray:
     return np.unique(rounded)
 
 
-#: ``progress(done, total, point, resumed)``: called after each point of each phase of a sweep
-#: (``done`` of ``total`` in that phase; the phase is ``point.provenance.phase``).
-ProgressCallback = Callable[[int, int, PowerCurvePoint, bool], None]
+@dataclass(frozen=True)
+class SweepProgress:
+    """One step of a sweep: a cold start of the search, or a point of a pass of a later phase.
+
+    Attributes
+    ----------
+    phase : str
+        ``search``, ``continuation``, ``consistency`` or ``refinement``.
+    done, total : int
+        Steps this phase has done and plans (both passes of a pass phase together).
+    finished, planned : int
+        The same over the whole sweep, as far as it is known: a further consistency round or a
+        refinement adds to ``planned`` when it begins.
+    point : PowerCurvePoint
+        What the step gave: the start's optimum, or the pass's point at that speed.
+    outcome : str
+        What happened: the point's status (search, continuation), or ``improved``, ``no better``
+        or ``kept`` (consistency, refinement: ``kept`` where nothing needed trying).
+    resumed : bool
+        Read back from the store, not solved in this run.
+    """
+
+    phase: str
+    done: int
+    total: int
+    finished: int
+    planned: int
+    point: PowerCurvePoint
+    outcome: str
+    resumed: bool
 
 
-def text_progress(stream) -> ProgressCallback:
-    """A progress line per point on ``stream``: phase, wind speed, power, status, family."""
-    start = time.perf_counter()
-
-    def report(done: int, total: int, point: PowerCurvePoint, resumed: bool) -> None:
-        power = (f"{point.power / 1e3:6.2f} kW" if point.status in ("verified", "unverified")
-                 else "    --   ")
-        tag = "resumed" if resumed else f"{point.seconds:5.1f} s"
-        stream.write(f"{point.provenance.phase:<12} {done:3d}/{total:<3d} "
-                     f"w = {point.wind_speed_reference:5.2f} m/s  P = {power}  {point.status:<10} "
-                     f"{tag:>8}  {point.source:<60} (total "
-                     f"{time.perf_counter() - start:6.1f} s)\n")
-        stream.flush()
-
-    return report
+#: ``progress(step)``: called by a sweep after each :class:`SweepProgress` step.
+ProgressCallback = Callable[[SweepProgress], None]

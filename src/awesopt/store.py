@@ -46,7 +46,7 @@ WIND_SPEED_DECIMALS = 2
 #: sweeps: a study's cases are sweeps of their own configurations). Every
 #: other module of the package is part of the store key, so a code change never reuses a point.
 RENDERING_MODULES = ("cli.py", "plots.py", "report.py", "assessment.py", "aep.py",
-                     "wind_resource.py", "errors.py", "outputs.py", "study.py")
+                     "wind_resource.py", "errors.py", "outputs.py", "study.py", "progress.py")
 
 RECORD = "point.json"
 

@@ -372,24 +372,27 @@ def _worker_progress(key: str):
     except (ImportError, ValueError):
         return None
 
-    def report(done, total, point, resumed):
-        worker.log_event(PROGRESS_TOPIC, {"case": key, "done": done, "total": total,
-                                          "phase": point.provenance.phase,
-                                          "wind": point.wind_speed_reference,
-                                          "power": point.power, "status": point.status,
-                                          "resumed": resumed})
+    def report(step):
+        worker.log_event(PROGRESS_TOPIC, {"case": key, "done": step.done, "total": step.total,
+                                          "phase": step.phase,
+                                          "wind": step.point.wind_speed_reference,
+                                          "power": step.point.power,
+                                          "status": step.point.status, "outcome": step.outcome,
+                                          "resumed": step.resumed})
     return report
 
 
 def _point_line(message: dict, elapsed: float) -> str:
-    """A progress line of one solved point of one case: the sweep phase (a phase's attempt at a
-    speed, which a later phase may supersede), its position in the phase, speed, power, status."""
+    """A progress line (at most 100 characters) of one step of one case: the sweep phase, its
+    position in the phase, speed, power and what happened (a consistency or refinement attempt
+    says ``improved``, ``no better`` or ``kept``, never a failure of the curve's point)."""
     power = (f"{message['power'] / 1e3:6.2f} kW" if message["status"] in ("verified", "unverified")
              else "    --   ")
-    return (f"  {message['case']:<32} {message['phase']:<12} {message['done']:3d}/"
-            f"{message['total']:<3d} w = {message['wind']:5.2f} m/s  P = {power}  "
-            f"{message['status']:<10}{' resumed' if message['resumed'] else ''} "
-            f"(total {elapsed:.0f} s)")
+    line = (f"  {message['case']:<28.28} {message['phase']:<12} {message['done']:3d}/"
+            f"{message['total']:<3d} w {message['wind']:5.2f} m/s {power}  "
+            f"{message['outcome']:<10}{' resumed' if message['resumed'] else ''} "
+            f"({elapsed:.0f} s)")
+    return line[:100]
 
 
 class StudyIncomplete(RuntimeError):

@@ -64,6 +64,7 @@ from awesopt.power_curve import (
     PowerCurvePoint,
     ProgressCallback,
     Provenance,
+    SweepProgress,
     default_wind_speeds,
     wind_speed_grid,
 )
@@ -288,6 +289,22 @@ class _Cost:
 
 
 @dataclass
+class _Tally:
+    """Where a sweep stands: steps done and planned in the phase and over the sweep."""
+
+    phase: str = ""
+    done: int = 0
+    total: int = 0
+    finished: int = 0
+    planned: int = 0
+
+    def begin(self, phase: str, total: int) -> None:
+        """A phase of ``total`` steps begins (those beyond the sweep's plan so far are added)."""
+        self.planned += max(0, total - (self.planned - self.finished))
+        self.phase, self.done, self.total = phase, 0, total
+
+
+@dataclass
 class Sweep:
     """The power curve of one configuration over a grid of wind speeds (see the module notes).
 
@@ -321,6 +338,7 @@ class Sweep:
         self._memo: dict[tuple[float, str], _Outcome] = {}   # (speed, start digest) -> warm solve
         self._all: dict[float, list[_Outcome]] = {}   # every outcome at each speed
         self.found: dict[tuple[str, float], _Outcome] = {}
+        self._tally = _Tally()
 
     @property
     def plan(self) -> dict:
@@ -338,6 +356,8 @@ class Sweep:
     def run(self) -> PowerCurve:
         """Search, continuation, consistency, refinement; the curve with its families and phase
         timings."""
+        up, down = self._pass_speeds()
+        self._tally.planned = len(self.starts) + len(up) + len(down) + 2 * len(self.feasible)
         t = time.perf_counter()
         self.search()
         self.timings["search"] = time.perf_counter() - t
@@ -351,8 +371,9 @@ class Sweep:
         curve = self.refinement(curve)
         self.timings["refinement"] = time.perf_counter() - t
         points = [self._labelled(curve[float(w)]) for w in self.speeds]
+        cycles = {w: o.cycle for w, o in curve.items() if o.cycle is not None}
         numerics = self.configuration.numerics
-        return PowerCurve(points, meta={
+        return PowerCurve(points, cycles=cycles, meta={
             "numerics": {"intervals": numerics.intervals, "degree": numerics.degree},
             "phases_s": dict(self.timings), "consistency_rounds": rounds,
             "families": self.families(points)})
@@ -360,11 +381,12 @@ class Sweep:
     def search(self) -> dict[tuple[str, float], _Outcome]:
         """Phase 1: a cold start from each (guess, anchor) of :attr:`starts`, all at once."""
         pending = {}
+        self._tally.begin("search", len(self.starts))
         for guess, anchor in self.starts:
             saved = self._load(f"search-{guess}", anchor)
             if saved is not None:
                 self.found[(guess, anchor)] = saved
-                self._report(len(self.found), len(self.starts), saved)
+                self._report(saved, saved.point.status, True)
             else:
                 pending[(guess, anchor)] = self._submit(Request(anchor, guess=guess))
         for (guess, anchor), future in pending.items():
@@ -375,7 +397,7 @@ class Sweep:
                 "search", "cold", family=f"{guess} at {anchor:g} m/s"), cost)
             self._save(f"search-{guess}", outcome)
             self.found[(guess, anchor)] = outcome
-            self._report(len(self.found), len(self.starts), outcome)
+            self._report(outcome, outcome.point.status, False)
         self.found = {start: self.found[start] for start in self.starts}   # a fixed order
         return self.found
 
@@ -386,9 +408,8 @@ class Sweep:
         seeds: dict[float, list[_Outcome]] = {}
         for (_, anchor), outcome in self.found.items():
             seeds.setdefault(anchor, []).append(outcome)
-        lowest, highest = min(self.anchors), max(self.anchors)
-        up = [w for w in self.feasible if w >= lowest]
-        down = [w for w in self.feasible if w <= highest][::-1]
+        up, down = self._pass_speeds()
+        self._tally.begin("continuation", len(up) + len(down))
         passes = self._drive({"up": self._pass("continuation", up, seeds=seeds),
                               "down": self._pass("continuation", down, seeds=seeds)})
         curve = {}
@@ -397,10 +418,20 @@ class Sweep:
             curve[w] = self._best(candidates) if candidates else self._unattempted(w)
         return curve
 
+    def _pass_speeds(self) -> tuple[list[float], list[float]]:
+        """The continuation's ``up`` speeds (from the lowest anchor) and ``down`` speeds (from the
+        highest anchor down), both empty without an anchor."""
+        if not self.anchors:
+            return [], []
+        lowest, highest = min(self.anchors), max(self.anchors)
+        return ([w for w in self.feasible if w >= lowest],
+                [w for w in self.feasible if w <= highest][::-1])
+
     def consistency(self, curve: dict[float, _Outcome]) -> tuple[dict[float, _Outcome], int]:
         """Phase 3: rounds of warm starts from each point's neighbours on the curve, until none
         improves a point (at most :data:`MAX_ROUNDS`). Returns the curve and the rounds run."""
         for number in range(1, MAX_ROUNDS + 1):
+            self._tally.begin("consistency", 2 * len(self.feasible))
             checks = self._drive({"up": self._pass("consistency", self.feasible, curve=curve),
                                   "down": self._pass("consistency", self.feasible[::-1],
                                                      curve=curve)})
@@ -431,6 +462,7 @@ class Sweep:
         order = [w for w in self.feasible if not curve[w].verified]
         if not order:
             return curve
+        self._tally.begin("refinement", len(order))
         passes = self._drive({"refinement": self._refine(order, curve)})
         for w, outcome in passes["refinement"].items():
             curve[w] = self._best([curve[w], outcome])
@@ -450,10 +482,14 @@ class Sweep:
                 previous = previous if previous.verified else None
             starts = [o for o in (curve[w], previous) if o is not None and o.converged]
             if not starts:
+                self._report(curve[w], "kept", False)
                 continue
-            outcomes = yield from _together([self._warm(o, w, "refinement", (number, len(order)),
-                                                        intervals=intervals) for o in starts])
+            outcomes = yield from _together([self._warm(o, w, "refinement", intervals=intervals)
+                                             for o in starts])
             refined[w] = self._best(outcomes)
+            better = self._best([curve[w], refined[w]]) is not curve[w]
+            self._report(refined[w], "improved" if better else "no better",
+                         all(o.resumed for o in outcomes))
         return refined
 
     # ---- one pass ----------------------------------------------------------------------------
@@ -472,15 +508,17 @@ class Sweep:
         results: dict[float, _Outcome] = {}
         branches: list[_Outcome] = []
         misses = 0
-        for number, w in enumerate(order, 1):
+        for w in order:
             candidates = [] if curve is None else [curve[w]]
-            steps = [self._warm(branch, w, phase, (number, len(order)))
+            steps = [self._warm(branch, w, phase)
                      for branch in branches
                      if curve is None or not _continues(branch, curve[w])]
-            candidates += yield from _together(steps)
-            candidates += (seeds or {}).get(w, [])
+            solved = yield from _together(steps)
+            candidates += solved + (seeds or {}).get(w, [])
+            resumed = bool(solved) and all(o.resumed for o in solved)
             if not candidates:
                 results[w] = self._unattempted(w)
+                self._report(results[w], results[w].point.status, False)
                 if curve is None and misses >= GIVE_UP_AFTER:
                     continue
                 misses += 1
@@ -488,8 +526,11 @@ class Sweep:
             best = self._best(candidates)
             results[w] = best
             if curve is not None:
+                self._report(best, "kept" if not solved else (
+                    "no better" if best is curve[w] else "improved"), resumed)
                 branches = [best] if best.converged else []
                 continue
+            self._report(best, best.point.status, resumed)
             # an unverified optimum carries the chain: a check of its accuracy failed, not the
             # solve (measured on the AP2: the low-wind family's optima at 11 and 11.5 m/s fail
             # the interval check, and from them the chain reaches 10.4 kW at 12 m/s)
@@ -513,8 +554,7 @@ class Sweep:
             others.append(c)
         return others[:MAX_BRANCHES - 1]
 
-    def _warm(self, start: _Outcome, w: float, phase: str, position: tuple[int, int],
-              intervals: int = 0):
+    def _warm(self, start: _Outcome, w: float, phase: str, intervals: int = 0):
         """The warm solve at ``w`` from ``start``'s cycle: from the memo when that exact start
         was solved at ``w`` (on the same grid) before, in any phase or run. In the continuation
         a step stops after :data:`CONTINUATION_ITERATIONS` and a failed one is subdivided
@@ -538,7 +578,6 @@ class Sweep:
                 start.point.provenance.family, intervals), cost)
             self._save(section, outcome)
         self._memo[key] = outcome
-        self._report(*position, outcome)
         return outcome
 
     def _step(self, start: CycleResult, target: float, cost: _Cost, depth: int = 0,
@@ -682,9 +721,14 @@ class Sweep:
         if self.store is not None:
             self.store.save(outcome.point, outcome.cycle, section)
 
-    def _report(self, done, total, outcome: _Outcome) -> None:
+    def _report(self, outcome: _Outcome, word: str, resumed: bool) -> None:
+        """One step of the phase done: counted, and shown (:class:`SweepProgress`)."""
+        t = self._tally
+        t.done += 1
+        t.finished += 1
         if self.progress is not None:
-            self.progress(done, total, outcome.point, outcome.resumed)
+            self.progress(SweepProgress(t.phase, t.done, t.total, t.finished, t.planned,
+                                        outcome.point, word, resumed))
 
 
 def _together(steps: list[Generator]):
@@ -784,7 +828,8 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         The search's cold starts: (a guess of :data:`GUESSES`, one of the anchors) (default
         :func:`default_starts`); starts at an anchor that was left out are dropped.
     progress : callable, optional
-        ``progress(done, total, point, resumed)`` after each point of each phase.
+        ``progress(step)`` after each step (:class:`awesopt.power_curve.SweepProgress`): each
+        cold start of the search, each point of a pass of the later phases.
     solver : CycleSolver, optional
         A solver already built for this configuration (it is reused in this process and, forked,
         by the workers).
