@@ -47,8 +47,9 @@ def interrupt_and_resume(folder: Path, kills: int, seed: int, speeds, intervals:
     """Stop sweeps at random moments until ``kills`` stops have landed, resuming each until it
     finishes (then starting over in an empty folder); compare every final curve with an
     uninterrupted run. Stop k sends ``signals[k % len(signals)]`` to the command's whole process
-    group (its worker processes too), and the run it stops has ``workers[k % len(workers)]``
-    processes (so 6 stops cover each signal with 1 and 2 workers).
+    group (its worker processes too), and the run it stops has
+    ``workers[(k // len(signals)) % len(workers)]`` processes: each signal with 1 worker, then
+    each with 2, and so on.
 
     Returns
     -------
@@ -88,7 +89,7 @@ def interrupt_and_resume(folder: Path, kills: int, seed: int, speeds, intervals:
         stats["sequences"] += 1
         while True:
             before = saved_points(out / "points")
-            n = workers[stats["kills"] % len(workers)]
+            n = workers[(stats["kills"] // len(signals)) % len(workers)]
             process = launch(out, n)
             stats["runs"] += 1
             time.sleep(rng.uniform(0.3, full))
