@@ -180,3 +180,20 @@ def test_the_search_keeps_the_best_verified_start_and_names_the_others():
     # a later start within 0.1 % of the best does not replace it: the guesses' order decides
     assert best_start(stub, 10.0, ["stroke", "side"]).guess == "stroke"
     assert best_start(stub, 10.0, ["side", "stroke"]).guess == "side"
+
+
+def test_flight_angles_by_hand():
+    from awesopt.cycle import flight_angles
+
+    # 100 m north, 100 m east, 100 sqrt(2) m up: elevation 45 deg, azimuth 45 deg; the body
+    # rolled by 30 deg about x, then pitched by 10 deg, then yawed by 20 deg (R = Rz Ry Rx)
+    phi, theta, psi = np.radians([30.0, 10.0, 20.0])
+    cz, sz, cy, sy, cx, sx = np.cos(psi), np.sin(psi), np.cos(theta), np.sin(theta), np.cos(phi), np.sin(phi)
+    R = (np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]]) @ np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+         @ np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]]))
+    states = {"p_x": 100.0, "p_y": 100.0, "p_z": -100.0 * np.sqrt(2.0)}
+    states.update({f"R_{i + 1}{j + 1}": R[i, j] for i in range(3) for j in range(3)})
+    angles = flight_angles(states)
+    assert np.degrees(angles["elevation"]) == pytest.approx(45.0)
+    assert np.degrees(angles["azimuth"]) == pytest.approx(45.0)
+    assert np.degrees([angles["roll"], angles["pitch"], angles["yaw"]]) == pytest.approx([30, 10, 20])

@@ -66,3 +66,33 @@ def test_a_results_folder_keeps_its_configuration_and_what_made_it(tmp_path):
     assert manifest["date"].endswith("+00:00") and manifest["command"]
     commit = manifest["git_commit"]             # a checkout's commit, or None when installed
     assert commit is None or len(commit.split("+")[0]) == 40
+
+
+def test_a_finished_assessment_is_read_back_from_its_folder_solving_nothing(tmp_path):
+    from stubs import FamilySolver
+
+    from awesopt import wind_resource as wr
+    from awesopt.assessment import Assessment, yields_of
+    from awesopt.sweep import sweep
+
+    curve = sweep(CONFIG, STUDY_SPEEDS, store=tmp_path / "points", solver=FamilySolver())
+    study = Assessment(CONFIG, curve, yields_of(curve, [wr.iec_class("I"), wr.iec_class("II")]))
+    write_assessment(study, tmp_path, figures=False)
+    again = Assessment.load(tmp_path)                   # no solver: StoredOnly would refuse
+    assert again.power_curve.to_frame().equals(curve.to_frame())
+    assert [y.annual_energy for y in again.yields] == [y.annual_energy for y in study.yields]
+    assert sorted(again.power_curve.cycles) == STUDY_SPEEDS
+    assert str(again.yields[0]).startswith(f"IEC class I (Rayleigh, mean 10 m/s): AEP "
+                                           f"{study.yields[0].annual_energy_MWh:.2f} MWh")
+
+
+def test_the_curve_and_a_cycle_as_dataframes_with_units(tmp_path):
+    study = stub_study()
+    frame = study.power_curve.to_frame()
+    assert frame.index.name == "wind_speed_reference_m_s" and list(frame.index) == STUDY_SPEEDS
+    assert frame["average_power_electrical_W"].tolist() == [1e3 * w for w in STUDY_SPEEDS]
+    assert frame["cycle"].tolist() == [f"cycles/w_{w:05.2f}" for w in STUDY_SPEEDS]
+    cycle = study.power_curve.cycles[10.0].to_frame()
+    assert cycle.index.name == "time_s"
+    assert {"tension_N", "reel_speed_m_s", "elevation_rad", "azimuth_rad", "roll_rad",
+            "pitch_rad", "yaw_rad"} <= set(cycle.columns)

@@ -31,7 +31,7 @@ def test_ci_runs_the_readme_quick_start_in_order():
 def test_readme_python_example_runs(capsys):
     code = re.search(r"```python\n(.*?)```", README.read_text(), re.S).group(1)
     exec(compile(code, "README.md", "exec"), {})
-    assert "EnergyYield(" in capsys.readouterr().out
+    assert "IEC class I (Rayleigh, mean 10 m/s): AEP " in capsys.readouterr().out
 
 
 @pytest.mark.slow

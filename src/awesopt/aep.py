@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from awesopt.errors import AwesoptWarning, InputError
-from awesopt.units import KWH
+from awesopt.units import KWH, MWH
 from awesopt.wind_resource import WindResource
 
 HOURS_PER_YEAR = 8760.0
@@ -122,6 +122,17 @@ class EnergyYield:
     capacity_factor: float
     households: float
     household_energy: float
+
+    @property
+    def annual_energy_MWh(self) -> float:
+        """The AEP in MWh, as it is read [MWh]."""
+        return self.annual_energy / MWH
+
+    def __str__(self) -> str:
+        return (f"{self.resource.name}: AEP {self.annual_energy_MWh:.2f} MWh (bin method "
+                f"{self.annual_energy_bins / MWH:.2f}), capacity factor "
+                f"{100 * self.capacity_factor:.1f} % of {self.rated_power / 1e3:.2f} kW, "
+                f"{self.households:.1f} households of {self.household_energy / KWH:g} kWh")
 
 
 def check_household_energy(household_energy: float) -> float:

@@ -3,6 +3,7 @@ reference paper). It computes; :mod:`awesopt.outputs` writes the results afterwa
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,6 +13,7 @@ import numpy as np
 from awesopt import __version__
 from awesopt.aep import HOUSEHOLD_ENERGY, EnergyYield, check_household_energy, energy_yield
 from awesopt.config import Configuration
+from awesopt.errors import DataError, read_user_text
 from awesopt.power_curve import PowerCurve, ProgressCallback
 from awesopt.sweep import sweep
 from awesopt.units import KWH, MWH
@@ -36,6 +38,43 @@ class Assessment:
     power_curve: PowerCurve
     yields: list[EnergyYield]
     problem: str | None = None
+
+    @classmethod
+    def load(cls, folder: str | Path) -> "Assessment":
+        """A finished assessment read back from its results folder (``awesopt assess --out
+        FOLDER``), solving nothing: the configuration from ``config.toml``, the wind speeds from
+        ``power_curve.csv``, the resources and household energy from ``summary.json``, and the
+        curve, its cycles included, from the point store ``points/``.
+
+        Raises
+        ------
+        DataError
+            When a file is missing or unreadable, or the store lacks a point (a run that did
+            not finish: rerun it).
+        """
+        from awesopt.config import load
+        from awesopt.sweep import NotStored, StoredOnly
+        from awesopt.wind_resource import WindResource
+
+        folder = Path(folder)
+        try:
+            configuration = load(folder / "config.toml")
+            summary = json.loads(read_user_text(folder / "summary.json", "the summary",
+                                                DataError, "record"))
+            rows = read_user_text(folder / "power_curve.csv", "the power curve", DataError,
+                                  "power curve").splitlines()[1:]
+            speeds = [float(row.split(",", 1)[0]) for row in rows]
+            resources = [WindResource(r["name"], r["weibull_shape"], r["weibull_scale_m_s"])
+                         for r in summary["wind_resources"]]
+            first = summary["wind_resources"][0] if summary["wind_resources"] else {}
+            return assess(configuration, resources, store=folder / "points", wind_speeds=speeds,
+                          rated_power=first.get("rated_power_W"),
+                          household_energy=first.get("household_energy_kWh", 3500.0) * KWH,
+                          executor=StoredOnly())
+        except (KeyError, TypeError, ValueError) as exc:
+            raise DataError(f"{folder}: not a finished assessment ({exc})") from None
+        except NotStored as exc:
+            raise DataError(f"{folder / 'points'}: {exc}; rerun the assessment to finish it") from None
 
     def summary(self) -> dict:
         """The study's figures, SI units in the key names (also ``summary.json``)."""

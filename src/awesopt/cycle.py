@@ -16,6 +16,7 @@ from awesopt.dynamics import TetheredAircraft
 from awesopt.guess import GUESSES
 from awesopt.ocp import TRACKED_STATES, Parameters, PeriodicOCP, Solution
 from awesopt.runtime import warn_if_blas_threads_unset
+from awesopt.units import column_name
 
 
 @dataclass(frozen=True)
@@ -104,6 +105,42 @@ class CycleResult:
     def period(self) -> float:
         """Period [s]."""
         return self.summary["period"]
+
+    def to_frame(self):
+        """The trajectories as a pandas DataFrame indexed by time (``time_s``): every state,
+        algebraic variable, control and output, and the elevation, azimuth, roll, pitch and yaw
+        (:func:`flight_angles`), each column named with its SI unit (``tension_N``)."""
+        import pandas as pd
+
+        series = {**self.states, **self.algebraic, **self.controls, **self.outputs,
+                  **flight_angles(self.states)}
+        frame = pd.DataFrame({column_name(k): np.asarray(v) for k, v in series.items()},
+                             index=pd.Index(np.asarray(self.time), name=column_name("time")))
+        return frame
+
+
+def flight_angles(states: dict) -> dict[str, np.ndarray]:
+    """Elevation, azimuth and the ZYX Euler angles of a trajectory [rad].
+
+    Parameters
+    ----------
+    states : dict
+        ``p_x, p_y, p_z`` [m] (north, east, down at the ground station) and ``R_11 ... R_33``
+        (the body axes in earth coordinates, row by row).
+
+    Returns
+    -------
+    dict
+        ``elevation`` = atan2(-p_z, sqrt(p_x^2 + p_y^2)), ``azimuth`` = atan2(p_y, p_x) (0
+        downwind, positive east), and for R = R_z(yaw) R_y(pitch) R_x(roll): ``roll`` =
+        atan2(R_32, R_33), ``pitch`` = -asin(R_31), ``yaw`` = atan2(R_21, R_11).
+    """
+    p_x, p_y, p_z = (np.asarray(states[n], dtype=float) for n in ("p_x", "p_y", "p_z"))
+    r = {n: np.asarray(states[n], dtype=float) for n in ("R_11", "R_21", "R_31", "R_32", "R_33")}
+    return {"elevation": np.arctan2(-p_z, np.hypot(p_x, p_y)), "azimuth": np.arctan2(p_y, p_x),
+            "roll": np.arctan2(r["R_32"], r["R_33"]),
+            "pitch": -np.arcsin(np.clip(r["R_31"], -1.0, 1.0)),
+            "yaw": np.arctan2(r["R_21"], r["R_11"])}
 
 
 class NoCycleExists(ValueError):

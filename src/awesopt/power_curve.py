@@ -235,25 +235,42 @@ class PowerCurve:
                "reel_in_time", "tension_max", "tether_length_min", "tether_length_max",
                "altitude_min", "altitude_max")
 
-    def to_csv(self, path: str | Path) -> Path:
-        """One row per wind speed: status, powers, period, reel-out/in, tension, tether range."""
-        table = io.StringIO(newline="")
-        writer = csv.writer(table)
-        writer.writerow([column_name("wind_speed_reference"), "status"]
-                        + [column_name(c) for c in self.COLUMNS]
-                        + ["strokes", "winding", "family", "other_family",
-                           column_name("other_family_power"), "iterations", "solve_time_s",
-                           "source", "reason", "cycle"])
+    def _table(self) -> tuple[list[str], list[list]]:
+        """The points as a header (unit-suffixed names) and a row of values per wind speed."""
+        header = ([column_name("wind_speed_reference"), "status"]
+                  + [column_name(c) for c in self.COLUMNS]
+                  + ["strokes", "winding", "family", "other_family",
+                     column_name("other_family_power"), "iterations", "solve_time_s", "source",
+                     "reason", "cycle"])
+        rows = []
         for p in self.points:
             other = p.alternative or {}
             w = p.wind_speed_reference
-            writer.writerow([w, p.status]
-                            + [repr(float(p.summary.get(c, math.nan))) for c in self.COLUMNS]
-                            + [p.strokes, p.winding, p.provenance.family, other.get("family", ""),
-                               repr(float(other.get("power", math.nan))), p.iterations,
-                               f"{p.seconds:.3f}", p.source, p.reason,
-                               cycle_folder(w) if w in self.cycles else ""])
+            rows.append([w, p.status] + [float(p.summary.get(c, math.nan)) for c in self.COLUMNS]
+                        + [p.strokes, p.winding, p.provenance.family, other.get("family", ""),
+                           float(other.get("power", math.nan)), p.iterations,
+                           round(p.seconds, 3), p.source, p.reason,
+                           cycle_folder(w) if w in self.cycles else ""])
+        return header, rows
+
+    def to_csv(self, path: str | Path) -> Path:
+        """One row per wind speed: status, powers, period, reel-out/in, tension, tether range,
+        family, provenance, reason, and the folder of its cycle."""
+        header, rows = self._table()
+        table = io.StringIO(newline="")
+        writer = csv.writer(table)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow([repr(v) if isinstance(v, float) else v for v in row])
         return write_atomically(path, table.getvalue())
+
+    def to_frame(self):
+        """The points as a pandas DataFrame indexed by the wind speed
+        (``wind_speed_reference_m_s``), with the columns of ``power_curve.csv``."""
+        import pandas as pd
+
+        header, rows = self._table()
+        return pd.DataFrame(rows, columns=header).set_index(header[0])
 
     def families_to_csv(self, path: str | Path) -> Path:
         """The optima of the sweep's family search (``meta["families"]``), one row each: anchor,

@@ -32,6 +32,13 @@ QUANTITIES: dict[str, Quantity] = {
     "tether_length_max": Quantity("m", "maximum tether length over the cycle"),
     "altitude_min": Quantity("m", "minimum altitude over the cycle"),
     "altitude_max": Quantity("m", "maximum altitude over the cycle"),
+    # derived angles of a trajectory (awesopt.cycle.flight_angles)
+    "elevation": Quantity("rad", "elevation of the aircraft seen from the ground station"),
+    "azimuth": Quantity("rad", "azimuth of the aircraft from downwind, positive east"),
+    "roll": Quantity("rad", "roll angle (ZYX Euler angles of the body in the earth frame)"),
+    "pitch": Quantity("rad", "pitch angle (ZYX Euler angles of the body in the earth frame)"),
+    "yaw": Quantity("rad", "yaw angle from north (ZYX Euler angles of the body in the earth "
+                    "frame)"),
 }
 
 
