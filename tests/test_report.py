@@ -25,3 +25,29 @@ def test_a_report_without_yield_says_why(tmp_path):
     (tmp_path / "f.png").write_bytes(PNG)
     text = write_report(study, tmp_path / "r.html", tmp_path / "f.png", study.problem).read_text()
     assert "No energy yield" in text and "1 of 2 wind speeds" in text
+
+
+def test_the_report_shows_the_cycles_in_3d_offline_with_their_figures_and_the_configuration(
+        tmp_path):
+    import re
+
+    from awesopt.outputs import write_assessment
+    from awesopt.report import shown_speeds
+
+    study = stub_study()                                      # 6, 8, 10, 12 m/s
+    assert shown_speeds(study.power_curve) == [6.0, 10.0, 12.0]   # cut-in, 10, rated = cut-out
+    write_assessment(study, tmp_path)
+    text = (tmp_path / "report.html").read_text()
+    assert text.count("Plotly.newPlot(") == 3                 # one 3-D view a shown speed
+    assert text.count("* plotly.js v") == 1                   # the library once, inline
+    assert not re.search(r'<script[^>]+src="http', text)      # nothing to fetch: opens offline
+    for w in (6, 10, 12):
+        assert f"<h3>{w} m/s</h3>" in text
+        assert f'alt="path.png at {w} m/s"' in text and f'alt="timeseries.png at {w} m/s"' in text
+        assert f"<code>cycles/w_{w:05.2f}/</code>" in text
+    for name in ('"reel-out"', '"reel-in"', '"tether"', '"ground station"', '"wind"',
+                 '"aspectmode":"data"'):
+        assert name in text, name
+    assert re.search(r"written\s+20\d\d-\d\d-\d\d \d\d:\d\d UTC", text)
+    assert "<h2>Configuration</h2>" in text
+    assert f"name = &quot;{study.configuration.name}&quot;" in text       # config.toml, escaped

@@ -132,12 +132,13 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -
                write_awesio(study, out / "power_curve.awesio.yml"),
                write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n"),
                *write_provenance(out, study.configuration)]
+    cycles = write_cycles(curve, out, figures)
     if figures:
         written.append(plots.save_assessment_figure(study, out / "assessment.png"))
         written.append(report.write_report(study, out / "report.html", out / "assessment.png",
-                                           study.problem))
+                                           study.problem, cycles=out))
     remove_stale(out, written)
-    written += write_cycles(curve, out, figures)
+    written += cycles
     return written
 
 

@@ -26,10 +26,90 @@ def _fmt(value, digits=2):
         else f"{value:.{digits}f}"
 
 
+def shown_speeds(curve) -> list[float]:
+    """The wind speeds whose cycles a report shows [m/s]: the lowest verified speed of net
+    positive power (cut-in), 10 m/s, the rated wind speed and the last verified speed (near
+    cut-out), those that have a verified cycle, each once."""
+    verified = [p.wind_speed_reference for p in curve.points
+                if p.verified and p.wind_speed_reference in curve.cycles]
+    if not verified:
+        return []
+    positive = [p.wind_speed_reference for p in curve.points
+                if p.wind_speed_reference in verified and p.power > 0]
+    wanted = [positive[0] if positive else verified[0], 10.0, curve.rated_wind_speed, verified[-1]]
+    return sorted({w for w in wanted if w in verified})
+
+
+def flight_path_3d(cycle) -> "object":
+    """An interactive 3-D figure (plotly) of a cycle's flight path to scale: the path coloured
+    by reel-out and reel-in, the tether at six instants, the ground station and the wind
+    direction; x downwind (north), y east, z up [m]."""
+    import numpy as np
+    import plotly.graph_objects as go
+
+    x, y, z = (np.asarray(cycle.states[n]) for n in ("p_x", "p_y", "p_z"))
+    z = -z
+    out = np.asarray(cycle.states["reel_speed"]) > 0
+    traces = []
+    for mask, name, color in ((out, "reel-out", "#1f77b4"), (~out, "reel-in", "#d62728")):
+        keep = mask | np.roll(mask, 1)                # each phase's lines reach the next phase
+        traces.append(go.Scatter3d(x=np.where(keep, x, np.nan), y=np.where(keep, y, np.nan),
+                                   z=np.where(keep, z, np.nan), mode="lines", name=name,
+                                   line={"color": color, "width": 5}))
+    for k, i in enumerate(np.linspace(0, len(x) - 1, 6, endpoint=False).astype(int)):
+        traces.append(go.Scatter3d(x=[0, x[i]], y=[0, y[i]], z=[0, z[i]], mode="lines",
+                                   line={"color": "#888", "width": 2}, name="tether",
+                                   legendgroup="tether", showlegend=k == 0))
+    traces.append(go.Scatter3d(x=[0], y=[0], z=[0], mode="markers", name="ground station",
+                               marker={"size": 6, "color": "black", "symbol": "square"}))
+    reach = float(np.max(np.hypot(x, y)))
+    traces.append(go.Cone(x=[0.15 * reach], y=[0], z=[0.9 * float(z.max())], u=[1], v=[0], w=[0],
+                          sizemode="absolute", sizeref=0.08 * reach, showscale=False,
+                          colorscale=[[0, "#2ca02c"], [1, "#2ca02c"]], name="wind",
+                          showlegend=True))
+    figure = go.Figure(traces)
+    figure.update_layout(
+        scene={"aspectmode": "data", "xaxis_title": "x, downwind [m]",
+               "yaxis_title": "y, east [m]", "zaxis_title": "altitude [m]"},
+        margin={"l": 0, "r": 0, "t": 30, "b": 0}, height=520,
+        title=f"w_ref = {cycle.wind_speed_reference:g} m/s: "
+              f"{cycle.average_power / 1e3:.2f} kW, period {cycle.period:.1f} s (drag to turn)")
+    return figure
+
+
+def _cycles_section(curve, folder: Path | None) -> str:
+    """The report's cycles: for each :func:`shown_speeds`, its interactive 3-D path and its two
+    figures from ``folder/cycles/`` (plotly.js once, inline: the page opens offline)."""
+    speeds = shown_speeds(curve)
+    if not speeds:
+        return "<p>No verified cycle to show.</p>"
+    from awesopt.power_curve import cycle_folder
+
+    parts = []
+    for i, w in enumerate(speeds):
+        view = flight_path_3d(curve.cycles[w]).to_html(full_html=False,
+                                                       include_plotlyjs=(i == 0))
+        images = ""
+        if folder is not None:
+            images = "".join(
+                f'<img alt="{name} at {w:g} m/s" style="max-width:49%" src="data:image/png;'
+                f'base64,{base64.b64encode((folder / cycle_folder(w) / name).read_bytes()).decode()}">'
+                for name in ("path.png", "timeseries.png")
+                if (folder / cycle_folder(w) / name).is_file())
+        parts.append(f'<h3>{w:g} m/s</h3><div class="cycle3d">{view}</div>{images}'
+                     f'<p>All files of this cycle: <code>{cycle_folder(w)}/</code>.</p>')
+    return "".join(parts)
+
+
 def write_report(study: Assessment, path: str | Path, figure: str | Path,
-                 problem: str | None = None) -> Path:
-    """Write ``report.html`` with the figure embedded (a single file to send to anybody);
-    ``problem`` says why there is no energy yield, if there is none."""
+                 problem: str | None = None, cycles: str | Path | None = None) -> Path:
+    """Write ``report.html`` with the figures embedded (a single file to send to anybody, that
+    opens offline); ``problem`` says why there is no energy yield, if there is none;
+    ``cycles``: the results folder whose ``cycles/`` hold the shown cycles' figures."""
+    from datetime import datetime, timezone
+
+    from awesopt.config import dumps
+
     cfg, pc = study.configuration, study.power_curve
     s = study.summary()
     env, site, gs = cfg.system.envelope, cfg.system.site, cfg.system.ground_station
@@ -60,7 +140,8 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
     text = f"""<!DOCTYPE html><html><head><meta charset="utf-8">
 <title>awesopt assessment: {html.escape(cfg.name)}</title><style>{_STYLE}</style></head><body>
 <h1>Viability assessment: {html.escape(cfg.name)}</h1>
-<p>{html.escape(cfg.description)}. awesopt {s['awesopt_version']}.</p>{notice}
+<p>{html.escape(cfg.description)}. awesopt {s['awesopt_version']}, written
+{datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}.</p>{notice}
 <h2>Summary</h2>
 <table><tr><th>quantity</th><th>value</th></tr>
 <tr><td>net cut-in wind speed (10 m)</td><td>{_fmt(pc.cut_in)} m/s</td></tr>
@@ -97,9 +178,17 @@ point below names its family and, where another family was found at the same spe
 (<code>power_curve.csv</code>). Sweep: {phases}.</p>
 <table><tr><th>family (search start)</th><th>status</th><th>P [kW]</th><th>T [s]</th>
 <th>tether [m]</th><th>strokes</th><th>winding</th><th>curve points</th></tr>{families}</table>
+<h2>Cycles</h2>
+<p>The power-optimal cycle at cut-in, at 10 m/s, at the rated wind speed and near cut-out (every
+point's cycle is in <code>cycles/</code>).</p>
+{_cycles_section(pc, Path(cycles) if cycles is not None else None)}
 <h2>Points</h2>
 <table><tr><th>w<sub>ref</sub> [m/s]</th><th>status</th><th>P [kW]</th><th>T [s]</th>
 <th>max tension [kN]</th><th>iterations</th><th>source</th><th>reason</th></tr>{points}</table>
+<h2>Configuration</h2>
+<p>As <code>config.toml</code> beside this report (<code>awesopt assess --config config.toml</code>
+runs it again):</p>
+<pre>{html.escape(dumps(cfg))}</pre>
 </body></html>
 """
     return write_atomically(path, text)
