@@ -40,3 +40,55 @@ def test_figures_are_written_as_png(tmp_path):
     assert [f.name for f in files] == ["path.png", "timeseries.png"]
     files.append(save_assessment_figure(stub_study(), tmp_path / "a.png"))
     assert all(f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in files)
+
+
+def test_the_power_curve_marks_cut_in_rated_and_cut_out_and_names_the_reference_height():
+    curve = stub_study().power_curve
+    ax = plot_power_curve(curve, paper=False, reference_height=10.0)
+    assert ax.get_xlabel() == "wind speed at the reference height (10 m) [m/s]"
+    marks = {t.get_text() for t in ax.texts}
+    assert marks == {f"cut-in {curve.cut_in:.1f}", f"rated {curve.rated_wind_speed:.1f}",
+                     f"cut-out {curve.cut_out:.1f}"}
+    vertical = sorted(line.get_xdata()[0] for line in ax.lines if line.get_linestyle() == ":")
+    assert vertical == sorted([curve.cut_in, curve.rated_wind_speed, curve.cut_out])
+
+
+def test_the_time_series_show_the_envelope_and_the_reel_out(solver, cycle10):
+    from awesopt.plots import TIMESERIES, plot_timeseries
+
+    env = solver.system.envelope
+    axes = plot_timeseries(cycle10, envelope=env)
+    panel = dict(zip(TIMESERIES, axes))
+    dotted = {name: sorted(line.get_ydata()[0] for line in ax.lines if line.get_linestyle() == ":")
+              for name, ax in panel.items()}
+    assert dotted["tension"] == [env.tension_min / 1e3, env.tension_max / 1e3]       # in kN
+    assert dotted["alpha"] == sorted(np.degrees([env.alpha_min, env.alpha_max]).tolist())
+    assert dotted["altitude"] == [env.altitude_min] and dotted["power_electrical"] == []
+    # the reel-out runs are shaded: together they last the cycle's reel-out time
+    spans = [p for p in panel["tension"].patches]
+    shaded = sum(p.get_width() for p in spans)
+    assert shaded > 0 and abs(shaded - cycle10.summary["reel_out_time"]) < 0.1 * cycle10.period
+
+
+def test_the_path_is_drawn_to_scale(cycle10):
+    ax = plot_path(cycle10)
+    x, y, h = (np.ptp(v) for v in (cycle10.states["p_x"], cycle10.states["p_y"],
+                                    -cycle10.states["p_z"]))
+    aspect = np.asarray(ax.get_box_aspect())
+    np.testing.assert_allclose(aspect / aspect[0], np.array([x, y, h]) / x, rtol=1e-6)
+
+
+def test_no_text_of_a_saved_figure_is_below_9_pt(tmp_path, monkeypatch):
+    import matplotlib.text
+
+    from awesopt import plots
+
+    figures = []
+    saver = plots._save
+    monkeypatch.setattr(plots, "_save", lambda fig, path, **o: figures.append(fig) or saver(
+        fig, path, **o))
+    save_assessment_figure(stub_study(), tmp_path / "a.png")
+    save_cycle_figures(FamilySolver().solve(10.0, guess={}), tmp_path)
+    sizes = [t.get_fontsize() for fig in figures for t in fig.findobj(matplotlib.text.Text)
+             if t.get_text() and t.get_visible()]
+    assert sizes and min(sizes) >= 9

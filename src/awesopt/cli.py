@@ -154,7 +154,7 @@ def _cycle(args) -> None:
     if not args.no_plots:
         from awesopt.plots import save_cycle_figures
 
-        paths += save_cycle_figures(result, out)
+        paths += save_cycle_figures(result, out, configuration.system.envelope)
     paths += write_provenance(out, configuration)
     remove_stale(out, paths)
     print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
@@ -278,9 +278,10 @@ def _power_curve(args) -> None:
     if not args.no_plots:
         from awesopt.plots import save_power_curve_figure
 
-        written.append(save_power_curve_figure(curve, out / "power_curve.png"))
+        written.append(save_power_curve_figure(curve, out / "power_curve.png",
+                                               configuration.system.site.reference_height))
     remove_stale(out, written)
-    write_cycles(curve, out, figures=not args.no_plots)
+    write_cycles(curve, out, not args.no_plots, configuration.system.envelope)
     print(f"wrote {out / 'power_curve.csv'}", file=sys.stderr)
     counts = curve.status_counts
     if counts["verified"] == 0:

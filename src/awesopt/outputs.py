@@ -89,17 +89,19 @@ def remove_stale(folder: str | Path, written: list[Path]) -> list[Path]:
     return removed
 
 
-def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True) -> list[Path]:
+def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
+                 envelope=None) -> list[Path]:
     """The cycle behind each point of ``curve`` in ``out/cycles/w_XX.XX/`` (``cycle.json``,
-    ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``); the folders of
-    an earlier run's points that this curve does not have are removed. Returns the files."""
+    ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``, the
+    ``envelope``'s bounds on it); the folders of an earlier run's points that this curve does
+    not have are removed. Returns the files."""
     out = Path(out)
     written = []
     for wind, cycle in sorted(curve.cycles.items()):
         folder = out / cycle_folder(wind)
         written += save_cycle(cycle, folder)
         if figures:
-            written += plots.save_cycle_figures(cycle, folder)
+            written += plots.save_cycle_figures(cycle, folder, envelope)
     kept = {out / cycle_folder(w) for w in curve.cycles}
     for stale in sorted((out / "cycles").glob("w_*")) if (out / "cycles").is_dir() else []:
         if stale.is_dir() and stale not in kept:
@@ -132,7 +134,7 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -
                write_awesio(study, out / "power_curve.awesio.yml"),
                write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n"),
                *write_provenance(out, study.configuration)]
-    cycles = write_cycles(curve, out, figures)
+    cycles = write_cycles(curve, out, figures, study.configuration.system.envelope)
     if figures:
         written.append(plots.save_assessment_figure(study, out / "assessment.png"))
         written.append(report.write_report(study, out / "report.html", out / "assessment.png",

@@ -14,19 +14,31 @@ import numpy as np
 from awesopt.units import MWH, QUANTITIES
 
 
+#: The text of a saved figure: read in a report at print size (no label under 9 pt), and shown
+#: as written (names from a user's files, a case ``$\\foo$``, are no matplotlib math text, which
+#: could fail to parse after all the work is done).
+REPORT_STYLE = {"text.parse_math": False, "font.size": 10, "axes.labelsize": 10,
+                "axes.titlesize": 10, "legend.fontsize": 9, "xtick.labelsize": 9,
+                "ytick.labelsize": 9}
+
+
 def _plain_text(save):
-    """A figure-saving function whose texts are shown as written: names from a user's files
-    (a case ``$\\foo$``, a system name) are no matplotlib math text, which could fail to parse
-    after all the work is done."""
+    """A figure-saving function drawn in :data:`REPORT_STYLE`."""
 
     @functools.wraps(save)
     def wrapped(*args, **kwargs):
         import matplotlib
 
-        with matplotlib.rc_context({"text.parse_math": False}):
+        with matplotlib.rc_context(REPORT_STYLE):
             return save(*args, **kwargs)
 
     return wrapped
+
+
+def _wind_label(reference_height: float | None) -> str:
+    """The wind axis' label, with the height its speeds stand for."""
+    at = f" ({reference_height:g} m)" if reference_height is not None else ""
+    return QUANTITIES["wind_speed_reference"].description + at + " [m/s]"
 
 
 def _figure(**options):
@@ -69,7 +81,7 @@ def _display(name: str, values):
 def plot_path(result, ax=None):
     """3D flight path coloured by electrical power (as Figs. 6 and 7 of the reference paper).
 
-    Axes: north (downwind), east, altitude [m].
+    Axes: north (downwind), east, altitude [m], to scale.
     """
     if ax is None:
         ax = _figure(figsize=(7, 5.5)).add_subplot(projection="3d")
@@ -77,7 +89,8 @@ def plot_path(result, ax=None):
     power = _display("power_electrical", result.outputs["power_electrical"])
     sc = ax.scatter(x, y, h, c=power, cmap="coolwarm", s=8)
     ax.plot(x, y, h, color="0.6", lw=0.6)
-    ax.set_box_aspect((1.0, 1.6, 0.9))   # readable proportions, not to scale
+    spans = [float(np.ptp(v)) or 1.0 for v in (x, y, h)]
+    ax.set_box_aspect(spans)            # to scale: a metre is as long on every axis
     ax.view_init(elev=20, azim=-135)    # from behind the ground station, looking downwind
     ax.set_xlabel("north, downwind [m]")
     ax.set_ylabel("east [m]")
@@ -86,7 +99,7 @@ def plot_path(result, ax=None):
     s = result.summary
     ax.set_title(f"w_ref = {result.wind_speed_reference:g} m/s: P = "
                  f"{s['average_power_electrical'] / 1e3:.2f} kW, T = {s['period']:.1f} s "
-                 f"({result.status})")
+                 f"({result.status}; axes to scale)")
     return ax
 
 
@@ -94,43 +107,71 @@ TIMESERIES = ("power_electrical", "tension", "reel_speed", "tether_length", "air
               "beta", "altitude")
 
 
-def plot_timeseries(result, axes=None):
-    """Time series of power, tension, reel speed, tether length, airspeed, alpha, beta, altitude."""
+#: The envelope's bounds of each time series: (lower, upper) field of Envelope, or None.
+ENVELOPE_BOUNDS = {"tension": ("tension_min", "tension_max"),
+                   "reel_speed": ("reel_speed_min", "reel_speed_max"),
+                   "tether_length": ("tether_length_min", "tether_length_max"),
+                   "airspeed": ("airspeed_min", "airspeed_max"), "alpha": ("alpha_min", "alpha_max"),
+                   "beta": ("beta_min", "beta_max"), "altitude": ("altitude_min", None)}
+
+
+def plot_timeseries(result, axes=None, envelope=None):
+    """Time series of power, tension, reel speed, tether length, airspeed, alpha, beta, altitude,
+    reel-out shaded, and (with ``envelope``, an :class:`awesopt.config.Envelope`) the bounds
+    dashed."""
     if axes is None:
         fig, axes = _subplots(4, 2, figsize=(10, 9), sharex=True)
         axes = axes.ravel()
+    t = np.asarray(result.time)
+    out = np.asarray(result.states["reel_speed"]) > 0
     for ax, name in zip(axes, TIMESERIES):
         values = result.outputs.get(name, result.states.get(name))
-        ax.plot(result.time, _display(name, values), lw=1.2)
-        ax.set_ylabel(_label(name), fontsize=8)
+        ax.plot(t, _display(name, values), lw=1.2)
+        ax.set_ylabel(_label(name))
         ax.grid(alpha=0.3)
+        for start, stop in _runs(t, out):
+            ax.axvspan(start, stop, color="tab:blue", alpha=0.08, lw=0)
+        for field in ENVELOPE_BOUNDS.get(name, ()) if envelope is not None else ():
+            if field is not None:
+                ax.axhline(float(_display(name, getattr(envelope, field))), color="0.3",
+                           ls=":", lw=1)
         if name == "power_electrical":
             ax.axhline(result.summary["average_power_electrical"] / 1e3, color="g", ls="--", lw=1,
                        label="average")
-            ax.legend(fontsize=8)
+            ax.legend()
     for ax in axes[-2:]:
         ax.set_xlabel("time [s]")
+    axes[0].set_title("shaded: reel-out" + ("; dotted: the envelope's bounds"
+                                            if envelope is not None else ""), loc="left")
     return axes
 
 
+def _runs(t, mask):
+    """(start, end) times of the runs where ``mask`` holds."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    return [(t[a], t[min(b, len(t) - 1)]) for a, b in zip(edges[::2], edges[1::2])]
+
+
 @_plain_text
-def save_cycle_figures(result, directory) -> list[Path]:
-    """Write ``path.png`` and ``timeseries.png`` for a cycle; return their paths."""
+def save_cycle_figures(result, directory, envelope=None) -> list[Path]:
+    """Write ``path.png`` and ``timeseries.png`` for a cycle (``envelope``: its bounds dashed on
+    the time series); return their paths."""
     directory = Path(directory)
     paths = []
     ax = plot_path(result)
     paths.append(directory / "path.png")
     _save(ax.figure, paths[-1], dpi=120, bbox_inches="tight")
-    axes = plot_timeseries(result)
+    axes = plot_timeseries(result, envelope=envelope)
     paths.append(directory / "timeseries.png")
     axes[0].figure.tight_layout()
     _save(axes[0].figure, paths[-1], dpi=120)
     return paths
 
 
-def plot_power_curve(power_curve, ax=None, paper=True):
-    """Power curve [kW] against the reference wind speed, by point status; optionally the
-    reference paper's Fig. 8 curve beside it."""
+def plot_power_curve(power_curve, ax=None, paper=True, reference_height=None):
+    """Power curve [kW] against the reference wind speed, by point status, with cut-in, rated
+    and cut-out marked; optionally the reference paper's Fig. 8 curve beside it.
+    ``reference_height`` [m]: named in the wind axis' label."""
     if ax is None:
         _, ax = _subplots(figsize=(7, 3.5))
     w, p = power_curve.verified_curve()
@@ -147,28 +188,34 @@ def plot_power_curve(power_curve, ax=None, paper=True):
         wp, pp = paper_power_curve()
         ax.plot(wp, pp / 1e3, "--", color="0.4", label="PC2017 Fig. 8 (digitized)")
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel(QUANTITIES["wind_speed_reference"].description + " [m/s]")
+    for name, speed in (("cut-in", power_curve.cut_in), ("rated", power_curve.rated_wind_speed),
+                        ("cut-out", power_curve.cut_out)):
+        if np.isfinite(speed):
+            ax.axvline(speed, color="0.5", ls=":", lw=1)
+            ax.annotate(f"{name} {speed:.1f}", (speed, 1.0), xycoords=("data", "axes fraction"),
+                        rotation=90, va="top", ha="right", fontsize=9, color="0.3")
+    ax.set_xlabel(_wind_label(reference_height))
     ax.set_ylabel("average electrical power [kW]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend()
     return ax
 
 
-def plot_wind_densities(resources, wind_max=30.0, ax=None):
+def plot_wind_densities(resources, wind_max=30.0, ax=None, reference_height=None):
     """Probability densities of the wind resources [s/m]."""
     if ax is None:
         _, ax = _subplots(figsize=(7, 3))
     w = np.linspace(0, wind_max, 301)
     for r in resources:
         ax.plot(w, r.pdf(w), label=r.name)
-    ax.set_xlabel(QUANTITIES["wind_speed_reference"].description + " [m/s]")
+    ax.set_xlabel(_wind_label(reference_height))
     ax.set_ylabel("probability density [s/m]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend()
     return ax
 
 
-def plot_energy_per_bin(power_curve, resources, ax=None):
+def plot_energy_per_bin(power_curve, resources, ax=None, reference_height=None):
     """Annual energy of each wind-speed bin [MWh] for each resource (as Fig. 8, bottom)."""
     from awesopt.aep import energy_per_bin
 
@@ -180,10 +227,10 @@ def plot_energy_per_bin(power_curve, resources, ax=None):
     for i, r in enumerate(resources):
         ax.bar(centres + (i - (len(resources) - 1) / 2) * width, energy_per_bin(w, p, r) / MWH,
                width=width, label=r.name)
-    ax.set_xlabel(QUANTITIES["wind_speed_reference"].description + " [m/s]")
+    ax.set_xlabel(_wind_label(reference_height))
     ax.set_ylabel("annual energy per bin [MWh]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend()
     return ax
 
 
@@ -191,15 +238,16 @@ def plot_energy_per_bin(power_curve, resources, ax=None):
 def save_assessment_figure(study, path) -> Path:
     """The three panels of Fig. 8: power curve, wind densities, annual energy per bin (the power
     curve alone, with the status of each point, when there is no energy yield)."""
+    height = study.configuration.system.site.reference_height
     if not study.yields:
         fig, ax = _subplots(figsize=(7.5, 3.5))
-        plot_power_curve(study.power_curve, ax)
+        plot_power_curve(study.power_curve, ax, reference_height=height)
     else:
         fig, axes = _subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
         resources = [y.resource for y in study.yields]
-        plot_power_curve(study.power_curve, axes[0])
-        plot_wind_densities(resources, axes[0].get_xlim()[1], axes[1])
-        plot_energy_per_bin(study.power_curve, resources, axes[2])
+        plot_power_curve(study.power_curve, axes[0], reference_height=height)
+        plot_wind_densities(resources, axes[0].get_xlim()[1], axes[1], height)
+        plot_energy_per_bin(study.power_curve, resources, axes[2], height)
         for ax in axes[:-1]:
             ax.set_xlabel("")
     fig.tight_layout()
@@ -208,9 +256,9 @@ def save_assessment_figure(study, path) -> Path:
 
 
 @_plain_text
-def save_power_curve_figure(power_curve, path) -> Path:
+def save_power_curve_figure(power_curve, path, reference_height=None) -> Path:
     """The power curve alone, with the reference paper's beside it."""
-    ax = plot_power_curve(power_curve)
+    ax = plot_power_curve(power_curve, reference_height=reference_height)
     ax.figure.tight_layout()
     _save(ax.figure, path, dpi=120)
     return Path(path)
@@ -251,7 +299,7 @@ def save_study_figures(result, folder) -> list[Path]:
         ax.set_xlabel(field)
         ax.set_ylabel("AEP [MWh]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend()
     if extra:
         ax = axes[-1, 0]
         rows = table.sort_values("span_factor")
@@ -260,7 +308,7 @@ def save_study_figures(result, folder) -> list[Path]:
         ax.set_xlabel("span factor s")
         ax.set_ylabel("rated power [kW]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend()
     fig.tight_layout()
     paths = [_save(fig, folder / "study_aep.png", dpi=110)]
     fig, axes = _subplots(len(fields), 1, figsize=(7, 3.2 * len(fields)), squeeze=False)
@@ -271,11 +319,11 @@ def save_study_figures(result, folder) -> list[Path]:
                     color="k" if not r.case.values else None)
         wp, pp = paper_power_curve()
         ax.plot(wp, pp / 1e3, "--", color="0.4", label="PC2017 Fig. 8 (digitized)")
-        ax.set_xlabel(QUANTITIES["wind_speed_reference"].description + " [m/s]")
+        ax.set_xlabel(_wind_label(result.study.cases[0].configuration.system.site.reference_height))
         ax.set_ylabel("average electrical power [kW]")
-        ax.set_title(field, fontsize=9)
+        ax.set_title(field)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend()
     fig.tight_layout()
     paths.append(_save(fig, folder / "study_power_curves.png", dpi=110))
     return paths
