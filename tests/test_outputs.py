@@ -76,11 +76,13 @@ def test_a_finished_assessment_is_read_back_from_its_folder_solving_nothing(tmp_
     from awesopt.sweep import sweep
 
     curve = sweep(CONFIG, STUDY_SPEEDS, store=tmp_path / "points", solver=FamilySolver())
-    study = Assessment(CONFIG, curve, yields_of(curve, [wr.iec_class("I"), wr.iec_class("II")]))
+    measured = wr.HistogramResource("measured", (0.0, 5.0, 10.0, 15.0), (0.3, 0.5, 0.2))
+    study = Assessment(CONFIG, curve, yields_of(curve, [wr.iec_class("I"), measured]))
     write_assessment(study, tmp_path, figures=False)
     again = Assessment.load(tmp_path)                   # no solver: StoredOnly would refuse
     assert again.power_curve.to_frame().equals(curve.to_frame())
     assert [y.annual_energy for y in again.yields] == [y.annual_energy for y in study.yields]
+    assert again.yields[1].resource == measured
     assert sorted(again.power_curve.cycles) == STUDY_SPEEDS
     assert str(again.yields[0]).startswith(f"IEC class I (Rayleigh, mean 10 m/s): AEP "
                                            f"{study.yields[0].annual_energy_MWh:.2f} MWh")

@@ -1,4 +1,5 @@
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -92,3 +93,74 @@ def test_an_iec_class_mean_at_hub_height_moves_to_the_reference_height_along_the
         wr.iec_class("I", height=100.0)
     with pytest.raises(ConfigError, match="class mean height"):
         wr.iec_class("I", height=-5.0, site=site)
+
+
+# ---- measured distributions used as they are -------------------------------------------------
+
+def test_a_histogram_resource_integrates_in_closed_form():
+    from scipy import integrate
+
+    h = wr.HistogramResource("t", (0.0, 1.0, 3.0, 6.0), (1.0, 2.0, 3.0))
+    assert h.probabilities == pytest.approx((1 / 6, 2 / 6, 3 / 6))       # normalised
+    assert h.cdf([0.0, 1.0, 2.0, 6.0, 7.0]) == pytest.approx([0, 1 / 6, 1 / 3, 1, 1])
+    by_quadrature = integrate.quad(lambda w: w * h.pdf(w), 0.5, 4.0, points=[1.0, 3.0])[0]
+    assert h.partial_mean(0.5, 4.0) == pytest.approx(by_quadrature, rel=1e-10)
+    assert h.mean == pytest.approx((0.5 * 1 + 2.0 * 2 + 4.5 * 3) / 6)
+
+
+def test_a_fine_histogram_of_a_weibull_gives_the_weibulls_aep():
+    from awesopt.aep import annual_energy
+
+    weibull = wr.iec_class("I")
+    edges = np.arange(0.0, 60.0 + 1e-9, 0.05)
+    fine = wr.HistogramResource("binned", tuple(edges), tuple(np.diff(weibull.cdf(edges))))
+    w, p = np.array([3.0, 10.0, 20.0]), np.array([0.0, 10e3, 10e3])
+    assert annual_energy(w, p, fine) == pytest.approx(annual_energy(w, p, weibull), rel=1e-4)
+
+
+def test_a_time_series_used_as_measured_gives_the_mean_of_its_powers():
+    from awesopt.aep import HOURS_PER_YEAR, annual_energy
+
+    samples = np.random.default_rng(7).weibull(2.0, 20000) * 9.0
+    measured = wr.histogram_of(samples, "series")
+    w, p = np.array([3.0, 10.0, 20.0]), np.array([0.0, 10e3, 10e3])
+    direct = HOURS_PER_YEAR * 3600.0 * np.mean(np.interp(samples, w, p, left=0.0, right=0.0))
+    assert annual_energy(w, p, measured) == pytest.approx(direct, rel=2e-3)
+
+
+def test_measured_histograms_and_awesio_files_are_read_as_they_are(tmp_path):
+    import yaml
+
+    path = tmp_path / "hist.csv"
+    path.write_text("wind_m_s,hours\n2,1000\n4,3000\n6,2500\n8,1500\n")
+    h = wr.read_histogram(path)
+    assert h.edges == (1.0, 3.0, 5.0, 7.0, 9.0)
+    assert h.probabilities == pytest.approx((1 / 8, 3 / 8, 2.5 / 8, 1.5 / 8))
+    site = load_preset("ap2").system.site
+    doc = {"metadata": {"name": "site A", "schema": "wind_resource_schema.yml",
+                        "reference_height_m": site.reference_height, "n_clusters": 2},
+           "altitudes": [10.0, 100.0],
+           "wind_speed_bins": {"bin_edges_m_s": [0.0, 5.0, 10.0, 15.0]},
+           "clusters": [{"id": 1, "u_normalized": [1, 1.3], "v_normalized": [0, 0]},
+                        {"id": 2, "u_normalized": [1, 1.2], "v_normalized": [0, 0]}],
+           "probability_matrix": {"data": [[[0.1, 0.1], [0.2, 0.1], [0.0, 0.1]],
+                                           [[0.1, 0.0], [0.1, 0.1], [0.05, 0.05]]]}}
+    (tmp_path / "resource.yml").write_text(yaml.safe_dump(doc))
+    a = wr.read_awesio(tmp_path / "resource.yml", site)
+    assert a.edges == (0.0, 5.0, 10.0, 15.0)
+    assert a.probabilities == pytest.approx(np.array([0.3, 0.5, 0.2]))   # clusters, directions summed
+    doc["metadata"]["reference_height_m"] = 100.0
+    (tmp_path / "other.yml").write_text(yaml.safe_dump(doc))
+    with pytest.raises(DataError, match="its reference height is 100.0 m, the site's 10 m"):
+        wr.read_awesio(tmp_path / "other.yml", site)
+
+
+def test_the_aep_command_takes_a_histogram_and_an_awesio_file(tmp_path, capsys):
+    from awesopt.cli import main
+
+    hist = tmp_path / "hist.csv"
+    hist.write_text("wind_m_s,hours\n" + "".join(f"{w},{100 * w * (20 - w)}\n"
+                                                 for w in range(1, 20)))
+    fig8 = Path(__file__).parent / "data" / "fig8_power_curve_digitized.csv"
+    assert main(["aep", "--power-curve", str(fig8), "--wind-histogram", str(hist)]) == 0
+    assert "measured histogram (hist.csv)" in capsys.readouterr().out

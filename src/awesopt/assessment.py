@@ -17,7 +17,7 @@ from awesopt.errors import DataError, read_user_text
 from awesopt.power_curve import PowerCurve, ProgressCallback
 from awesopt.sweep import sweep
 from awesopt.units import KWH, MWH
-from awesopt.wind_resource import WindResource
+from awesopt.wind_resource import HistogramResource, WindResource
 
 
 @dataclass
@@ -54,7 +54,6 @@ class Assessment:
         """
         from awesopt.config import load
         from awesopt.sweep import NotStored, StoredOnly
-        from awesopt.wind_resource import WindResource
 
         folder = Path(folder)
         try:
@@ -64,8 +63,7 @@ class Assessment:
             rows = read_user_text(folder / "power_curve.csv", "the power curve", DataError,
                                   "power curve").splitlines()[1:]
             speeds = [float(row.split(",", 1)[0]) for row in rows]
-            resources = [WindResource(r["name"], r["weibull_shape"], r["weibull_scale_m_s"])
-                         for r in summary["wind_resources"]]
+            resources = [resource_from_record(r) for r in summary["wind_resources"]]
             first = summary["wind_resources"][0] if summary["wind_resources"] else {}
             return assess(configuration, resources, store=folder / "points", wind_speeds=speeds,
                           rated_power=first.get("rated_power_W"),
@@ -95,9 +93,7 @@ class Assessment:
             "consistency_rounds": pc.meta.get("consistency_rounds"),
             "families": pc.meta.get("families", []),
             "wind_resources": [{
-                "name": y.resource.name,
-                "weibull_shape": y.resource.shape,
-                "weibull_scale_m_s": y.resource.scale,
+                **resource_record(y.resource),
                 "mean_wind_speed_m_s": y.resource.mean,
                 "annual_energy_J": y.annual_energy,
                 "annual_energy_MWh": y.annual_energy / MWH,
@@ -108,6 +104,23 @@ class Assessment:
                 "household_energy_kWh": y.household_energy / KWH,
             } for y in self.yields],
         }
+
+
+def resource_record(resource) -> dict:
+    """A wind resource as the data of ``summary.json``: its name and distribution."""
+    if isinstance(resource, HistogramResource):
+        return {"name": resource.name, "distribution": "histogram",
+                "bin_edges_m_s": list(resource.edges), "probabilities": list(resource.probabilities)}
+    return {"name": resource.name, "distribution": "weibull", "weibull_shape": resource.shape,
+            "weibull_scale_m_s": resource.scale}
+
+
+def resource_from_record(record: dict):
+    """The wind resource of a :func:`resource_record`."""
+    if record.get("distribution") == "histogram":
+        return HistogramResource(record["name"], tuple(record["bin_edges_m_s"]),
+                                 tuple(record["probabilities"]))
+    return WindResource(record["name"], record["weibull_shape"], record["weibull_scale_m_s"])
 
 
 def _power_at(pc: PowerCurve, wind: float) -> float:

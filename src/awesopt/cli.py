@@ -175,8 +175,14 @@ def _add_resource_options(parser: argparse.ArgumentParser, default_classes) -> N
                              "height, as the reference paper; IEC 61400-1 means hub height)")
     parser.add_argument("--weibull", nargs=2, type=float, metavar=("K", "A"),
                         help="a Weibull distribution, shape K and scale A [m/s]")
-    parser.add_argument("--wind-data", metavar="FILE", help="measured wind speeds (CSV), fitted by "
-                        "maximum likelihood")
+    parser.add_argument("--wind-data", metavar="FILE", help="measured wind speeds (CSV): fitted "
+                        "by maximum likelihood, or used as measured (--wind-distribution)")
+    parser.add_argument("--wind-distribution", choices=("weibull", "measured"), default="weibull",
+                        help="--wind-data as a Weibull fit (default) or its own histogram")
+    parser.add_argument("--wind-histogram", metavar="FILE", help="a measured histogram (CSV: bin "
+                        "centre [m/s], frequency) at the reference height, used as it is")
+    parser.add_argument("--wind-resource", metavar="FILE", help="an awesIO wind-resource file "
+                        "(wind_resource_schema.yml) at the reference height")
     parser.add_argument("--measurement-height", type=float, default=None, metavar="H",
                         help="height of the measured wind speeds [m] (default: the reference height)")
     parser.add_argument("--column", metavar="NAME", help="wind-speed column of --wind-data")
@@ -191,7 +197,8 @@ def _resources(args, site, default_classes):
 
     resources = []
     classes = args.wind_class
-    if classes is None and args.mean_wind is None and args.weibull is None and args.wind_data is None:
+    measured = (args.weibull, args.wind_data, args.wind_histogram, args.wind_resource)
+    if classes is None and args.mean_wind is None and all(m is None for m in measured):
         classes = default_classes
     for name in classes or []:
         resources.append(wr.iec_class(name, args.mean_wind, args.class_mean_height, site))
@@ -201,9 +208,15 @@ def _resources(args, site, default_classes):
         resources.append(wr.weibull(*args.weibull))
     if args.wind_data is not None:
         height = args.measurement_height if args.measurement_height is not None else site.reference_height
-        resources.append(wr.from_measurements(args.wind_data, height, site, args.column))
+        resources.append(wr.from_measurements(args.wind_data, height, site, args.column,
+                                              args.wind_distribution))
+    if args.wind_histogram is not None:
+        resources.append(wr.read_histogram(args.wind_histogram))
+    if args.wind_resource is not None:
+        resources.append(wr.read_awesio(args.wind_resource, site))
     if not resources:
-        raise UsageError("no wind resource: give --wind-class, --mean-wind, --weibull or --wind-data")
+        raise UsageError("no wind resource: give --wind-class, --mean-wind, --weibull, --wind-data, "
+                         "--wind-histogram or --wind-resource")
     return resources
 
 

@@ -1,5 +1,7 @@
 """Wind resource at the reference height: Weibull and Rayleigh distributions, the IEC 61400-1
-classes, and a maximum-likelihood Weibull fit to measured wind speeds."""
+classes, a maximum-likelihood Weibull fit to measured wind speeds, and measured distributions
+used as they are (a histogram: from a time series, a CSV of bins, or an awesIO wind-resource
+file)."""
 
 from __future__ import annotations
 
@@ -184,17 +186,162 @@ def read_wind_speeds(path: str | Path, column: str | None = None) -> np.ndarray:
 
 
 def from_measurements(path: str | Path, measurement_height: float, site: Site,
-                      column: str | None = None) -> WindResource:
-    """Weibull resource at the reference height from a measured time series.
+                      column: str | None = None, distribution: str = "weibull"):
+    """The wind resource at the reference height of a measured time series.
 
     The speeds measured at ``measurement_height`` [m] are converted to the site's reference height
-    with its shear law, then fitted by maximum likelihood.
+    with its shear law, then either fitted by maximum likelihood (``distribution="weibull"``,
+    a :class:`WindResource`) or used as they are (``"measured"``: their histogram in bins of
+    :data:`SAMPLE_BIN_WIDTH`, a :class:`HistogramResource`).
     """
+    if distribution not in ("weibull", "measured"):
+        raise ConfigError(f"distribution = {distribution!r}: allowed values are weibull, measured")
     if not (measurement_height > site.roughness_length):
         raise ConfigError(f"measurement height = {measurement_height!r} m: must be above the "
                           f"roughness length {site.roughness_length} m")
     speeds = read_wind_speeds(path, column)
     reference = atmosphere.reference_wind_speed(site, measurement_height, speeds)
+    if distribution == "measured":
+        return histogram_of(reference, f"measured ({Path(path).name}, {speeds.size} samples at "
+                                       f"{measurement_height:g} m, used as measured)")
     k, a = fit_weibull(reference)
     return WindResource(f"measured ({Path(path).name}, {speeds.size} samples at "
                         f"{measurement_height:g} m): Weibull k = {k:.2f}, A = {a:.2f} m/s", k, a)
+
+
+# --------------------------------------------------------------------------------------------
+# Measured distributions, used as they are
+# --------------------------------------------------------------------------------------------
+
+#: Bin width of the histogram a measured time series is used as [m/s]: fine against the power
+#: curve's 0.5 m/s steps (the density is uniform within a bin).
+SAMPLE_BIN_WIDTH = 0.1
+
+
+@dataclass(frozen=True)
+class HistogramResource:
+    """A measured distribution of the reference-height wind speed: the probability of each
+    wind-speed bin, uniform within the bin.
+
+    Attributes
+    ----------
+    name : str
+    edges : tuple of float
+        Bin edges [m/s], increasing from >= 0.
+    probabilities : tuple of float
+        The probability of each bin [-] (normalised to sum 1).
+    """
+
+    name: str
+    edges: tuple[float, ...]
+    probabilities: tuple[float, ...]
+
+    def __post_init__(self):
+        e = np.asarray(self.edges, dtype=float)
+        p = np.asarray(self.probabilities, dtype=float)
+        if e.ndim != 1 or e.size < 2 or p.shape != (e.size - 1,):
+            raise DataError(f"{self.name}: {e.size} bin edges and {p.size} probabilities; "
+                            "expected one probability per bin (edges one more)")
+        if not (np.all(np.isfinite(e)) and e[0] >= 0 and np.all(np.diff(e) > 0)):
+            raise DataError(f"{self.name}: bin edges must be finite, >= 0 and increasing")
+        if not (np.all(np.isfinite(p)) and np.all(p >= 0) and p.sum() > 0):
+            raise DataError(f"{self.name}: probabilities must be finite, >= 0, not all zero")
+        object.__setattr__(self, "edges", tuple(float(v) for v in e))
+        object.__setattr__(self, "probabilities", tuple(float(v) for v in p / p.sum()))
+
+    @property
+    def mean(self) -> float:
+        """Mean wind speed [m/s]."""
+        e = np.asarray(self.edges)
+        return float(np.dot(self.probabilities, 0.5 * (e[1:] + e[:-1])))
+
+    def pdf(self, wind_speed):
+        """Probability density f(w) [s/m]: each bin's probability over its width."""
+        e, p = np.asarray(self.edges), np.asarray(self.probabilities)
+        w = np.asarray(wind_speed, dtype=float)
+        i = np.searchsorted(e, w, side="right") - 1
+        inside = (i >= 0) & (i < p.size)
+        return np.where(inside, p[np.clip(i, 0, p.size - 1)] / np.diff(e)[np.clip(i, 0, p.size - 1)],
+                        0.0)
+
+    def cdf(self, wind_speed):
+        """Cumulative probability F(w) [-], linear within each bin."""
+        e = np.asarray(self.edges)
+        return np.interp(wind_speed, e, np.concatenate([[0.0], np.cumsum(self.probabilities)]))
+
+    def partial_mean(self, lower, upper):
+        """integral of w f(w) dw from ``lower`` to ``upper`` [m/s] (closed form: within a bin
+        of density d, d (w^2 - e^2) / 2)."""
+        return self._first_moment(upper) - self._first_moment(lower)
+
+    def _first_moment(self, wind_speed):
+        e, p = np.asarray(self.edges), np.asarray(self.probabilities)
+        density = p / np.diff(e)
+        at_edges = np.concatenate([[0.0], np.cumsum(density * (e[1:] ** 2 - e[:-1] ** 2) / 2)])
+        w = np.clip(np.asarray(wind_speed, dtype=float), e[0], e[-1])
+        i = np.clip(np.searchsorted(e, w, side="right") - 1, 0, p.size - 1)
+        return at_edges[i] + density[i] * (w ** 2 - e[i] ** 2) / 2
+
+
+def histogram_of(samples, name: str, width: float = SAMPLE_BIN_WIDTH) -> HistogramResource:
+    """A time series of wind speeds [m/s] as its histogram of bins ``width`` wide, from 0."""
+    data = np.asarray(samples, dtype=float)
+    data = data[np.isfinite(data) & (data >= 0)]
+    if data.size < 10:
+        raise DataError(f"wind data: {data.size} wind speeds >= 0; at least 10 are needed")
+    edges = width * np.arange(0, math.floor(data.max() / width) + 2)
+    counts, _ = np.histogram(data, bins=edges)
+    return HistogramResource(name, tuple(edges), tuple(counts.astype(float)))
+
+
+def read_histogram(path: str | Path) -> HistogramResource:
+    """A measured histogram from a CSV file of two columns: the bin centres [m/s] (a header
+    naming the unit, ``wind_m_s``) and each bin's frequency (hours, counts or fractions: it is
+    normalised). The bins' edges lie halfway between the centres."""
+    path = Path(path)
+    text = read_user_text(path, "the wind histogram", DataError, "wind data")
+    rows = [r for r in csv.reader(text.splitlines()) if r and not r[0].lstrip().startswith("#")]
+    try:
+        values = np.array([[float(r[0]), float(r[1])] for r in rows[1:]])
+    except (ValueError, IndexError):
+        raise DataError(f"{path}: expected a header and rows of two numbers: bin centre [m/s], "
+                        "frequency") from None
+    if values.shape[0] < 2:
+        raise DataError(f"{path}: {values.shape[0]} bins; a histogram needs at least two")
+    centres, frequency = values[:, 0], values[:, 1]
+    if np.any(np.diff(centres) <= 0):
+        raise DataError(f"{path}: the bin centres must increase")
+    middle = 0.5 * (centres[1:] + centres[:-1])
+    edges = np.concatenate([[max(0.0, centres[0] - (middle[0] - centres[0]))], middle,
+                            [centres[-1] + (centres[-1] - middle[-1])]])
+    return HistogramResource(f"measured histogram ({path.name})", tuple(edges), tuple(frequency))
+
+
+def read_awesio(path: str | Path, site: Site) -> HistogramResource:
+    """The wind-speed distribution of an awesIO wind-resource file (``wind_resource_schema.yml``):
+    its probability matrix summed over clusters and directions, on its wind-speed bins.
+
+    awesIO's clusters carry wind profiles of their own; awesopt's model has one, the site's
+    (:mod:`awesopt.atmosphere`), so the file's bins must stand for the site's reference height.
+    """
+    import yaml
+
+    path = Path(path)
+    text = read_user_text(path, "the awesIO wind resource", DataError, "wind data")
+    try:
+        doc = yaml.safe_load(text)
+        meta = doc["metadata"]
+        if meta.get("schema") != "wind_resource_schema.yml":
+            raise ValueError(f"its schema is {meta.get('schema')!r}, not wind_resource_schema.yml")
+        if abs(float(meta["reference_height_m"]) - site.reference_height) > 1e-9:
+            raise ValueError(f"its reference height is {meta['reference_height_m']} m, the "
+                             f"site's {site.reference_height:g} m")
+        edges = np.asarray(doc["wind_speed_bins"]["bin_edges_m_s"], dtype=float)
+        matrix = np.asarray(doc["probability_matrix"]["data"], dtype=float)
+        if matrix.ndim != 3 or matrix.shape[1] != edges.size - 1:
+            raise ValueError(f"a probability matrix of shape {matrix.shape}, expected (clusters, "
+                             f"{edges.size - 1} wind-speed bins, directions)")
+        return HistogramResource(f"awesIO {meta['name']} ({path.name})", tuple(edges),
+                                 tuple(matrix.sum(axis=(0, 2))))
+    except (yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
+        raise DataError(f"{path}: not an awesIO wind resource ({exc})") from None
