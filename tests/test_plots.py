@@ -46,11 +46,12 @@ def test_the_power_curve_marks_cut_in_rated_and_cut_out_and_names_the_reference_
     curve = stub_study().power_curve
     ax = plot_power_curve(curve, paper=False, reference_height=10.0)
     assert ax.get_xlabel() == "wind speed at the reference height (10 m) [m/s]"
+    # the stand-in's curve is rated where it ends: one mark there names both
+    assert curve.rated_wind_speed == curve.cut_out == 12.0
     marks = {t.get_text() for t in ax.texts}
-    assert marks == {f"cut-in {curve.cut_in:.1f}", f"rated {curve.rated_wind_speed:.1f}",
-                     f"cut-out {curve.cut_out:.1f}"}
+    assert marks == {f"cut-in {curve.cut_in:.1f}", "rated, cut-out 12.0"}
     vertical = sorted(line.get_xdata()[0] for line in ax.lines if line.get_linestyle() == ":")
-    assert vertical == sorted([curve.cut_in, curve.rated_wind_speed, curve.cut_out])
+    assert vertical == [curve.cut_in, 12.0]
 
 
 def test_the_time_series_show_the_envelope_and_the_reel_out(solver, cycle10):

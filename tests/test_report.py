@@ -51,3 +51,24 @@ def test_the_report_shows_the_cycles_in_3d_offline_with_their_figures_and_the_co
     assert re.search(r"written\s+20\d\d-\d\d-\d\d \d\d:\d\d UTC", text)
     assert "<h2>Configuration</h2>" in text
     assert f"name = &quot;{study.configuration.name}&quot;" in text       # config.toml, escaped
+
+
+def test_the_report_renders_its_3d_views_in_a_real_browser_where_one_is_available(tmp_path):
+    import shutil
+    import subprocess
+
+    import pytest
+
+    from awesopt.outputs import write_assessment
+
+    browser = next((b for b in ("chromium", "chromium-browser", "google-chrome")
+                    if shutil.which(b)), None)
+    if browser is None:
+        pytest.skip("no headless browser on this machine (Debian: apt-get install chromium)")
+    write_assessment(stub_study(), tmp_path)
+    dom = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--dump-dom",
+                          "--virtual-time-budget=8000", (tmp_path / "report.html").as_uri()],
+                         capture_output=True, text=True, timeout=180).stdout
+    # plotly ran (offline: the page fetched nothing) and drew each 3-D view with WebGL
+    assert dom.count('class="plot-container plotly"') == 3
+    assert dom.count('class="gl-container"') == 3

@@ -188,12 +188,16 @@ def plot_power_curve(power_curve, ax=None, paper=True, reference_height=None):
         wp, pp = paper_power_curve()
         ax.plot(wp, pp / 1e3, "--", color="0.4", label="PC2017 Fig. 8 (digitized)")
     ax.axhline(0, color="k", lw=0.6)
+    marks: dict[float, list[str]] = {}                   # one mark a speed, every name on it
     for name, speed in (("cut-in", power_curve.cut_in), ("rated", power_curve.rated_wind_speed),
                         ("cut-out", power_curve.cut_out)):
         if np.isfinite(speed):
-            ax.axvline(speed, color="0.5", ls=":", lw=1)
-            ax.annotate(f"{name} {speed:.1f}", (speed, 1.0), xycoords=("data", "axes fraction"),
-                        rotation=90, va="top", ha="right", fontsize=9, color="0.3")
+            marks.setdefault(float(speed), []).append(name)
+    for speed, names in marks.items():
+        ax.axvline(speed, color="0.5", ls=":", lw=1)
+        ax.annotate(f"{', '.join(names)} {speed:.1f}", (speed, 1.0),
+                    xycoords=("data", "axes fraction"), rotation=90, va="top", ha="right",
+                    fontsize=9, color="0.3")
     ax.set_xlabel(_wind_label(reference_height))
     ax.set_ylabel("average electrical power [kW]")
     ax.grid(alpha=0.3)
