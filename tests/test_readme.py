@@ -52,3 +52,12 @@ def test_assess_command_on_a_short_range(tmp_path, capsys):
     assert [f["family"] for f in summary["families"]] == ["lemniscate at 10 m/s", "stroke at 10 m/s"]
     assert "w 10.00 m/s" in printed.err  # progress with the current wind speed
     assert "sweep: search " in printed.out and "family lemniscate at 10 m/s" in printed.out
+
+
+def test_the_readme_states_the_run_time_the_last_benchmark_measured():
+    record = json.loads((ROOT / "benchmarks" / "records" / "power_curve.json").read_text())
+    text = README.read_text()
+    quick_start = text[text.index("## Quick start"):text.index("## Python API")]
+    assert f"about {round(record['seconds'] / 60)} minutes" in quick_start
+    assert f"{record['seconds']:.0f} s in\n`benchmarks/power_curve.py`" in quick_start
+    assert record["preset"] == "ap2" and record["workers"] == 2 and record["cores"] == 2
