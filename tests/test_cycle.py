@@ -1,6 +1,7 @@
 """The power-optimal cycle of the AP2 (issue: periodic OCP of eqs. 23-24)."""
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -197,3 +198,22 @@ def test_flight_angles_by_hand():
     assert np.degrees(angles["elevation"]) == pytest.approx(45.0)
     assert np.degrees(angles["azimuth"]) == pytest.approx(45.0)
     assert np.degrees([angles["roll"], angles["pitch"], angles["yaw"]]) == pytest.approx([30, 10, 20])
+
+
+def test_the_cycle_command_reaches_the_power_curves_optimum_at_10_m_s(tmp_path, capsys):
+    # issue 20: the single-cycle command gave the lemniscate family (8.86 kW) while the curve
+    # holds 10.29 kW; the search's five cold starts reach the stroke family (10.21 kW measured,
+    # 2026-12-16), within 1 % of the recorded ap2 curve (benchmarks/records/, 40 x 4)
+    import csv
+    from pathlib import Path
+
+    record = Path(__file__).parent.parent / "benchmarks" / "records" / "power_curve_ap2.csv"
+    with open(record, newline="") as fh:
+        curve = {float(r["wind_speed_reference_m_s"]): float(r["average_power_electrical_W"])
+                 for r in csv.DictReader(fh) if r["status"] == "verified"}
+    assert main(["cycle", "--wind", "10", "--out", str(tmp_path), "--no-plots"]) == 0
+    doc = json.loads((tmp_path / "cycle.json").read_text())
+    assert doc["status"] == "verified" and doc["guess"] == "stroke"
+    assert doc["average_power_electrical_W"] == pytest.approx(curve[10.0], rel=0.01)
+    assert set(doc["others"]) == {"lemniscate", "circle", "wide", "side"}
+    assert "another optimum at this speed" in capsys.readouterr().out

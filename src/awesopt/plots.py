@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import io
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -120,14 +121,14 @@ def plot_timeseries(result, axes=None, envelope=None):
     reel-out shaded, and (with ``envelope``, an :class:`awesopt.config.Envelope`) the bounds
     dashed."""
     if axes is None:
-        fig, axes = _subplots(4, 2, figsize=(10, 9), sharex=True)
+        fig, axes = _subplots(4, 2, figsize=(10, 10), sharex=True)
         axes = axes.ravel()
     t = np.asarray(result.time)
     out = np.asarray(result.states["reel_speed"]) > 0
     for ax, name in zip(axes, TIMESERIES):
         values = result.outputs.get(name, result.states.get(name))
         ax.plot(t, _display(name, values), lw=1.2)
-        ax.set_ylabel(_label(name))
+        ax.set_ylabel(textwrap.fill(_label(name), 26))    # two lines, not over the next panel
         ax.grid(alpha=0.3)
         for start, stop in _runs(t, out):
             ax.axvspan(start, stop, color="tab:blue", alpha=0.08, lw=0)
