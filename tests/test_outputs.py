@@ -98,3 +98,13 @@ def test_the_curve_and_a_cycle_as_dataframes_with_units(tmp_path):
     assert cycle.index.name == "time_s"
     assert {"tension_N", "reel_speed_m_s", "elevation_rad", "azimuth_rad", "roll_rad",
             "pitch_rad", "yaw_rad"} <= set(cycle.columns)
+
+
+def test_a_study_case_draws_only_the_cycles_its_report_shows(tmp_path):
+    from awesopt.report import shown_speeds
+
+    study = stub_study()
+    write_assessment(study, tmp_path, every_cycle_figure=False)
+    drawn = sorted(float(p.parent.name[2:]) for p in (tmp_path / "cycles").glob("*/path.png"))
+    assert drawn == shown_speeds(study.power_curve) == [6.0, 10.0, 12.0]
+    assert len(list((tmp_path / "cycles").glob("*/trajectory.csv"))) == len(STUDY_SPEEDS)

@@ -90,17 +90,18 @@ def remove_stale(folder: str | Path, written: list[Path]) -> list[Path]:
 
 
 def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
-                 envelope=None) -> list[Path]:
+                 envelope=None, figure_speeds=None) -> list[Path]:
     """The cycle behind each point of ``curve`` in ``out/cycles/w_XX.XX/`` (``cycle.json``,
     ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``, the
-    ``envelope``'s bounds on it); the folders of an earlier run's points that this curve does
-    not have are removed. Returns the files."""
+    ``envelope``'s bounds on it; ``figure_speeds``: figures at these speeds only [m/s], about
+    3 s a cycle saved); the folders of an earlier run's points that this curve does not have are
+    removed. Returns the files."""
     out = Path(out)
     written = []
     for wind, cycle in sorted(curve.cycles.items()):
         folder = out / cycle_folder(wind)
         written += save_cycle(cycle, folder)
-        if figures:
+        if figures and (figure_speeds is None or wind in figure_speeds):
             written += plots.save_cycle_figures(cycle, folder, envelope)
     kept = {out / cycle_folder(w) for w in curve.cycles}
     for stale in sorted((out / "cycles").glob("w_*")) if (out / "cycles").is_dir() else []:
@@ -109,7 +110,8 @@ def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
     return written
 
 
-def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -> list[Path]:
+def write_assessment(study: Assessment, out: str | Path, figures: bool = True,
+                     every_cycle_figure: bool = True) -> list[Path]:
     """Write every output of ``study`` into the folder ``out`` (created if needed).
 
     Parameters
@@ -120,6 +122,9 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -
         Output folder.
     figures : bool
         Write the figure and the report too.
+    every_cycle_figure : bool
+        The figures of every point's cycle; otherwise those of the cycles the report shows
+        only (:func:`awesopt.report.shown_speeds`: a study's cases).
 
     Returns
     -------
@@ -134,7 +139,8 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True) -
                write_awesio(study, out / "power_curve.awesio.yml"),
                write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n"),
                *write_provenance(out, study.configuration)]
-    cycles = write_cycles(curve, out, figures, study.configuration.system.envelope)
+    cycles = write_cycles(curve, out, figures, study.configuration.system.envelope,
+                          None if every_cycle_figure else report.shown_speeds(curve))
     if figures:
         written.append(plots.save_assessment_figure(study, out / "assessment.png"))
         written.append(report.write_report(study, out / "report.html", out / "assessment.png",

@@ -535,7 +535,7 @@ def _save_case(result: CaseResult, folder: Path) -> None:
     """A case's outputs, then its record (written last: a crash leaves the case unfinished)."""
     from awesopt.outputs import write_assessment
 
-    write_assessment(result.assessment, folder)
+    write_assessment(result.assessment, folder, every_cycle_figure=False)   # 3 s a cycle
     write_atomically(folder / CASE_RECORD, json.dumps({
         "name": result.case.name, "values": result.case.values, "digest": result.case.digest,
         "seconds": result.seconds}, indent=2) + "\n")
