@@ -119,7 +119,7 @@ def test_cli_end_to_end(tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 0, out
     assert "average electrical power" in out and "verified" in out
-    assert "start, family                     stroke guess: 10.15 kW, loop" in out
+    assert "start, family                     stroke guess: 10.15 kW, 1 loop" in out
     for name in ("cycle.json", "trajectory.csv", "path.png", "timeseries.png"):
         assert (tmp_path / name).stat().st_size > 0
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
