@@ -46,10 +46,10 @@ def interrupt_and_resume(folder: Path, kills: int, seed: int, speeds, intervals:
                          signals=("KILL", "INT", "TERM"), workers=(1, 2)) -> dict:
     """Stop sweeps at random moments until ``kills`` stops have landed, resuming each until it
     finishes (then starting over in an empty folder); compare every final curve with an
-    uninterrupted run. Stop k sends ``signals[k % len(signals)]`` to the command's whole process
-    group (its worker processes too), and the run it stops has
-    ``workers[(k // len(signals)) % len(workers)]`` processes: each signal with 1 worker, then
-    each with 2, and so on.
+    uninterrupted run (with the last of ``workers``: the curve is the same for any number).
+    Stop k sends ``signals[k % len(signals)]`` to the command's whole process group (its worker
+    processes too), and the run it stops has ``workers[k % len(workers)]`` processes: with three
+    signals and two worker counts, 6 stops try every pair.
 
     Returns
     -------
@@ -78,7 +78,7 @@ def interrupt_and_resume(folder: Path, kills: int, seed: int, speeds, intervals:
         return err
 
     t0 = time.perf_counter()
-    finish(launch(folder / "reference", workers[0]))
+    finish(launch(folder / "reference", workers[-1]))
     full = time.perf_counter() - t0
     expected = curve_rows(folder / "reference")
     rng = random.Random(seed)
@@ -89,7 +89,7 @@ def interrupt_and_resume(folder: Path, kills: int, seed: int, speeds, intervals:
         stats["sequences"] += 1
         while True:
             before = saved_points(out / "points")
-            n = workers[(stats["kills"] // len(signals)) % len(workers)]
+            n = workers[stats["kills"] % len(workers)]
             process = launch(out, n)
             stats["runs"] += 1
             time.sleep(rng.uniform(0.3, full))

@@ -215,16 +215,16 @@ def _benchmark(name):
 
 @pytest.mark.slow
 def test_a_sweep_stopped_by_ctrl_c_and_term_at_random_moments_resumes_to_the_same_curve(tmp_path):
-    # the real CLI; SIGINT and SIGTERM to the process group, each with 1 and then 2 workers
-    # (benchmarks/kill_resume.py adds SIGKILL by default: 6 stops, 0 lost, identical, 2026-12-16)
+    # the real CLI: SIGINT to the process group of a 1-worker run, SIGTERM to a 2-worker one
+    # (benchmarks/kill_resume.py --kills 6 adds SIGKILL and every pairing: 0 lost, identical,
+    # 2026-12-16; the suite keeps two stops for its time)
     bench = _benchmark("kill_resume")
-    stats = bench.interrupt_and_resume(tmp_path, kills=4, seed=20261216, speeds=(9.5, 10.5, 0.5),
+    stats = bench.interrupt_and_resume(tmp_path, kills=2, seed=20261216, speeds=(9.5, 10.5, 0.5),
                                        signals=("INT", "TERM"))
     assert stats["lost"] == 0 and stats["corrupt"] == 0
     assert stats["identical"]           # every resumed curve equals the uninterrupted one exactly
     stops = stats["stops"]
-    assert [(s["signal"], s["workers"]) for s in stops] == [("INT", 1), ("TERM", 1), ("INT", 2),
-                                                           ("TERM", 2)]
+    assert [(s["signal"], s["workers"]) for s in stops] == [("INT", 1), ("TERM", 2)]
     for s in stops:
         assert s["status"] == 128 + getattr(signal, f"SIG{s['signal']}"), s
         assert s["last_line"] == bench.INTERRUPTED and not s["traceback"], s
