@@ -101,6 +101,29 @@ def _cycles_section(curve, folder: Path | None) -> str:
     return "".join(parts)
 
 
+def _assumptions(cfg, s: dict, household: float) -> str:
+    """The report's list of what the numbers assume: model, profile, ground station, envelope,
+    AEP ("s": the assessment's summary)."""
+    env, site, gs = cfg.system.envelope, cfg.system.site, cfg.system.ground_station
+    return f"""<h2>Assumptions</h2><ul>
+<li>Power curve: average electrical power of the power-optimal periodic pumping cycle at each wind
+speed (6-DOF tethered-aircraft DAE, Radau collocation with {s['numerics'].get('intervals')} intervals
+of degree {s['numerics'].get('degree')}, IPOPT). Only cycles that passed verification (constraint
+residuals, tether and attitude drift, re-simulation with an independent integrator) are used.</li>
+<li>Wind profile: {site.wind_profile} law, reference height {site.reference_height:g} m, roughness
+{site.roughness_length:g} m; air density {site.air_density:g} kg/m&sup3; ({site.density_model}).</li>
+<li>Ground station: {gs.efficiency_model} efficiency {gs.efficiency:g} (generating; P<sub>m</sub>/&eta;
+when motoring).</li>
+<li>Envelope: airspeed {env.airspeed_min:g} to {env.airspeed_max:g} m/s, tension up to
+{env.tension_max:g} N, reel speed {env.reel_speed_min:g} to {env.reel_speed_max:g} m/s, tether
+{env.tether_length_min:g} to {env.tether_length_max:g} m, altitude from {env.altitude_min:g} m,
+period {env.period_min:g} to {env.period_max:g} s.</li>
+<li>AEP = 8760 h &times; &int; P(w) f(w) dw, exact for the piecewise-linear curve through the verified
+points; negative power counts; zero below the first point and beyond the last (cut-out). Capacity
+factor c<sub>f</sub> = AEP / (8760 h P<sub>max</sub>); households at
+{household / KWH:g} kWh per year.</li></ul>"""
+
+
 def write_report(study: Assessment, path: str | Path, figure: str | Path,
                  problem: str | None = None, cycles: str | Path | None = None) -> Path:
     """Write ``report.html`` with the figures embedded (a single file to send to anybody, that
@@ -112,7 +135,6 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
 
     cfg, pc = study.configuration, study.power_curve
     s = study.summary()
-    env, site, gs = cfg.system.envelope, cfg.system.site, cfg.system.ground_station
     image = base64.b64encode(Path(figure).read_bytes()).decode()
     rows = "".join(
         f"<tr><td>{html.escape(y.resource.name)}</td><td>{_fmt(y.annual_energy / MWH, 1)}</td>"
@@ -153,23 +175,7 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
 <th>capacity factor [%]</th><th>P_max [kW]</th><th>households</th></tr>{rows}</table>
 <img alt="power curve, wind densities and energy per bin" style="max-width:100%"
  src="data:image/png;base64,{image}">
-<h2>Assumptions</h2><ul>
-<li>Power curve: average electrical power of the power-optimal periodic pumping cycle at each wind
-speed (6-DOF tethered-aircraft DAE, Radau collocation with {s['numerics'].get('intervals')} intervals
-of degree {s['numerics'].get('degree')}, IPOPT). Only cycles that passed verification (constraint
-residuals, tether and attitude drift, re-simulation with an independent integrator) are used.</li>
-<li>Wind profile: {site.wind_profile} law, reference height {site.reference_height:g} m, roughness
-{site.roughness_length:g} m; air density {site.air_density:g} kg/m&sup3; ({site.density_model}).</li>
-<li>Ground station: {gs.efficiency_model} efficiency {gs.efficiency:g} (generating; P<sub>m</sub>/&eta;
-when motoring).</li>
-<li>Envelope: airspeed {env.airspeed_min:g} to {env.airspeed_max:g} m/s, tension up to
-{env.tension_max:g} N, reel speed {env.reel_speed_min:g} to {env.reel_speed_max:g} m/s, tether
-{env.tether_length_min:g} to {env.tether_length_max:g} m, altitude from {env.altitude_min:g} m,
-period {env.period_min:g} to {env.period_max:g} s.</li>
-<li>AEP = 8760 h &times; &int; P(w) f(w) dw, exact for the piecewise-linear curve through the verified
-points; negative power counts; zero below the first point and beyond the last (cut-out). Capacity
-factor c<sub>f</sub> = AEP / (8760 h P<sub>max</sub>); households at
-{household / KWH:g} kWh per year.</li></ul>
+{_assumptions(cfg, s, household)}
 <h2>Families of optima</h2>
 <p>The problem is non-convex. The sweep's search started cold at anchor wind speeds from several
 guesses; each optimum found is below with its features (reel-out strokes per period; winding 0
