@@ -44,8 +44,8 @@ def curve_rows(out: Path) -> list[list[str]]:
 
 def interrupt_and_resume(folder: Path, kills: int, seed: int, speeds, intervals: int = 30,
                          signals=("KILL", "INT", "TERM"), workers=(1, 2)) -> dict:
-    """Stop sweeps at random moments until ``kills`` stops have landed, resuming each until it
-    finishes (then starting over in an empty folder); compare every final curve with an
+    """Stop sweeps at random moments until exactly ``kills`` stops have landed, resuming each
+    until it finishes (then starting over in an empty folder); compare every final curve with an
     uninterrupted run (with the last of ``workers``: the curve is the same for any number).
     Stop k sends ``signals[k % len(signals)]`` to the command's whole process group (its worker
     processes too), and the run it stops has ``workers[k % len(workers)]`` processes: with three
@@ -92,6 +92,8 @@ def interrupt_and_resume(folder: Path, kills: int, seed: int, speeds, intervals:
             n = workers[stats["kills"] % len(workers)]
             process = launch(out, n)
             stats["runs"] += 1
+            if stats["kills"] >= kills:                # enough stops: this run finishes
+                break
             time.sleep(rng.uniform(0.3, full))
             if process.poll() is not None:
                 break
