@@ -23,7 +23,7 @@ from pathlib import Path
 from awesopt import load_preset, wind_resource
 from awesopt.aep import energy_yield
 from awesopt.config import replace
-from awesopt.power_curve import text_progress
+from awesopt.progress import TextProgress
 from awesopt.runtime import limit_blas_threads
 from awesopt.sweep import sweep
 from awesopt.outputs import manifest
@@ -39,7 +39,7 @@ BASELINE_AEP_1A = 66.07
 def one_run(config, out, workers, quiet):
     t = time.perf_counter()
     curve = sweep(config, store=out, workers=workers,
-                  progress=None if quiet else text_progress(sys.stdout))
+                  progress=None if quiet else TextProgress(sys.stdout))
     total = time.perf_counter() - t
     w, p = curve.verified_curve()
     aep = energy_yield(w, p, wind_resource.iec_class("I")).annual_energy / MWH
@@ -70,8 +70,9 @@ def main():
               f"ratio to the v0.2.0 sweep's {BASELINE_S:.0f} s: {BASELINE_S / total:.2f}x; "
               f"{curve.status_counts}; consistency rounds {curve.meta['consistency_rounds']}")
         print(f"  AEP class 1A {aep:.2f} MWh (v0.2.0: {BASELINE_AEP_1A}); cut-in "
-              f"{curve.cut_in:.2f} m/s, rated {curve.rated_power / 1e3:.2f} kW at "
-              f"{curve.rated_wind_speed:.1f} m/s, cut-out {curve.cut_out:.1f} m/s", flush=True)
+              f"{curve.cut_in:.2f} m/s, maximum {curve.rated_power / 1e3:.2f} kW at "
+              f"{curve.peak_wind_speed:.1f} m/s (99 % from {curve.rated_wind_speed:.1f} m/s), "
+              f"cut-out {curve.cut_out:.1f} m/s", flush=True)
     if args.record:
         record(config, args, curves[-1], total, aep)
     if len(curves) > 1:
