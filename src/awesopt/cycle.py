@@ -428,7 +428,9 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     tether range; up to 15 % apart in power on the AP2). Without a ``warm_start`` or a ``guess``
     this runs a cold start from each guess of the sweep's family search
     (:data:`awesopt.guess.GUESSES`) and returns the best verified optimum, with the others in
-    ``result.others``: the best family the sweep knows how to reach at that speed.
+    ``result.others``. A sweep, which carries families across the wind speeds, can reach better
+    ones: on the AP2 this search is within 1 % of the curve at 7, 10, 16 and 20 m/s, but 2.2 %
+    below it at 4 m/s (measured 2026-12-16), where the curve's family comes down from 7 m/s.
 
     Parameters
     ----------
