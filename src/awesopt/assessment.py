@@ -67,7 +67,7 @@ class Assessment:
             first = summary["wind_resources"][0] if summary["wind_resources"] else {}
             return assess(configuration, resources, store=folder / "points", wind_speeds=speeds,
                           rated_power=first.get("rated_power_W"),
-                          household_energy=first.get("household_energy_kWh", 3500.0) * KWH,
+                          household_energy=first.get("household_energy_kWh", HOUSEHOLD_ENERGY / KWH) * KWH,
                           executor=StoredOnly())
         except (KeyError, TypeError, ValueError) as exc:
             raise DataError(f"{folder}: not a finished assessment ({exc})") from None
