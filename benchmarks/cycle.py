@@ -12,7 +12,7 @@ import time
 
 from awesopt import load_preset
 from awesopt.config import replace
-from awesopt.cycle import CycleSolver
+from awesopt.cycle.solver import CycleSolver
 from awesopt.runtime import limit_blas_threads
 
 ANCHOR_TOTAL_S = 130.0

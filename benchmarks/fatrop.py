@@ -4,7 +4,7 @@ interior-point plugin) against IPOPT with MUMPS, on the same problem and the sam
 Fatrop needs a stage-wise NLP: variables ordered x_0, u_0, x_1, u_1, ..., x_N; the constraints of
 stage k are the gap rows x_{k+1} - f_k(x_k, u_k) = 0 first, then the stage's own constraints,
 which may depend on (x_k, u_k) only. The periodic problem is not stage-wise as transcribed in
-:mod:`awesopt.ocp` (periodicity ties x_N to x_0; the free period T enters every interval), so it
+:mod:`awesopt.ocp.transcription` (periodicity ties x_N to x_0; the free period T enters every interval), so it
 is lifted here:
 
 - stage k's state is [x(t_k) (24), copy of x(0) (24), T (1)] (stage 0: [x(0), T]); the copies and
@@ -16,7 +16,7 @@ is lifted here:
 - stage N's constraints: periodicity (eq. 24) against the carried copy of x(0).
 
 The power step only (relaxation 0, power weight 1): the warm steps of the sweep. Same scaling,
-objective and bounds as :class:`awesopt.ocp.PeriodicOCP`; the start is IPOPT's cold optimum at
+objective and bounds as :class:`awesopt.ocp.transcription.PeriodicOCP`; the start is IPOPT's cold optimum at
 10 m/s (mapped onto the stage layout; its constraint violation there is printed).
 
 Measured on 2026-12-15 (2 cores, CasADi 3.8.2, 40 x 4): Fatrop converges, from the 10 m/s optimum
@@ -36,9 +36,9 @@ import numpy as np
 
 from awesopt import load_preset
 from awesopt.config import replace
-from awesopt.cycle import CycleSolver
-from awesopt.dynamics import rotation_matrix
-from awesopt.ocp import PATH_OUTPUTS, PERIODIC_STATES
+from awesopt.cycle.solver import CycleSolver
+from awesopt.model.dynamics import rotation_matrix
+from awesopt.ocp.transcription import PATH_OUTPUTS, PERIODIC_STATES
 from awesopt.runtime import limit_blas_threads
 
 
@@ -140,7 +140,7 @@ class StageProblem:
         self.constraints = ca.Function("g", [self.nlp["x"], wind], [self.nlp["g"]])
 
     def lift(self, w: np.ndarray) -> np.ndarray:
-        """The stage-wise vector of an NLP vector of :class:`awesopt.ocp.PeriodicOCP`."""
+        """The stage-wise vector of an NLP vector of :class:`awesopt.ocp.transcription.PeriodicOCP`."""
         ocp, L = self.ocp, self.ocp.layout
         N, d = ocp.numerics.intervals, ocp.numerics.degree
         X0 = w[L.X0]

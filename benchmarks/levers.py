@@ -30,8 +30,8 @@ import numpy as np
 
 from awesopt import load_preset
 from awesopt.config import replace
-from awesopt.cycle import CycleSolver
-from awesopt.ocp import Parameters
+from awesopt.cycle.solver import CycleSolver
+from awesopt.ocp.transcription import Parameters
 from awesopt.runtime import limit_blas_threads
 
 #: name -> (numerics changes, IPOPT options, primal-dual warm start)
@@ -156,7 +156,7 @@ def reverse_steps(args):
     """The consistency pass skips the warm start back along a regular continuation step (the
     neighbour was warm-started from this very point and stayed in its family). Measured here:
     a chain up and down from a cold start, each step then taken backwards."""
-    from awesopt.families import features
+    from awesopt.cycle.families import features
 
     config = replace(load_preset("ap2"), numerics={"intervals": args.intervals,
                                                    "degree": args.degree})

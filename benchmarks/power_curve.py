@@ -20,14 +20,16 @@ import tempfile
 import time
 from pathlib import Path
 
-from awesopt import load_preset, wind_resource
-from awesopt.aep import energy_yield
+from awesopt import load_preset
+
+from awesopt.energy import wind_resource
+from awesopt.energy.aep import energy_yield
 from awesopt.config import replace
-from awesopt.progress import TextProgress
+from awesopt.outputs.progress import TextProgress
 from awesopt.runtime import limit_blas_threads
-from awesopt.sweep import sweep
-from awesopt.outputs import manifest
-from awesopt.units import MWH
+from awesopt.curve.sweep import sweep
+from awesopt.outputs.write import manifest
+from awesopt.model.units import MWH
 
 RECORDS = Path(__file__).parent / "records"
 

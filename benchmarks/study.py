@@ -18,7 +18,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from awesopt import study as study_module
+from awesopt.study import run as study_module
+
+from awesopt.outputs.write import run_study
 from awesopt.runtime import limit_blas_threads
 
 STUDY = """name = "benchmark"
@@ -43,7 +45,7 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for workers in (1, 2):
             t = time.perf_counter()
-            result = study_module.run(spec, Path(tmp) / f"w{workers}", workers=workers,
+            result = run_study(spec, Path(tmp) / f"w{workers}", workers=workers,
                                       stream=io.StringIO())
             seconds[workers] = time.perf_counter() - t
             cases[workers] = list(result.table["run_time_s"])

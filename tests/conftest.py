@@ -14,7 +14,7 @@ def solver():
     """The AP2 on 30 intervals of degree 4 (a coarser grid than the default, for speed)."""
     from awesopt import load_preset
     from awesopt.config import replace
-    from awesopt.cycle import CycleSolver
+    from awesopt.cycle.solver import CycleSolver
 
     return CycleSolver(replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4}))
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from awesopt import load_preset
-from awesopt.checks import Check, Checks
+from awesopt.cycle.verification import Check, Checks
 from awesopt.config import Numerics, replace
-from awesopt.cycle import SUMMARY, CycleResult, StepReport
-from awesopt.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
+from awesopt.cycle.solver import SUMMARY, CycleResult, StepReport
+from awesopt.model.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
 
 CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
 
@@ -101,9 +101,9 @@ STUDY_SPEEDS = [6.0, 8.0, 10.0, 12.0]
 def stub_study(fails=lambda w: False, speeds=STUDY_SPEEDS):
     """An assessment of the stand-in's power curve (1 kW per m/s) for IEC classes I and II;
     with no yield and its reason where fewer than two points verify."""
-    from awesopt import wind_resource as wr
-    from awesopt.assessment import Assessment, _too_few_points, yields_of
-    from awesopt.sweep import sweep
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.assessment import Assessment, _too_few_points, yields_of
+    from awesopt.curve.sweep import sweep
 
     curve = sweep(CONFIG, speeds, anchors=[10], solver=FamilySolver(fails=fails))
     problem = _too_few_points(curve)

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from awesopt import aep
-from awesopt import wind_resource as wr
-from awesopt.units import KWH, MWH
+from awesopt.energy import aep
+from awesopt.energy import wind_resource as wr
+from awesopt.model.units import KWH, MWH
 
 DATA = Path(__file__).parent / "data" / "fig8_power_curve_digitized.csv"
 

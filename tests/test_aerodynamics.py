@@ -2,9 +2,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from awesopt import aerodynamics as aero
+from awesopt.model import aerodynamics as aero
 from awesopt import load_preset
-from awesopt.dynamics import numpy_on_casadi
+from awesopt.model.dynamics import numpy_on_casadi
 
 AP2 = load_preset("ap2").system
 MALZ = load_preset("ap2-malz2019").system

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from awesopt import wind_resource as wr
-from awesopt.aep import energy_yield
-from awesopt.assessment import yields_of
+from awesopt.energy import wind_resource as wr
+from awesopt.energy.aep import energy_yield
+from awesopt.energy.assessment import yields_of
 
 from stubs import STUDY_SPEEDS, stub_study
 

@@ -2,8 +2,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from awesopt import atmosphere, load_preset
-from awesopt.dynamics import numpy_on_casadi
+from awesopt import load_preset
+
+from awesopt.model import atmosphere
+from awesopt.model.dynamics import numpy_on_casadi
 
 
 def test_log_law_at_200m_hand_value():

@@ -6,8 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from awesopt import checks, load_preset
-from awesopt.checks import (
+from awesopt import load_preset
+
+from awesopt.cycle import verification as checks
+from awesopt.cycle.verification import (
     MAX_INTERVAL_DEVIATION,
     MAX_INTERVAL_VELOCITY_DEVIATION,
     Check,
@@ -20,8 +22,8 @@ from awesopt.checks import (
     rotation_angle,
 )
 from awesopt.config import replace
-from awesopt.dynamics import TetheredAircraft
-from awesopt.variables import STATES
+from awesopt.model.dynamics import TetheredAircraft
+from awesopt.model.variables import STATES
 
 AP2 = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
 slow = pytest.mark.slow

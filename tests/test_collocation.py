@@ -2,7 +2,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from awesopt.collocation import RadauCollocation
+from awesopt.ocp.collocation import RadauCollocation
 
 
 def solve_lq(degree, intervals):

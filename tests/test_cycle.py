@@ -6,12 +6,16 @@ import json
 import numpy as np
 import pytest
 
-from awesopt import aerodynamics, atmosphere, load_preset
+from awesopt import load_preset
+
+from awesopt.model import aerodynamics
+
+from awesopt.model import atmosphere
 from awesopt.cli import main
-from awesopt.collocation import RadauCollocation
+from awesopt.ocp.collocation import RadauCollocation
 from awesopt.config import replace
-from awesopt.cycle import CycleSolver, resample
-from awesopt.families import features
+from awesopt.cycle.solver import CycleSolver, resample
+from awesopt.cycle.families import features
 
 pytestmark = pytest.mark.slow
 
@@ -161,8 +165,8 @@ def test_a_finer_grid_warm_starts_from_a_coarser_optimum(solver, cycle10):
 def test_the_search_keeps_the_best_verified_start_and_names_the_others():
     from stubs import FamilySolver
 
-    from awesopt.cycle import best_start
-    from awesopt.guess import GUESSES
+    from awesopt.cycle.solver import best_start
+    from awesopt.ocp.guess import GUESSES
 
     class ByGuess(FamilySolver):
         """The stand-in, each guess landing in a family of its own name."""
@@ -184,7 +188,7 @@ def test_the_search_keeps_the_best_verified_start_and_names_the_others():
 
 
 def test_flight_angles_by_hand():
-    from awesopt.cycle import flight_angles
+    from awesopt.cycle.solver import flight_angles
 
     # 100 m north, 100 m east, 100 sqrt(2) m up: elevation 45 deg, azimuth 45 deg; the body
     # rolled by 30 deg about x, then pitched by 10 deg, then yawed by 20 deg (R = Rz Ry Rx)

@@ -4,7 +4,7 @@ from scipy.integrate import solve_ivp
 
 from awesopt import load_preset
 from awesopt.config import replace
-from awesopt.dynamics import TetheredAircraft, rotation_matrix, state_vector
+from awesopt.model.dynamics import TetheredAircraft, rotation_matrix, state_vector
 
 AP2 = load_preset("ap2")
 

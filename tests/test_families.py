@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from awesopt.config import Numerics, replace
-from awesopt.families import Features, cycle_digest, reel_out_strokes, winding_number
-from awesopt.guess import generate
-from awesopt.io import load_cycle, save_cycle
+from awesopt.cycle.families import Features, cycle_digest, reel_out_strokes, winding_number
+from awesopt.ocp.guess import generate
+from awesopt.cycle.serialization import load_cycle, save_cycle
 
 from stubs import CONFIG, FamilySolver
 
@@ -74,7 +74,7 @@ def test_the_family_search_finds_two_families_at_4_m_s_on_a_coarse_grid():
     # measured on 20 x 3: the lemniscate guess gives a 3-stroke lemniscate (2.55 kW, period 29 s),
     # the circle guess a 2-stroke single loop (2.60 kW, period 25 s); both verified. (With the
     # 10 N tension floor of the preset before, the loop had 1 stroke, period 23 s, 2.60 kW.)
-    from awesopt.sweep import sweep
+    from awesopt.curve.sweep import sweep
 
     coarse = replace(CONFIG, numerics={"intervals": 20, "degree": 3})
     curve = sweep(coarse, [4.0], anchors=[4.0], starts=[("lemniscate", 4.0), ("circle", 4.0)])

@@ -21,14 +21,15 @@ import pytest
 from stubs import CONFIG, FamilySolver
 
 from awesopt import runtime
-from awesopt import study as study_module
+from awesopt.study import run as study_module
+from awesopt.outputs.write import run_study, write_study
 from awesopt.cli import main
 from awesopt.config import ConfigError
 from awesopt.errors import AwesoptWarning
 from awesopt.files import NotARegularFile, read_regular, write_atomically
-from awesopt.power_curve import PowerCurvePoint, Provenance
-from awesopt.store import PointStore
-from awesopt.sweep import sweep
+from awesopt.curve.power_curve import PowerCurvePoint, Provenance
+from awesopt.curve.store import PointStore
+from awesopt.curve.sweep import sweep
 
 ROOT = Path(__file__).parent.parent
 SRC = str(ROOT / "src")
@@ -146,7 +147,7 @@ import os, sys, time
 sys.path[:0] = [{SRC!r}, {str(Path(__file__).parent)!r}]
 from stubs import CONFIG, FamilySolver
 from awesopt.runtime import interrupts_raise
-from awesopt.sweep import sweep
+from awesopt.curve.sweep import sweep
 
 class Slow(FamilySolver):
     def solve(self, *args, **kwargs):
@@ -203,7 +204,7 @@ def test_a_study_whose_every_case_failed_writes_its_table_and_figures(tmp_path):
     spec = study_module.loads('base = "ap2"\n[one_at_a_time]\n"envelope.altitude_min" = [130.0]\n')
     failed = study_module.StudyResult(spec, [], tmp_path, {c.key: "KilledWorker: gone"
                                                           for c in spec.cases})
-    written = study_module.write_outputs(failed)
+    written = write_study(failed)
     assert {p.name for p in written} == {"study.csv", "study_aep.png", "study_power_curves.png",
                                          "study.html", "config.toml", "manifest.json"}
     table = failed.table
@@ -225,7 +226,7 @@ def hopeless(tmp_path_factory):
     (folder / "hopeless.toml").write_text(HOPELESS)
     spec = study_module.load(folder / "hopeless.toml")
     with pytest.raises(study_module.StudyIncomplete) as info:
-        study_module.run(spec, folder / "out", workers=1, stream=_Stream())
+        run_study(spec, folder / "out", workers=1, stream=_Stream())
     assert str(info.value).startswith("2 of 2 cases have no energy yield (base: 0 of 2 wind "
                                       "speeds gave a verified cycle")
     return spec, info.value.result, folder / "out"
@@ -255,7 +256,7 @@ def test_a_rerun_never_unpickles_what_lies_in_the_results_folder(hopeless, tmp_p
         (out / "cases" / case.key / "assessment.pickle").write_bytes(pickle.dumps(_Payload()))
     stream = _Stream()
     with pytest.raises(study_module.StudyIncomplete) as info:
-        study_module.run(spec, out, workers=1, stream=stream)
+        run_study(spec, out, workers=1, stream=stream)
     again = info.value.result
     assert not marker.exists()
     assert "2 cases (2 done before)" in stream.text          # read back from the point store
@@ -264,7 +265,7 @@ def test_a_rerun_never_unpickles_what_lies_in_the_results_folder(hopeless, tmp_p
     (out / "cases" / spec.cases[1].key / "case.json").write_text('{"digest": ')
     with pytest.warns(AwesoptWarning, match="the finished case cannot be read back"):
         with pytest.raises(study_module.StudyIncomplete):
-            study_module.run(spec, out, workers=1, stream=stream)
+            run_study(spec, out, workers=1, stream=stream)
     assert "2 cases (1 done before)" in stream.text
 
 
@@ -447,7 +448,7 @@ def test_names_with_dollar_signs_are_drawn_as_written(tmp_path):
 
     spec = study_module.loads('base = "ap2"\n[one_at_a_time]\ndescription = ["$\\\\foo$"]\n')
     results = [study_module.CaseResult(c, stub_study(), 1.0) for c in spec.cases]
-    written = study_module.write_outputs(study_module.StudyResult(spec, results, tmp_path))
+    written = write_study(study_module.StudyResult(spec, results, tmp_path))
     assert (tmp_path / "study_power_curves.png").stat().st_size > 0 and len(written) == 6
 
 
@@ -512,7 +513,7 @@ def test_a_full_disk_in_a_command_is_one_line_and_a_rerun_resumes(tmp_path, caps
 @pytest.mark.parametrize("code, advice", [(errno.EROFS, "the file system is read-only"),
                                           (errno.EACCES, "make it writable")])
 def test_a_store_that_cannot_be_locked_is_one_line(tmp_path, capsys, monkeypatch, code, advice):
-    import awesopt.store as store
+    import awesopt.curve.store as store
 
     real = os.open
 
@@ -529,8 +530,8 @@ def test_a_store_that_cannot_be_locked_is_one_line(tmp_path, capsys, monkeypatch
 
 
 def test_the_store_lock_is_taken_before_a_solver_is_built(tmp_path, capsys, monkeypatch):
-    import awesopt.store as store
-    import awesopt.sweep as sweep_module
+    import awesopt.curve.store as store
+    import awesopt.curve.sweep as sweep_module
 
     built = []
     monkeypatch.setattr(sweep_module, "CycleSolver", lambda *a: built.append(a))

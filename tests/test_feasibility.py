@@ -7,7 +7,7 @@ import pytest
 from awesopt import load_preset
 from awesopt.cli import main
 from awesopt.config import replace
-from awesopt.cycle import NoCycleExists, highest_feasible_wind_speed, infeasibility, solve_cycle
+from awesopt.cycle.solver import NoCycleExists, highest_feasible_wind_speed, infeasibility, solve_cycle
 
 AP2 = load_preset("ap2")
 

@@ -2,9 +2,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from awesopt import ground_station as gs
+from awesopt.model import ground_station as gs
 from awesopt import load_preset
-from awesopt.dynamics import numpy_on_casadi
+from awesopt.model.dynamics import numpy_on_casadi
 
 
 def test_mechanical_power_is_tension_times_reel_speed():

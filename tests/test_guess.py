@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-from awesopt.variables import STATES
-from awesopt.guess import generate
+from awesopt.model.variables import STATES
+from awesopt.ocp.guess import generate
 
 CONFIG = load_preset("ap2")
 I = {name: i for i, name in enumerate(STATES)}

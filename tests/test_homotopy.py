@@ -4,11 +4,13 @@ generated guess as an NLP point."""
 import numpy as np
 import pytest
 
-from awesopt import homotopy, load_preset
+from awesopt import load_preset
+
+from awesopt.ocp import homotopy
 from awesopt.config import replace
-from awesopt.dynamics import TetheredAircraft
-from awesopt.ocp import TRACKED_STATES, PeriodicOCP
-from awesopt.variables import STATES
+from awesopt.model.dynamics import TetheredAircraft
+from awesopt.ocp.transcription import TRACKED_STATES, PeriodicOCP
+from awesopt.model.variables import STATES
 
 N, D = 4, 2
 AP2 = replace(load_preset("ap2"), numerics={"intervals": N, "degree": D})

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from awesopt.files import write_atomically
-from awesopt.io import cycle_to_dict, load_cycle, save_cycle, summary_table
+from awesopt.cycle.serialization import cycle_to_dict, load_cycle, save_cycle, summary_table
 
 slow = pytest.mark.slow
 

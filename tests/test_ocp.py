@@ -5,10 +5,12 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from awesopt import homotopy, load_preset
+from awesopt import load_preset
+
+from awesopt.ocp import homotopy
 from awesopt.config import replace
-from awesopt.dynamics import TetheredAircraft
-from awesopt.ocp import (
+from awesopt.model.dynamics import TetheredAircraft
+from awesopt.ocp.transcription import (
     PATH_OUTPUTS,
     PERIOD_SCALE,
     PERIODIC_STATES,
@@ -16,7 +18,7 @@ from awesopt.ocp import (
     Parameters,
     PeriodicOCP,
 )
-from awesopt.variables import STATES
+from awesopt.model.variables import STATES
 
 N, D = 4, 2
 AP2 = replace(load_preset("ap2"), numerics={"intervals": N, "degree": D})

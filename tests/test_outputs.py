@@ -5,8 +5,8 @@ import json
 import pytest
 import yaml
 
-from awesopt.outputs import awesio_document, write_assessment
-from awesopt.units import MWH
+from awesopt.outputs.write import awesio_document, write_assessment
+from awesopt.model.units import MWH
 
 from stubs import CONFIG, STUDY_SPEEDS, stub_study
 
@@ -71,9 +71,9 @@ def test_a_results_folder_keeps_its_configuration_and_what_made_it(tmp_path):
 def test_a_finished_assessment_is_read_back_from_its_folder_solving_nothing(tmp_path):
     from stubs import FamilySolver
 
-    from awesopt import wind_resource as wr
-    from awesopt.assessment import Assessment, yields_of
-    from awesopt.sweep import sweep
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.assessment import Assessment, yields_of
+    from awesopt.curve.sweep import sweep
 
     curve = sweep(CONFIG, STUDY_SPEEDS, store=tmp_path / "points", solver=FamilySolver())
     measured = wr.HistogramResource("measured", (0.0, 5.0, 10.0, 15.0), (0.3, 0.5, 0.2))
@@ -101,7 +101,7 @@ def test_the_curve_and_a_cycle_as_dataframes_with_units(tmp_path):
 
 
 def test_a_study_case_draws_only_the_cycles_its_report_shows(tmp_path):
-    from awesopt.report import shown_speeds
+    from awesopt.outputs.report import shown_speeds
 
     study = stub_study()
     write_assessment(study, tmp_path, every_cycle_figure=False)

@@ -3,14 +3,14 @@ shown."""
 
 import numpy as np
 
-from awesopt.plots import (
+from awesopt.outputs.plots import (
     plot_energy_per_bin,
     plot_path,
     plot_power_curve,
     save_assessment_figure,
     save_cycle_figures,
 )
-from awesopt.units import MWH
+from awesopt.model.units import MWH
 
 from stubs import STUDY_SPEEDS, FamilySolver, stub_study
 
@@ -55,7 +55,7 @@ def test_the_power_curve_marks_cut_in_rated_and_cut_out_and_names_the_reference_
 
 
 def test_the_time_series_show_the_envelope_and_the_reel_out(solver, cycle10):
-    from awesopt.plots import TIMESERIES, plot_timeseries
+    from awesopt.outputs.plots import TIMESERIES, plot_timeseries
 
     env = solver.system.envelope
     axes = plot_timeseries(cycle10, envelope=env)
@@ -82,7 +82,7 @@ def test_the_path_is_drawn_to_scale(cycle10):
 def test_no_text_of_a_saved_figure_is_below_9_pt(tmp_path, monkeypatch):
     import matplotlib.text
 
-    from awesopt import plots
+    from awesopt.outputs import plots
 
     figures = []
     saver = plots._save

@@ -7,13 +7,15 @@ import numpy as np
 import pytest
 import yaml
 
-from awesopt import load_preset, wind_resource as wr
-from awesopt.assessment import assess
-from awesopt.outputs import write_assessment
+from awesopt import load_preset
+
+from awesopt.energy import wind_resource as wr
+from awesopt.energy.assessment import assess
+from awesopt.outputs.write import write_assessment
 from awesopt.config import replace
-from awesopt.cycle import CycleSolver
-from awesopt.power_curve import PowerCurve, PowerCurvePoint, Provenance, read_power_curve
-from awesopt.sweep import sweep
+from awesopt.cycle.solver import CycleSolver
+from awesopt.curve.power_curve import PowerCurve, PowerCurvePoint, Provenance, read_power_curve
+from awesopt.curve.sweep import sweep
 
 from stubs import FamilySolver
 
@@ -61,7 +63,7 @@ def study(solver, tmp_path_factory):
         sweep(CONFIG, SPEEDS, store=out / "points", progress=stop_after_two, solver=solver)
     before = list(solver.calls)
     resumed = []
-    import awesopt.assessment as assessment_module
+    import awesopt.energy.assessment as assessment_module
 
     original = assessment_module.sweep
     assessment_module.sweep = lambda *a, **k: original(
@@ -199,7 +201,7 @@ def test_cut_out_is_the_last_verified_speed_and_a_gap_before_it_is_named():
 
 def _stored_cycles(store_root: Path, curve: PowerCurve):
     """The cycle of each verified point of ``curve``, found in its store by record."""
-    from awesopt.io import load_cycle
+    from awesopt.cycle.serialization import load_cycle
 
     cycles = {}
     for record_path in store_root.glob("*/*/w_*/point.json"):

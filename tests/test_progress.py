@@ -7,8 +7,8 @@ import io
 import pytest
 from stubs import CONFIG, FamilySolver
 
-from awesopt.progress import TextProgress, clock, progress_display
-from awesopt.sweep import sweep
+from awesopt.outputs.progress import TextProgress, clock, progress_display
+from awesopt.curve.sweep import sweep
 
 SPEEDS = [6.0, 6.5, 7.0, 7.5, 8.0, 8.5, 9.0, 9.5, 10.0, 10.5]
 

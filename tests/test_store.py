@@ -19,15 +19,15 @@ from awesopt import load_preset
 from awesopt.config import replace
 from awesopt.errors import AwesoptWarning
 from awesopt.files import write_atomically
-from awesopt.power_curve import PowerCurvePoint, Provenance
-from awesopt.store import (
+from awesopt.curve.power_curve import PowerCurvePoint, Provenance
+from awesopt.curve.store import (
     PointStore,
     StoreLocked,
     fingerprint,
     point_name,
     solver_identity,
 )
-from awesopt.sweep import sweep
+from awesopt.curve.sweep import sweep
 
 CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
 SRC = str(Path(__file__).parent.parent / "src")
@@ -67,8 +67,8 @@ def test_a_second_process_on_the_same_store_is_refused_naming_the_holder(tmp_pat
         [sys.executable, "-c", textwrap.dedent(f"""
             import sys, time
             sys.path.insert(0, {SRC!r})
-            from awesopt.power_curve import PowerCurvePoint
-            from awesopt.store import PointStore
+            from awesopt.curve.power_curve import PowerCurvePoint
+            from awesopt.curve.store import PointStore
             with PointStore({str(tmp_path)!r}, {key!r}, PowerCurvePoint):
                 print("holding", flush=True)
                 time.sleep(60)
@@ -97,11 +97,14 @@ def test_the_key_covers_the_solver_and_the_code():
 
 
 def test_the_source_digest_follows_the_solving_modules(monkeypatch):
-    import awesopt.store as store
+    import awesopt.curve.store as store
 
     before = store._source_digest()
-    monkeypatch.setattr(store, "RENDERING_MODULES", store.RENDERING_MODULES + ("checks.py",))
-    assert store._source_digest() != before          # checks.py decides a result
+    monkeypatch.setattr(store, "SOLVING_PACKAGES", tuple(p for p in store.SOLVING_PACKAGES
+                                                         if p != "cycle"))
+    assert store._source_digest() != before          # the cycle's verification decides a result
+    monkeypatch.undo()
+    assert store._source_digest() == before
 
 
 SPEEDS = [10, 10.5, 11, 11.5]
@@ -160,7 +163,7 @@ def test_worker_processes_stop_when_the_sweep_process_is_killed(tmp_path):
                 time.sleep(0.4)
                 return super().solve(*args, **kwargs)
 
-        from awesopt.sweep import sweep
+        from awesopt.curve.sweep import sweep
         sweep(CONFIG, {speeds!r}, store={str(tmp_path / "store")!r}, solver=Slow(), workers=2,
               anchors=[10], progress=lambda step: print(step.done, flush=True))
         """)], stdout=subprocess.PIPE, text=True)

@@ -1,5 +1,6 @@
-"""The package's structure: importing it changes nothing in the process, its modules import one
-another without a cycle, and no function is longer than a page."""
+"""The package's structure: importing it changes nothing in the process, its layers (packages in
+import order) import only the layers below them, its modules import one another without a cycle,
+and no function is longer than a page."""
 
 import ast
 import json
@@ -11,7 +12,18 @@ from pathlib import Path
 import awesopt
 
 PACKAGE = Path(awesopt.__file__).parent
-MODULES = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__"))
+#: Every module of the package, dotted below ``awesopt`` (a package's ``__init__`` as the package).
+MODULES = sorted(".".join(p.relative_to(PACKAGE).with_suffix("").parts).removesuffix(".__init__")
+                 for p in PACKAGE.rglob("*.py") if p.name != "__main__.py" and p != PACKAGE / "__init__.py")
+#: The layers from the bottom: the base modules, then the packages whose order is the
+#: architecture (README), then the CLI. A layer imports only the layers before it.
+LAYERS = ("files", "errors", "runtime", "data", "config", "model", "ocp", "cycle", "curve",
+          "energy", "study", "outputs", "cli")
+
+
+def _path(module: str) -> Path:
+    package = PACKAGE.joinpath(*module.split("."))
+    return package / "__init__.py" if package.is_dir() else package.with_suffix(".py")
 #: Longest function or method body allowed [lines, from its def to its last line].
 MAX_FUNCTION_LINES = 80
 
@@ -40,10 +52,10 @@ print(json.dumps({{"changed": changed, "pyplot": "matplotlib.pyplot" in sys.modu
     assert report["mplbackend"] is None
 
 
-def _imports(path: Path) -> set[str]:
-    """The awesopt modules a module imports, at any depth of its code, except under
+def _imports(module: str) -> set[str]:
+    """The awesopt modules ``module`` imports, at any depth of its code, except under
     ``if TYPE_CHECKING:`` (annotations only)."""
-    tree = ast.parse(path.read_text())
+    tree = ast.parse(_path(module).read_text())
     skipped = {id(n) for node in ast.walk(tree) if isinstance(node, ast.If)
                and getattr(node.test, "id", getattr(node.test, "attr", "")) == "TYPE_CHECKING"
                for n in ast.walk(node)}
@@ -51,19 +63,34 @@ def _imports(path: Path) -> set[str]:
     for node in ast.walk(tree):
         if id(node) in skipped:
             continue
-        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("awesopt"):
-            if node.module == "awesopt":
-                found.update(a.name for a in node.names if a.name in MODULES)
-            else:
-                found.add(node.module.split(".")[1])
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "awesopt":
+            base = node.module.removeprefix("awesopt").removeprefix(".")
+            for alias in node.names:
+                name = f"{base}.{alias.name}" if base else alias.name
+                found.add(name if name in MODULES else base)
         elif isinstance(node, ast.Import):
-            found.update(a.name.split(".")[1] for a in node.names
-                         if a.name.startswith("awesopt.") and a.name.count(".") == 1)
-    return found - {path.stem}
+            found.update(a.name.removeprefix("awesopt.") for a in node.names
+                         if a.name.startswith("awesopt."))
+    return {m for m in found if m} - {module}
+
+
+def _layer(module: str) -> int:
+    return LAYERS.index(module.split(".")[0])
+
+
+def test_every_module_belongs_to_a_layer():
+    assert [m for m in MODULES if m.split(".")[0] not in LAYERS] == []
+    assert {m.split(".")[0] for m in MODULES} == set(LAYERS)
+
+
+def test_a_layer_imports_only_the_layers_below_it():
+    upward = [f"{m} imports {n}" for m in MODULES for n in sorted(_imports(m))
+              if _layer(n) > _layer(m)]
+    assert upward == []
 
 
 def test_no_import_cycle_between_modules():
-    graph = {m: _imports(PACKAGE / f"{m}.py") & set(MODULES) for m in MODULES}
+    graph = {m: _imports(m) & set(MODULES) for m in MODULES}
     state = {}
 
     def visit(m, path):
@@ -77,13 +104,14 @@ def test_no_import_cycle_between_modules():
 
     for m in MODULES:
         visit(m, [])
-    assert "cycle" in graph["sweep"] and "sweep" in graph["assessment"]   # the walk sees edges
+    assert "cycle.solver" in graph["curve.sweep"]                    # the walk sees edges
+    assert "curve.sweep" in graph["energy.assessment"]
 
 
 def test_no_function_is_longer_than_a_page():
     long = []
     for m in MODULES:
-        for node in ast.walk(ast.parse((PACKAGE / f"{m}.py").read_text())):
+        for node in ast.walk(ast.parse(_path(m).read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 lines = node.end_lineno - node.lineno + 1
                 if lines > MAX_FUNCTION_LINES:

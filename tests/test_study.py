@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-from awesopt import study as study_module
+from awesopt.study import run as study_module
+from awesopt.outputs.write import run_study, write_study
 from awesopt.cli import main
 from awesopt.config import ConfigError
 
@@ -107,7 +108,7 @@ def small(tmp_path_factory):
     """examples/study-small.toml on a local cluster of 2 worker processes."""
     out = tmp_path_factory.mktemp("study") / "small"
     stream = io.StringIO()
-    result = study_module.run(study_module.load(SMALL), out, workers=2, stream=stream)
+    result = run_study(study_module.load(SMALL), out, workers=2, stream=stream)
     (out / "progress.txt").write_text(stream.getvalue())
     return result, out
 
@@ -167,7 +168,7 @@ def test_a_study_reports_the_dashboard_and_each_solved_point_of_each_case(small)
 def test_a_rerun_solves_nothing(small, capsys):
     result, out = small
     t = time.perf_counter()
-    again = study_module.run(study_module.load(SMALL), out, workers=2)
+    again = run_study(study_module.load(SMALL), out, workers=2)
     assert time.perf_counter() - t < 10.0
     assert comparable(again.table) == comparable(result.table)
 
@@ -180,7 +181,7 @@ def test_a_study_runs_on_a_scheduler_given_by_address(small, tmp_path):
     shutil.copytree(out / "points", tmp_path / "points")       # its points: no solve needed
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                       dashboard_address=":0") as cluster:
-        again = study_module.run(study_module.load(SMALL), tmp_path,
+        again = run_study(study_module.load(SMALL), tmp_path,
                                  scheduler=cluster.scheduler_address)
     assert comparable(again.table) == comparable(result.table)
 
@@ -207,7 +208,7 @@ def test_a_worker_killed_mid_study_and_the_study_completes_with_identical_result
         killer = threading.Thread(target=kill_after_the_first_saved_point)
         killer.start()
         try:
-            again = study_module.run(study_module.load(SMALL), tmp_path,
+            again = run_study(study_module.load(SMALL), tmp_path,
                                      scheduler=cluster.scheduler_address)
         finally:
             finished.set()
@@ -232,7 +233,7 @@ def test_the_table_figures_and_report_of_each_kind_of_study(text, tmp_path, monk
     # the stand-in's power curve for every case (no optimisation): the outputs' layout only
     from stubs import stub_study
 
-    from awesopt import plots
+    from awesopt.outputs import plots
     from awesopt.data import paper_power_curve
 
     figures, save = {}, plots._save
@@ -241,7 +242,7 @@ def test_the_table_figures_and_report_of_each_kind_of_study(text, tmp_path, monk
     spec = study_module.loads(text)
     results = [study_module.CaseResult(c, stub_study(), 1.0) for c in spec.cases]
     done = study_module.StudyResult(spec, results, tmp_path)
-    written = study_module.write_outputs(done)
+    written = write_study(done)
     # each power-curve panel: every case's curve, then the paper's Fig. 8 curve for comparison
     wp, pp = paper_power_curve()
     for ax in figures["study_power_curves.png"].axes:

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from awesopt.sweep import CONTINUATION_ITERATIONS, IMPROVEMENT, anchor_speeds, sweep
+from awesopt.curve.sweep import CONTINUATION_ITERATIONS, IMPROVEMENT, anchor_speeds, sweep
 
 from stubs import CONFIG, FamilySolver
 

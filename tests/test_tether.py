@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from awesopt import tether
+from awesopt.model import tether
 
 
 def test_tether_drag_coefficient_order_of_magnitude_from_model_md():

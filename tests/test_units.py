@@ -1,7 +1,7 @@
 """The registry of quantities and the energy units (units.py)."""
 
-from awesopt.units import KWH, MWH, QUANTITIES, column_name
-from awesopt.variables import GROUPS
+from awesopt.model.units import KWH, MWH, QUANTITIES, column_name
+from awesopt.model.variables import GROUPS
 
 
 def test_energy_units():

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-from awesopt.dynamics import rotation_matrix, state_vector
-from awesopt.variables import (
+from awesopt.model.dynamics import rotation_matrix, state_vector
+from awesopt.model.variables import (
     ALGEBRAIC,
     CONTROLS,
     FICTITIOUS,

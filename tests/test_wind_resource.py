@@ -5,10 +5,12 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from awesopt import atmosphere, load_preset
+from awesopt import load_preset
+
+from awesopt.model import atmosphere
 from awesopt.config import ConfigError
 from awesopt.errors import DataError
-from awesopt import wind_resource as wr
+from awesopt.energy import wind_resource as wr
 
 
 def test_rayleigh_is_weibull_k2_with_scale_from_the_mean():
@@ -109,7 +111,7 @@ def test_a_histogram_resource_integrates_in_closed_form():
 
 
 def test_a_fine_histogram_of_a_weibull_gives_the_weibulls_aep():
-    from awesopt.aep import annual_energy
+    from awesopt.energy.aep import annual_energy
 
     weibull = wr.iec_class("I")
     edges = np.arange(0.0, 60.0 + 1e-9, 0.05)
@@ -119,7 +121,7 @@ def test_a_fine_histogram_of_a_weibull_gives_the_weibulls_aep():
 
 
 def test_a_time_series_used_as_measured_gives_the_mean_of_its_powers():
-    from awesopt.aep import HOURS_PER_YEAR, annual_energy
+    from awesopt.energy.aep import HOURS_PER_YEAR, annual_energy
 
     samples = np.random.default_rng(7).weibull(2.0, 20000) * 9.0
     measured = wr.histogram_of(samples, "series")

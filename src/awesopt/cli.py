@@ -19,7 +19,7 @@ from awesopt import __version__
 from awesopt import config as cfg
 from awesopt.errors import AwesoptWarning, InputError
 from awesopt.runtime import Interrupted, interrupts_raise, limit_blas_threads
-from awesopt.units import KWH, MWH
+from awesopt.model.units import KWH, MWH
 
 #: Processes of a sweep: its two passes at once where there are two cores.
 DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
@@ -59,7 +59,7 @@ def _numerics_configuration(args) -> cfg.Configuration:
 
 
 def _wind(value: str) -> float:
-    from awesopt.power_curve import MAX_WIND_SPEED
+    from awesopt.curve.power_curve import MAX_WIND_SPEED
 
     try:
         wind = float(value)
@@ -116,7 +116,7 @@ def _preset_show(args) -> None:
 
 
 def _model_info(args) -> None:
-    from awesopt.dynamics import TetheredAircraft
+    from awesopt.model.dynamics import TetheredAircraft
 
     configuration = _configuration(args)
     model = TetheredAircraft(configuration.system)
@@ -128,10 +128,10 @@ def _model_info(args) -> None:
 
 
 def _cycle(args) -> None:
-    from awesopt.cycle import infeasibility, solve_cycle
-    from awesopt.guess import GUESSES
-    from awesopt.io import save_cycle, summary_table
-    from awesopt.outputs import remove_stale, write_provenance
+    from awesopt.cycle.solver import infeasibility, solve_cycle
+    from awesopt.ocp.guess import GUESSES
+    from awesopt.cycle.serialization import save_cycle, summary_table
+    from awesopt.outputs.write import remove_stale, write_provenance
 
     configuration = _numerics_configuration(args)
     reason = infeasibility(configuration.system, args.wind)
@@ -152,7 +152,7 @@ def _cycle(args) -> None:
     print(summary_table(result))
     paths = list(save_cycle(result, out))
     if not args.no_plots:
-        from awesopt.plots import save_cycle_figures
+        from awesopt.outputs.plots import save_cycle_figures
 
         paths += save_cycle_figures(result, out, configuration.system.envelope)
     paths += write_provenance(out, configuration)
@@ -193,7 +193,7 @@ def _add_resource_options(parser: argparse.ArgumentParser, default_classes) -> N
 
 
 def _resources(args, site, default_classes):
-    from awesopt import wind_resource as wr
+    from awesopt.energy import wind_resource as wr
 
     resources = []
     classes = args.wind_class
@@ -221,7 +221,7 @@ def _resources(args, site, default_classes):
 
 
 def _wind_speeds(args):
-    from awesopt.power_curve import grid_from_range
+    from awesopt.curve.power_curve import grid_from_range
 
     if args.wind_speeds is None:
         return None
@@ -273,9 +273,9 @@ def _print_yields(yields) -> None:
 
 
 def _power_curve(args) -> None:
-    from awesopt.outputs import remove_stale, write_cycles, write_provenance
-    from awesopt.progress import progress_display
-    from awesopt.sweep import sweep
+    from awesopt.outputs.write import remove_stale, write_cycles, write_provenance
+    from awesopt.outputs.progress import progress_display
+    from awesopt.curve.sweep import sweep
 
     configuration = _numerics_configuration(args)
     speeds = _wind_speeds(args)
@@ -289,7 +289,7 @@ def _power_curve(args) -> None:
     written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
                *write_provenance(out, configuration)]
     if not args.no_plots:
-        from awesopt.plots import save_power_curve_figure
+        from awesopt.outputs.plots import save_power_curve_figure
 
         written.append(save_power_curve_figure(curve, out / "power_curve.png",
                                                configuration.system.site.reference_height))
@@ -305,8 +305,8 @@ def _power_curve(args) -> None:
 
 
 def _aep(args) -> None:
-    from awesopt.aep import energy_yield
-    from awesopt.power_curve import read_power_curve
+    from awesopt.energy.aep import energy_yield
+    from awesopt.curve.power_curve import read_power_curve
 
     configuration = _configuration(args)
     resources = _resources(args, configuration.system.site, None)
@@ -316,11 +316,11 @@ def _aep(args) -> None:
 
 
 def _assess(args) -> None:
-    from awesopt.assessment import assess
-    from awesopt.outputs import write_assessment
-    from awesopt.progress import progress_display
+    from awesopt.energy.assessment import assess
+    from awesopt.outputs.write import write_assessment
+    from awesopt.outputs.progress import progress_display
 
-    from awesopt.aep import check_household_energy
+    from awesopt.energy.aep import check_household_energy
 
     configuration = _numerics_configuration(args)
     resources = _resources(args, configuration.system.site, ["I", "II"])
@@ -351,7 +351,7 @@ def _assess(args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from awesopt.guess import GUESSES
+    from awesopt.ocp.guess import GUESSES
 
     parser = argparse.ArgumentParser(
         prog="awesopt",
@@ -426,13 +426,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _study(args) -> None:
-    from awesopt import study as study_module
+    from awesopt.outputs.write import run_study
+    from awesopt.study import run as study_module
 
     spec = study_module.load(args.file, args.max_cases or study_module.MAX_CASES)
     out = _output_folder(args.out)                # every case validated before any work
     try:
-        result = study_module.run(spec, out, scheduler=args.scheduler, workers=args.workers,
-                                  dashboard=args.dashboard or study_module.DASHBOARD_ADDRESS)
+        result = run_study(spec, out, scheduler=args.scheduler, workers=args.workers,
+                           dashboard=args.dashboard or study_module.DASHBOARD_ADDRESS)
     except study_module.StudyIncomplete as exc:
         raise SolveFailure(str(exc)) from None
     table = result.table

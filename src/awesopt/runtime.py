@@ -89,7 +89,7 @@ def _raise(signum, frame) -> None:
 def interrupts_deferred():
     """Around a call into a solver: an interrupt under :func:`interrupts_raise` is only
     remembered, not raised, inside it. IPOPT's iteration callback then stops the solve at the
-    next iteration (:class:`awesopt.ocp.IterationLimit`), and the caller raises
+    next iteration (:class:`awesopt.ocp.transcription.IterationLimit`), and the caller raises
     :func:`interrupted` after it, once the solver has returned cleanly."""
     _deferring[0] += 1
     try:
@@ -119,6 +119,6 @@ def interrupts_raise(signals=(signal.SIGINT, signal.SIGTERM)):
 def ignore_interrupts() -> None:
     """In a worker process of a sweep: SIGINT and SIGTERM ignored. A Ctrl-C reaches the whole
     process group; the sweep's process alone decides, and it kills its workers at once
-    (:func:`awesopt.sweep.process_pool`), so a worker never reports a half-done solve."""
+    (:func:`awesopt.curve.sweep.process_pool`), so a worker never reports a half-done solve."""
     for s in (signal.SIGINT, signal.SIGTERM):
         signal.signal(s, signal.SIG_IGN)

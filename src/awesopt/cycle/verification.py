@@ -18,8 +18,8 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from awesopt.dynamics import TetheredAircraft
-from awesopt.variables import STATES
+from awesopt.model.dynamics import TetheredAircraft
+from awesopt.model.variables import STATES
 
 _POSITION, _VELOCITY = STATES.block("position"), STATES.block("velocity")
 _ATTITUDE, _LENGTH = STATES.block("attitude"), STATES.index("tether_length")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from awesopt.units import MWH, QUANTITIES
+from awesopt.model.units import MWH, QUANTITIES
 
 
 #: The text of a saved figure: read in a report at print size (no label under 9 pt), and shown
@@ -222,7 +222,7 @@ def plot_wind_densities(resources, wind_max=30.0, ax=None, reference_height=None
 
 def plot_energy_per_bin(power_curve, resources, ax=None, reference_height=None):
     """Annual energy of each wind-speed bin [MWh] for each resource (as Fig. 8, bottom)."""
-    from awesopt.aep import energy_per_bin
+    from awesopt.energy.aep import energy_per_bin
 
     if ax is None:
         _, ax = _subplots(figsize=(7, 3))

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from awesopt.errors import AwesoptWarning, InputError
-from awesopt.units import KWH, MWH
-from awesopt.wind_resource import WindResource
+from awesopt.model.units import KWH, MWH
+from awesopt.energy.wind_resource import WindResource
 
 HOURS_PER_YEAR = 8760.0
 #: Household consumption used by the reference paper [J per year] (3500 kWh).

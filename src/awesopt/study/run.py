@@ -41,14 +41,14 @@ from pathlib import Path
 import numpy as np
 
 from awesopt import config as config_module
-from awesopt.aep import HOUSEHOLD_ENERGY
-from awesopt.assessment import Assessment, assess
+from awesopt.energy.aep import HOUSEHOLD_ENERGY
+from awesopt.energy.assessment import Assessment, assess
 from awesopt.config import ConfigError, Configuration, dumps
 from awesopt.errors import AwesoptWarning, InputError, read_user_text
 from awesopt.files import read_regular, write_atomically
-from awesopt.power_curve import wind_speed_grid
-from awesopt.units import MWH
-from awesopt.wind_resource import WindResource, iec_class
+from awesopt.curve.power_curve import wind_speed_grid
+from awesopt.model.units import MWH
+from awesopt.energy.wind_resource import WindResource, iec_class
 
 KINDS = ("one_at_a_time", "grid", "scale")
 #: Seconds to reach a scheduler given by address.
@@ -512,7 +512,7 @@ CASE_RECORD = "case.json"
 def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str) -> CaseResult | None:
     """A case finished by an earlier run, for the same configuration, rebuilt from the study's
     point store alone (no solve, no code from the folder: records are data), or None."""
-    from awesopt.sweep import NotStored, StoredOnly
+    from awesopt.curve.sweep import NotStored, StoredOnly
 
     record = folder / CASE_RECORD
     if not record.exists():
@@ -531,19 +531,18 @@ def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str) -> 
     return CaseResult(case, assessment, seconds)
 
 
-def _save_case(result: CaseResult, folder: Path) -> None:
-    """A case's outputs, then its record (written last: a crash leaves the case unfinished)."""
-    from awesopt.outputs import write_assessment
-
-    write_assessment(result.assessment, folder, every_cycle_figure=False)   # 3 s a cycle
+def _save_record(result: CaseResult, folder: Path) -> None:
+    """A finished case's record, written after its outputs: a crash leaves the case unfinished."""
+    folder.mkdir(parents=True, exist_ok=True)
     write_atomically(folder / CASE_RECORD, json.dumps({
         "name": result.case.name, "values": result.case.values, "digest": result.case.digest,
         "seconds": result.seconds}, indent=2) + "\n")
 
 
 def run(study: Study, out: str | Path, scheduler: str | None = None, workers: int | None = None,
-        stream=sys.stderr, dashboard: str = DASHBOARD_ADDRESS) -> StudyResult:
-    """Run every case not already done in ``out`` and write the study's outputs there.
+        stream=sys.stderr, dashboard: str = DASHBOARD_ADDRESS, on_case=None) -> StudyResult:
+    """Run every case not already done in ``out``. It computes and writes no output:
+    :func:`awesopt.outputs.write.run_study` runs it and writes the study's outputs.
 
     Parameters
     ----------
@@ -561,12 +560,15 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
     dashboard : str
         Address of the local cluster's dashboard (default: this machine only, a free port;
         ``":8787"`` opens it to the network).
+    on_case : callable, optional
+        ``on_case(case_result, folder)`` as each case finishes, before its record is written
+        (the outputs of the case, so that a finished case always has them).
 
     Raises
     ------
     StudyIncomplete
-        When a case failed, or has no energy yield (fewer than two verified points): every
-        output, the table (such cases with their reasons) included, is written first.
+        When a case failed, or has no energy yield (fewer than two verified points); its
+        ``result`` holds every case that finished.
     """
     out = Path(out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
@@ -582,10 +584,9 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
     print(f"study {study.name}: {len(study.cases)} cases ({len(results)} done before), "
           f"{study.kind}", file=stream, flush=True)
     failures = _run_pending(study, pending, out, store, results, scheduler, workers, dashboard,
-                            stream, start) if pending else {}
+                            stream, start, on_case) if pending else {}
     finished = StudyResult(study, [results[c.key] for c in study.cases if c.key in results], out,
                            failures)
-    write_outputs(finished)
     names = {c.key: c.name for c in study.cases}
     if failures:
         raise StudyIncomplete(f"{len(failures)} of {len(study.cases)} cases failed ("
@@ -601,7 +602,7 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
 
 
 def _run_pending(study, pending, out, store, results, scheduler, workers, dashboard, stream,
-                 start) -> dict[str, str]:
+                 start, on_case) -> dict[str, str]:
     """Run the pending cases on the cluster, saving each as it finishes; their failures."""
     from distributed import as_completed
 
@@ -629,7 +630,9 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
                 failures[case.key] = f"{type(exc).__name__}: {exc}"
                 print(f"case failed: {case.name}: {failures[case.key]}", file=stream, flush=True)
                 continue
-            _save_case(result, out / "cases" / case.key)
+            if on_case is not None:
+                on_case(result, out / "cases" / case.key)
+            _save_record(result, out / "cases" / case.key)
             results[case.key] = result
             print(f"case {len(results)}/{len(study.cases)} done: {case.name} "
                   f"({result.seconds:.0f} s; {points['n']} points so far, "
@@ -657,24 +660,3 @@ def _stop(client, cluster) -> None:
     if cluster is not None:
         with contextlib.suppress(Exception):
             cluster.close(timeout=2)
-
-
-# --------------------------------------------------------------------------------------------
-# Outputs
-# --------------------------------------------------------------------------------------------
-
-def write_outputs(result: StudyResult) -> list[Path]:
-    """``study.csv``, the figures and ``study.html`` of a finished study."""
-    from awesopt import plots, report
-
-    from awesopt.outputs import remove_stale, write_provenance
-
-    out = result.folder
-    table = result.table
-    written = [write_atomically(out / "study.csv", table.to_csv(index=False)),
-               *write_provenance(out, result.study.cases[0].configuration)]
-    written += plots.save_study_figures(result, out)
-    written.append(report.write_study_report(result, out / "study.html",
-                                             [p for p in written if p.suffix == ".png"]))
-    remove_stale(out, written)
-    return written

@@ -1,7 +1,7 @@
 """The periodic power-optimal control problem of eqs. 23 and 24, transcribed by Radau collocation
 and built once as an NLP whose parameters are the wind speed and the homotopy parameters.
 
-Decision variables (each over the nominal scale its variable declares, :mod:`awesopt.variables`):
+Decision variables (each over the nominal scale its variable declares, :mod:`awesopt.model.variables`):
   X_0 (nx)           state at t = 0 (each later interval starts at the previous one's last
                      collocation point, which Radau places at the interval end)
   XC_kj (nx x N d)   states at the collocation points
@@ -27,11 +27,11 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from awesopt.collocation import RadauCollocation
+from awesopt.ocp.collocation import RadauCollocation
 from awesopt.config import Numerics
-from awesopt.dynamics import TetheredAircraft, rotation_matrix
+from awesopt.model.dynamics import TetheredAircraft, rotation_matrix
 from awesopt.runtime import Interrupted, interrupted, interrupts_deferred
-from awesopt.variables import ALGEBRAIC, CONTROLS, FICTITIOUS, OUTPUTS, STATES
+from awesopt.model.variables import ALGEBRAIC, CONTROLS, FICTITIOUS, OUTPUTS, STATES
 
 #: The states that periodicity eq. 24 ties together: all but p_x and v_x (they follow from
 #: |p| = l and p . v = l dl/dt, up to the sign that the bound p_x(0) >= 0 fixes) and the attitude
@@ -338,7 +338,7 @@ class PeriodicOCP:
     # ------------------------------------------------------------------------------------------
     def _bounds(self) -> None:
         """Simple bounds on the scaled variables (eqs. 23d, 23f, 23g, 23i, 23j): those the
-        variables declare (:mod:`awesopt.variables`), and at t = 0 p_x >= 0 and the phase."""
+        variables declare (:mod:`awesopt.model.variables`), and at t = 0 p_x >= 0 and the phase."""
         env = self.model.system.envelope
         N, d = self.numerics.intervals, self.numerics.degree
         lo, hi = STATES.bounds(env)

@@ -37,16 +37,17 @@ from awesopt import __version__
 from awesopt.config import Configuration, dumps
 from awesopt.errors import AwesoptWarning, InputError
 from awesopt.files import read_regular, write_atomically
-from awesopt.io import cycle_from_texts, cycle_texts
+from awesopt.cycle.serialization import cycle_from_texts, cycle_texts
 
 #: Wind speeds key the store to this many decimals (0.01 m/s); every sweep rounds its speeds so.
 WIND_SPEED_DECIMALS = 2
 
-#: Modules that cannot change a solved point (they render, compute after the sweep, or run
-#: sweeps: a study's cases are sweeps of their own configurations). Every
-#: other module of the package is part of the store key, so a code change never reuses a point.
-RENDERING_MODULES = ("cli.py", "plots.py", "report.py", "assessment.py", "aep.py",
-                     "wind_resource.py", "errors.py", "outputs.py", "study.py", "progress.py")
+#: What decides a solved point beyond its configuration: the base modules and the layers up to the
+#: curve (awesopt's packages in import order). Every module in them is part of the store key, so a
+#: code change never reuses a point; the layers above (energy, study, outputs, the CLI) compute
+#: after the sweep or render, and cannot change one.
+SOLVING_MODULES = ("errors.py", "files.py", "runtime.py")
+SOLVING_PACKAGES = ("config", "model", "ocp", "cycle", "curve")
 
 RECORD = "point.json"
 
@@ -81,13 +82,35 @@ def _ipopt_version() -> str:
 
 
 def _source_digest() -> str:
-    """Digest of every module that takes part in solving a point."""
+    """Digest of every module that takes part in solving a point (:data:`SOLVING_MODULES` and
+    the modules of :data:`SOLVING_PACKAGES`), by their path in the package."""
     digest = hashlib.sha256()
-    package = resources.files("awesopt")
-    for entry in sorted(package.iterdir(), key=lambda p: p.name):
-        if entry.name.endswith(".py") and entry.name not in RENDERING_MODULES:
-            digest.update(entry.name.encode() + b"\0" + entry.read_bytes())
+    root = resources.files("awesopt")
+    paths = [root / name for name in SOLVING_MODULES]
+    paths += [p for package in SOLVING_PACKAGES for p in _python_files(root / package)]
+    for path in sorted(paths, key=_package_path):
+        digest.update(_package_path(path).encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()
+
+
+def _python_files(folder) -> list:
+    """The .py files of a package folder and its subpackages."""
+    found = []
+    for entry in folder.iterdir():
+        if entry.is_dir():
+            found += _python_files(entry)
+        elif entry.name.endswith(".py"):
+            found.append(entry)
+    return found
+
+
+def _package_path(entry) -> str:
+    """``entry``'s path inside the awesopt package, with "/" (the same on every machine)."""
+    parts = []
+    while entry.name != "awesopt":
+        parts.append(entry.name)
+        entry = entry.parent
+    return "/".join(reversed(parts))
 
 
 def solver_identity() -> dict[str, str]:

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from awesopt import atmosphere
+from awesopt.model import atmosphere
 from awesopt.config import Numerics, System
-from awesopt.variables import STATES
+from awesopt.model.variables import STATES
 
 #: Angle of attack the guess attitude is built for [rad] (about C_L 1, well inside every envelope).
 GUESS_ALPHA = np.radians(5.0)
@@ -35,7 +35,7 @@ class Guess:
     tau : ndarray
         Normalised times in [0, 1].
     states : ndarray, shape (len(tau), len(STATES))
-        States at those times (order of :data:`awesopt.variables.STATES`).
+        States at those times (order of :data:`awesopt.model.variables.STATES`).
     """
 
     period: float
@@ -145,7 +145,7 @@ def generate(system: System, numerics: Numerics, wind_speed_reference: float, ta
 
 
 #: Generated-guess variants of a cold start, by name: ``guess_*`` values of the numerics (the
-#: starts of the sweep's family search, and of :func:`awesopt.cycle.solve_cycle`). The
+#: starts of the sweep's family search, and of :func:`awesopt.cycle.solver.solve_cycle`). The
 #: ``stroke`` guess is a circle whose tether reels out from 440 to 700 m over half the period
 #: and back: the optima differ in stroke more than in pattern, and without a stroke in the guess
 #: no cold start reached the one-stroke family of long reel-out (436-700 m) that v0.2.0 found only

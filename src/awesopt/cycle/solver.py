@@ -8,15 +8,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from awesopt import atmosphere, homotopy
-from awesopt import checks as checks_module
-from awesopt.collocation import RadauCollocation
+from awesopt.model import atmosphere
+
+from awesopt.ocp import homotopy
+from awesopt.cycle import verification as checks_module
+from awesopt.ocp.collocation import RadauCollocation
 from awesopt.config import Configuration, Numerics, System
-from awesopt.dynamics import TetheredAircraft
-from awesopt.guess import GUESSES
-from awesopt.ocp import TRACKED_STATES, Parameters, PeriodicOCP, Solution
+from awesopt.model.dynamics import TetheredAircraft
+from awesopt.ocp.guess import GUESSES
+from awesopt.ocp.transcription import TRACKED_STATES, Parameters, PeriodicOCP, Solution
 from awesopt.runtime import warn_if_blas_threads_unset
-from awesopt.units import column_name
+from awesopt.model.units import column_name
 
 
 @dataclass(frozen=True)
@@ -29,7 +31,7 @@ class StepReport:
     seconds: float
 
 
-#: Summary quantities of a cycle, in SI units (names from :mod:`awesopt.units`).
+#: Summary quantities of a cycle, in SI units (names from :mod:`awesopt.model.units`).
 SUMMARY = ("average_power_electrical", "average_power_mechanical", "period", "energy_per_cycle",
            "reel_out_power", "reel_in_power", "reel_out_time", "reel_in_time", "tension_max",
            "tether_length_min", "tether_length_max", "altitude_min", "altitude_max")
@@ -80,7 +82,7 @@ class CycleResult:
     #: IPOPT's multipliers (lam_x, lam_g) of the solution, for a primal-dual warm start; kept in
     #: memory only (None for a result loaded from disk).
     multipliers: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
-    #: The generated guess (a name of :data:`awesopt.guess.GUESSES`) of a cold start chosen by
+    #: The generated guess (a name of :data:`awesopt.ocp.guess.GUESSES`) of a cold start chosen by
     #: :func:`solve_cycle`'s search; "" otherwise.
     guess: str = ""
     #: The search's other starts at this speed, by guess name (best first): the local optima it
@@ -223,7 +225,7 @@ class CycleSolver:
               guess: dict | None = None, max_iterations: int | None = None) -> CycleResult:
         """Solve the power-optimal cycle at ``wind_speed_reference`` [m/s].
 
-        From nothing, the homotopy of :mod:`awesopt.homotopy` starts at the generated guess
+        From nothing, the homotopy of :mod:`awesopt.ocp.homotopy` starts at the generated guess
         (followed by a continuation in wind speed above 13 m/s); with ``warm_start`` (a verified
         result, e.g. at a neighbouring wind speed) the power problem is solved directly from it,
         and the homotopy runs only if that fails and ``fallback`` is true. ``multipliers``: start
@@ -427,7 +429,7 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     The OCP has several local optima (families of cycles that differ in strokes, pattern and
     tether range; up to 15 % apart in power on the AP2). Without a ``warm_start`` or a ``guess``
     this runs a cold start from each guess of the sweep's family search
-    (:data:`awesopt.guess.GUESSES`) and returns the best verified optimum, with the others in
+    (:data:`awesopt.ocp.guess.GUESSES`) and returns the best verified optimum, with the others in
     ``result.others``. A sweep, which carries families across the wind speeds, can reach better
     ones: on the AP2 this search is within 1 % of the curve at 7, 10, 16 and 20 m/s, but 2.2 %
     below it at 4 m/s (measured 2026-12-16), where the curve's family comes down from 7 m/s.
@@ -443,7 +445,7 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     warm_start : CycleResult, optional
         A previous result on the same grid to start from (no search).
     guess : str, optional
-        One cold start from this guess of :data:`awesopt.guess.GUESSES` (no search).
+        One cold start from this guess of :data:`awesopt.ocp.guess.GUESSES` (no search).
     progress : callable, optional
         ``progress(guess, result)`` after each cold start of the search.
 
@@ -458,12 +460,12 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     NoCycleExists
         Above :func:`highest_feasible_wind_speed`, before the problem is built.
     ValueError
-        For a ``guess`` that is not a name of :data:`awesopt.guess.GUESSES`.
+        For a ``guess`` that is not a name of :data:`awesopt.ocp.guess.GUESSES`.
 
     Notes
     -----
     To solve at many wind speeds, build a :class:`CycleSolver` once and call its ``solve``, or
-    run a sweep (:func:`awesopt.sweep.sweep`), which continues each family across the speeds.
+    run a sweep (:func:`awesopt.curve.sweep.sweep`), which continues each family across the speeds.
     """
     if guess is not None and guess not in GUESSES:
         raise ValueError(f"guess {guess!r}: expected one of {', '.join(GUESSES)}")
@@ -480,7 +482,7 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
 
 def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[str],
                progress=None) -> CycleResult:
-    """Cold starts from ``guesses`` (names of :data:`awesopt.guess.GUESSES`) at one wind speed
+    """Cold starts from ``guesses`` (names of :data:`awesopt.ocp.guess.GUESSES`) at one wind speed
     [m/s], and the best of them (the sweep's rule: verified before converged before failed; a
     later start replaces an earlier one with more power by more than :data:`BETTER`), named in
     its ``guess``, with the others in its ``others``, the most powerful first. ``progress``:
@@ -502,7 +504,7 @@ def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[s
 
 
 #: A later start replaces an earlier one only with more power than this fraction (as a sweep's
-#: candidate replaces a point: :data:`awesopt.sweep.IMPROVEMENT`).
+#: candidate replaces a point: :data:`awesopt.curve.sweep.IMPROVEMENT`).
 BETTER = 1e-3
 
 

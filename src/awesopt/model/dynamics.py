@@ -25,10 +25,14 @@ import contextlib
 import casadi as ca
 import numpy as np
 
-from awesopt import aerodynamics, atmosphere, ground_station
-from awesopt import tether as tether_model
+from awesopt.model import aerodynamics
+
+from awesopt.model import atmosphere
+
+from awesopt.model import ground_station
+from awesopt.model import tether as tether_model
 from awesopt.config import System
-from awesopt.variables import ALGEBRAIC, CONTROLS, FICTITIOUS, GROUPS, OUTPUTS, PARAMETERS, STATES
+from awesopt.model.variables import ALGEBRAIC, CONTROLS, FICTITIOUS, GROUPS, OUTPUTS, PARAMETERS, STATES
 
 
 @contextlib.contextmanager

@@ -8,13 +8,13 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from awesopt.aep import HOUSEHOLD_ENERGY
+from awesopt.energy.aep import HOUSEHOLD_ENERGY
 from awesopt.files import write_atomically
-from awesopt.units import KWH, MWH
+from awesopt.model.units import KWH, MWH
 
 if TYPE_CHECKING:                            # annotations only: the study is computed elsewhere
-    from awesopt.assessment import Assessment
-    from awesopt.study import StudyResult
+    from awesopt.energy.assessment import Assessment
+    from awesopt.study.run import StudyResult
 
 _STYLE = """body{font-family:sans-serif;max-width:60em;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.3em .6em;text-align:right}
@@ -83,7 +83,7 @@ def _cycles_section(curve, folder: Path | None) -> str:
     speeds = shown_speeds(curve)
     if not speeds:
         return "<p>No verified cycle to show.</p>"
-    from awesopt.power_curve import cycle_folder
+    from awesopt.curve.power_curve import cycle_folder
 
     parts = []
     for i, w in enumerate(speeds):

@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 
 from awesopt import __version__
-from awesopt.checks import Checks
-from awesopt.cycle import SUMMARY, CycleResult, StepReport
-from awesopt.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
-from awesopt.families import features
+from awesopt.cycle.verification import Checks
+from awesopt.cycle.solver import SUMMARY, CycleResult, StepReport
+from awesopt.model.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
+from awesopt.cycle.families import features
 from awesopt.files import read_regular, write_atomically
-from awesopt.units import column_name
+from awesopt.model.units import column_name
 
 CYCLE_JSON = "cycle.json"
 TRAJECTORY_CSV = "trajectory.csv"

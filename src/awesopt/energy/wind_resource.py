@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from scipy import special, stats
 
-from awesopt import atmosphere
+from awesopt.model import atmosphere
 from awesopt.config import ConfigError, Site
 from awesopt.errors import DataError, read_user_text
 
@@ -322,7 +322,7 @@ def read_awesio(path: str | Path, site: Site) -> HistogramResource:
     its probability matrix summed over clusters and directions, on its wind-speed bins.
 
     awesIO's clusters carry wind profiles of their own; awesopt's model has one, the site's
-    (:mod:`awesopt.atmosphere`), so the file's bins must stand for the site's reference height.
+    (:mod:`awesopt.model.atmosphere`), so the file's bins must stand for the site's reference height.
     """
     import yaml
 

@@ -6,7 +6,7 @@ differ by up to 15 % in power (measured on the AP2), and a chain of warm starts 
 family it started in. The sweep therefore runs in four named phases (:meth:`Sweep.run`):
 
 1. **search**: cold starts from a few generated guesses at anchor wind speeds (low, middle and
-   high: :data:`ANCHORS`). Each optimum found is classified (:mod:`awesopt.families`) and
+   high: :data:`ANCHORS`). Each optimum found is classified (:mod:`awesopt.cycle.families`) and
    tabulated.
 2. **continuation**: two passes, each a chain of warm starts over the grid: ``up`` from the
    lowest anchor to the highest speed, ``down`` from the highest anchor to the lowest. At each
@@ -32,7 +32,7 @@ Determinism: the two passes of a phase never read each other's results (a pass's
 independent solves run at once, and it decides only when all are back), every decision depends
 on iterations and powers only (no time limit decides: see ``Numerics.max_step_seconds``), and
 the merge is a fixed rule. So the curve is the same with one worker or two, loaded or idle, and
-after any interruption (every solve is stored the moment it ends, see :mod:`awesopt.store`).
+after any interruption (every solve is stored the moment it ends, see :mod:`awesopt.curve.store`).
 
 Solves run on a :class:`concurrent.futures.Executor`: by default, in this process for one worker
 and in a pool of forked processes for more (the built problem is inherited, not rebuilt); any
@@ -56,10 +56,10 @@ from typing import Generator
 import numpy as np
 
 from awesopt.config import Configuration, dumps
-from awesopt.cycle import SUMMARY, CycleResult, CycleSolver, infeasibility
-from awesopt.families import cycle_digest, features
-from awesopt.guess import GUESSES
-from awesopt.power_curve import (
+from awesopt.cycle.solver import SUMMARY, CycleResult, CycleSolver, infeasibility
+from awesopt.cycle.families import cycle_digest, features
+from awesopt.ocp.guess import GUESSES
+from awesopt.curve.power_curve import (
     PowerCurve,
     PowerCurvePoint,
     ProgressCallback,
@@ -69,7 +69,7 @@ from awesopt.power_curve import (
     wind_speed_grid,
 )
 from awesopt.runtime import ignore_interrupts
-from awesopt.store import PointStore, fingerprint
+from awesopt.curve.store import PointStore, fingerprint
 
 #: Anchor wind speeds of the family search [m/s], in order of priority: each moves to the
 #: nearest feasible speed of the grid and is dropped if that lies within :data:`ANCHOR_GAP` of
@@ -456,7 +456,7 @@ class Sweep:
         At each such speed the candidates are the point's own optimum (when it converged: its
         checks failed, typically the re-simulation between collocation points) and the warm
         start from the previous speed, where that is verified (refined or not); both are
-        resampled onto the finer grid (:func:`awesopt.cycle.resample`). So a run of failed
+        resampled onto the finer grid (:func:`awesopt.cycle.solver.resample`). So a run of failed
         speeds beyond the last verified one is continued on the finer grid. A refined point
         replaces the curve's only if it ranks higher (verified over unverified)."""
         order = [w for w in self.feasible if not curve[w].verified]
@@ -828,7 +828,7 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         The search's cold starts: (a guess of :data:`GUESSES`, one of the anchors) (default
         :func:`default_starts`); starts at an anchor that was left out are dropped.
     progress : callable, optional
-        ``progress(step)`` after each step (:class:`awesopt.power_curve.SweepProgress`): each
+        ``progress(step)`` after each step (:class:`awesopt.curve.power_curve.SweepProgress`): each
         cold start of the search, each point of a pass of the later phases.
     solver : CycleSolver, optional
         A solver already built for this configuration (it is reused in this process and, forked,

@@ -494,7 +494,7 @@ def _document(data: dict) -> Configuration:
 
 def preset_names() -> list[str]:
     """Names of the presets shipped with awesopt."""
-    files = resources.files("awesopt.presets").iterdir()
+    files = resources.files("awesopt.config.presets").iterdir()
     return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
 
 
@@ -503,7 +503,7 @@ def preset_text(name: str) -> str:
     if name not in preset_names():
         raise ConfigError(f"preset {name!r}: unknown{_suggest(name, preset_names())}; "
                           f"available presets are {', '.join(preset_names())}")
-    return resources.files("awesopt.presets").joinpath(f"{name}.toml").read_text()
+    return resources.files("awesopt.config.presets").joinpath(f"{name}.toml").read_text()
 
 
 def _parse(text: str, source: str) -> dict:

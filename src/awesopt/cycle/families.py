@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from awesopt.cycle import CycleResult
-from awesopt.variables import ALGEBRAIC, CONTROLS, STATES
+from awesopt.cycle.solver import CycleResult
+from awesopt.model.variables import ALGEBRAIC, CONTROLS, STATES
 
 #: Two optima are of the same family when their integer features agree and their tether ranges
 #: and periods differ by less than these [m], [s]. Along one family on the AP2 (40 x 4) the

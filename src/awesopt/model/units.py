@@ -1,9 +1,9 @@
 """One registry of quantities: name -> SI unit and description, read by tables, plots and the CLI
-(the model's variables come from :mod:`awesopt.variables`), and the energy units of the outputs."""
+(the model's variables come from :mod:`awesopt.model.variables`), and the energy units of the outputs."""
 
 from __future__ import annotations
 
-from awesopt.variables import GROUPS, Quantity
+from awesopt.model.variables import GROUPS, Quantity
 
 #: Energy units of the outputs [J].
 KWH = 3.6e6
@@ -14,7 +14,7 @@ QUANTITIES: dict[str, Quantity] = {
     # time
     "time": Quantity("s", "time"),
     "period": Quantity("s", "cycle period"),
-    # the model's variables (awesopt.variables)
+    # the model's variables (awesopt.model.variables)
     **{v.name: Quantity(v.unit, v.description) for group in GROUPS.values()
        for v in group.variables},
     # assessment
@@ -32,7 +32,7 @@ QUANTITIES: dict[str, Quantity] = {
     "tether_length_max": Quantity("m", "maximum tether length over the cycle"),
     "altitude_min": Quantity("m", "minimum altitude over the cycle"),
     "altitude_max": Quantity("m", "maximum altitude over the cycle"),
-    # derived angles of a trajectory (awesopt.cycle.flight_angles)
+    # derived angles of a trajectory (awesopt.cycle.solver.flight_angles)
     "elevation": Quantity("rad", "elevation of the aircraft seen from the ground station"),
     "azimuth": Quantity("rad", "azimuth of the aircraft from downwind, positive east"),
     "roll": Quantity("rad", "roll angle (ZYX Euler angles of the body in the earth frame)"),

@@ -1,5 +1,5 @@
 """The viability study: the power curve and the energy yield per wind resource (section IV of the
-reference paper). It computes; :mod:`awesopt.outputs` writes the results afterwards."""
+reference paper). It computes; :mod:`awesopt.outputs.write` writes the results afterwards."""
 
 from __future__ import annotations
 
@@ -11,13 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from awesopt import __version__
-from awesopt.aep import HOUSEHOLD_ENERGY, EnergyYield, check_household_energy, energy_yield
+from awesopt.energy.aep import HOUSEHOLD_ENERGY, EnergyYield, check_household_energy, energy_yield
 from awesopt.config import Configuration
 from awesopt.errors import DataError, read_user_text
-from awesopt.power_curve import PowerCurve, ProgressCallback
-from awesopt.sweep import sweep
-from awesopt.units import KWH, MWH
-from awesopt.wind_resource import HistogramResource, WindResource
+from awesopt.curve.power_curve import PowerCurve, ProgressCallback
+from awesopt.curve.sweep import sweep
+from awesopt.model.units import KWH, MWH
+from awesopt.energy.wind_resource import HistogramResource, WindResource
 
 
 @dataclass
@@ -53,7 +53,7 @@ class Assessment:
             not finish: rerun it).
         """
         from awesopt.config import load
-        from awesopt.sweep import NotStored, StoredOnly
+        from awesopt.curve.sweep import NotStored, StoredOnly
 
         folder = Path(folder)
         try:
@@ -164,26 +164,26 @@ def assess(configuration: Configuration, resources: list[WindResource],
     resources : list of WindResource
         Wind distributions at the reference height.
     store : path, optional
-        Folder of the sweep's solved points (a rerun resumes; see :mod:`awesopt.store`).
+        Folder of the sweep's solved points (a rerun resumes; see :mod:`awesopt.curve.store`).
     wind_speeds : array, optional
         Reference wind speeds of the power curve [m/s] (default 1 to 25 by 0.5).
     progress : callable, optional
-        Progress callback of :func:`awesopt.sweep.sweep`.
+        Progress callback of :func:`awesopt.curve.sweep.sweep`.
     rated_power : float, optional
         P_max of the capacity factor [W] (default: the curve's maximum).
     household_energy : float
         Consumption per household [J per year] (default 3500 kWh).
     workers : int
-        Processes of the sweep (see :func:`awesopt.sweep.sweep`).
+        Processes of the sweep (see :func:`awesopt.curve.sweep.sweep`).
     executor : concurrent.futures.Executor, optional
-        Where the sweep's solves run (see :func:`awesopt.sweep.sweep`); ``workers`` is then
+        Where the sweep's solves run (see :func:`awesopt.curve.sweep.sweep`); ``workers`` is then
         unused.
 
     Returns
     -------
     Assessment
         With no yields and the reason in ``problem`` when fewer than two points verified.
-        :func:`awesopt.outputs.write_assessment` writes it to disk.
+        :func:`awesopt.outputs.write.write_assessment` writes it to disk.
     """
     check_household_energy(household_energy)
     curve = sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers,

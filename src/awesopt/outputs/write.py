@@ -1,7 +1,8 @@
 """Every output of an assessment on disk, written after the computation: ``power_curve.csv``,
 ``families.csv`` (the optima of the family search), ``power_curve.awesio.yml`` (awesIO),
 ``summary.json``, the figure ``assessment.png``, ``report.html``, the cycle behind each point in
-``cycles/w_XX.XX/``, and what made the folder (``config.toml``, ``manifest.json``)."""
+``cycles/w_XX.XX/``, and what made the folder (``config.toml``, ``manifest.json``); and those of a
+study (``study.csv``, its figures, ``study.html``, each case's assessment)."""
 
 from __future__ import annotations
 
@@ -19,14 +20,16 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from awesopt import atmosphere, plots, report
-from awesopt.assessment import Assessment
 from awesopt.config import Configuration, dumps
+from awesopt.curve.power_curve import PowerCurve, cycle_folder
+from awesopt.curve.store import solver_identity
+from awesopt.cycle.serialization import save_cycle
+from awesopt.energy.assessment import Assessment
 from awesopt.errors import AwesoptWarning
 from awesopt.files import write_atomically
-from awesopt.io import save_cycle
-from awesopt.power_curve import PowerCurve, cycle_folder
-from awesopt.store import solver_identity
+from awesopt.model import atmosphere
+from awesopt.outputs import plots, report
+from awesopt.study import run as study_run
 
 
 #: Every file an awesopt command writes into its output folder (``points/`` aside): a run's
@@ -51,7 +54,7 @@ def manifest() -> dict:
 def _git_commit() -> str | None:
     """The commit of the checkout awesopt runs from (``+dirty`` with changes), or None (an
     installed package, or no git)."""
-    folder = str(Path(__file__).resolve().parent)
+    folder = str(Path(__file__).resolve().parents[1])   # the package
     try:
         head = subprocess.run(["git", "-C", folder, "rev-parse", "HEAD"], capture_output=True,
                               text=True, timeout=10)
@@ -117,14 +120,14 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True,
     Parameters
     ----------
     study : Assessment
-        The computed study (:func:`awesopt.assessment.assess`).
+        The computed study (:func:`awesopt.energy.assessment.assess`).
     out : path
         Output folder.
     figures : bool
         Write the figure and the report too.
     every_cycle_figure : bool
         The figures of every point's cycle; otherwise those of the cycles the report shows
-        only (:func:`awesopt.report.shown_speeds`: a study's cases).
+        only (:func:`awesopt.outputs.report.shown_speeds`: a study's cases).
 
     Returns
     -------
@@ -148,6 +151,41 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True,
     remove_stale(out, written)
     written += cycles
     return written
+
+
+# --------------------------------------------------------------------------------------------
+# Studies
+# --------------------------------------------------------------------------------------------
+
+def write_study_case(result: study_run.CaseResult, folder: Path) -> list[Path]:
+    """A finished case's assessment, with the figures of the cycles its report shows (3 s a
+    cycle figure)."""
+    return write_assessment(result.assessment, folder, every_cycle_figure=False)
+
+
+def write_study(result: study_run.StudyResult) -> list[Path]:
+    """``study.csv``, the figures and ``study.html`` of a finished (or incomplete) study."""
+    out = result.folder
+    written = [write_atomically(out / "study.csv", result.table.to_csv(index=False)),
+               *write_provenance(out, result.study.cases[0].configuration)]
+    written += plots.save_study_figures(result, out)
+    written.append(report.write_study_report(result, out / "study.html",
+                                             [p for p in written if p.suffix == ".png"]))
+    remove_stale(out, written)
+    return written
+
+
+def run_study(study: study_run.Study, out: str | Path, **options) -> study_run.StudyResult:
+    """Run a study (:func:`awesopt.study.run.run`, with its ``options``), writing each case's
+    outputs as it finishes, then the study's: also when it ends incomplete, before
+    :class:`~awesopt.study.run.StudyIncomplete` is raised again."""
+    try:
+        result = study_run.run(study, out, on_case=write_study_case, **options)
+    except study_run.StudyIncomplete as incomplete:
+        write_study(incomplete.result)
+        raise
+    write_study(result)
+    return result
 
 
 # --------------------------------------------------------------------------------------------

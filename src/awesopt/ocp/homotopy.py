@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from awesopt import guess as guess_module
+from awesopt.ocp import guess as guess_module
 from awesopt.config import Numerics
-from awesopt.ocp import PeriodicOCP
+from awesopt.ocp.transcription import PeriodicOCP
 
 
 @dataclass(frozen=True)

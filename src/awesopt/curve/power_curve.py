@@ -1,6 +1,6 @@
 """The power curve as data: its points with their provenance, the derived cut-in, rated and
 cut-out values, and CSV power curves in and out. The sweep that computes it is
-:mod:`awesopt.sweep`.
+:mod:`awesopt.curve.sweep`.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import numpy as np
 
 from awesopt.errors import AwesoptWarning, DataError, InputError, read_user_text
 from awesopt.files import write_atomically
-from awesopt.store import WIND_SPEED_DECIMALS
-from awesopt.units import column_name
+from awesopt.curve.store import WIND_SPEED_DECIMALS
+from awesopt.model.units import column_name
 
 #: Phases of a sweep that can produce a point (:class:`Provenance`).
 PHASES = ("search", "continuation", "consistency", "refinement", "envelope", "skipped")
@@ -41,7 +41,7 @@ class Provenance:
     origin : float or None
         Wind speed of the warm start [m/s].
     origin_cycle : str
-        Digest of the warm start's cycle (:func:`awesopt.families.cycle_digest`).
+        Digest of the warm start's cycle (:func:`awesopt.cycle.families.cycle_digest`).
     via : tuple of float
         Intermediate wind speeds of a step that was subdivided after a failure [m/s].
     family : str
@@ -96,13 +96,13 @@ class PowerCurvePoint:
     provenance : Provenance
         How it was obtained (phase, warm start, family).
     summary : dict
-        :data:`awesopt.cycle.SUMMARY` quantities [SI]; NaN without a cycle.
+        :data:`awesopt.cycle.solver.SUMMARY` quantities [SI]; NaN without a cycle.
     iterations : int
         IPOPT iterations spent on this point.
     seconds : float
         Wall time spent on this point.
     strokes, winding : int
-        Family features of the cycle (:class:`awesopt.families.Features`); 0 without a cycle.
+        Family features of the cycle (:class:`awesopt.cycle.families.Features`); 0 without a cycle.
     alternative : dict
         Where another family was found at this speed: its ``family`` and ``power`` [W], the best
         of the candidates the curve did not follow (empty if none).
@@ -148,7 +148,7 @@ class PowerCurve:
     """Points sorted by wind speed, with the derived cut-in, rated and cut-out values.
 
     ``cycles`` holds the cycle behind each point that has one (verified or not), by wind speed
-    [m/s], in memory: :func:`awesopt.outputs.write_cycles` writes them to
+    [m/s], in memory: :func:`awesopt.outputs.write.write_cycles` writes them to
     :func:`cycle_folder`, and ``power_curve.csv`` names that folder in its ``cycle`` column.
     """
 
@@ -389,7 +389,7 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 # --------------------------------------------------------------------------------------------
 
 #: The highest wind speed a sweep or a cycle is asked for [m/s]: far above any cut-out (the
-#: envelope's own limit, :func:`awesopt.cycle.highest_feasible_wind_speed`, is about 21 m/s
+#: envelope's own limit, :func:`awesopt.cycle.solver.highest_feasible_wind_speed`, is about 21 m/s
 #: for the AP2), low enough that a typing slip (1000 for 10.00) is caught.
 MAX_WIND_SPEED = 60.0
 #: The most wind speeds one sweep takes: a point costs seconds to minutes, so a longer grid is
@@ -425,7 +425,7 @@ def default_wind_speeds() -> np.ndarray:
 
 def wind_speed_grid(speeds) -> np.ndarray:
     """The sorted wind speeds of a sweep [m/s], each rounded to 0.01 m/s, the resolution at which
-    points are stored (:data:`awesopt.store.WIND_SPEED_DECIMALS`).
+    points are stored (:data:`awesopt.curve.store.WIND_SPEED_DECIMALS`).
 
     Raises
     ------

@@ -1,0 +1,1 @@
+"""One cycle: the solver at one wind speed, its result, verification and family."""

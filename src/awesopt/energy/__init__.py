@@ -1,0 +1,1 @@
+"""Energy: wind resources, annual energy production and the assessment of a system."""

@@ -1,0 +1,1 @@
+"""Outputs: cycle files, tables, figures, the HTML report and progress displays."""
