@@ -32,8 +32,8 @@ def main():
         t = time.perf_counter()
         solver = CycleSolver(cfg)
         build = time.perf_counter() - t
-        cold = solver.solve(10.0)
-        warm = solver.solve(10.5, warm_start=cold if cold.verified else None)
+        cold = solver.cold(10.0)
+        warm = solver.warm(10.5, cold) if cold.verified else solver.cold(10.5)
         total = build + cold.solve_time
         steps = ", ".join(f"{s.name} {s.iterations} it {s.seconds:.1f} s" for s in cold.steps)
         print(f"{n:4d} {args.degree:2d} {solver.ocp.n_variables:6d} {build:8.2f} {cold.solve_time:7.2f} "

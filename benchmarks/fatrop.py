@@ -38,6 +38,7 @@ from awesopt import load_preset
 from awesopt.config import replace
 from awesopt.cycle.solver import CycleSolver
 from awesopt.model.dynamics import rotation_matrix
+from awesopt.model.variables import OUTPUTS, STATES
 from awesopt.ocp.transcription import PATH_OUTPUTS, PERIODIC_STATES
 from awesopt.runtime import limit_blas_threads
 
@@ -53,7 +54,7 @@ class StageProblem:
         x_scale, u_scale, z_scale = ocp.x_scale, ocp.u_scale, float(ocp.z_scale[0])
         wind = ca.SX.sym("wind_speed_reference")
         weights = ocp.collocation.weights.reshape(-1)
-        out = {v.name: i for i, v in enumerate(model.outputs)}
+        out = {name: i for i, name in enumerate(OUTPUTS)}
         u_range = np.array([env.deflection_rate_max] * 3 + [env.reel_jerk_max])
         length = num.guess_tether_length
         lbx, ubx = ocp.variable_bounds(0.0)
@@ -65,7 +66,7 @@ class StageProblem:
         path_hi = np.array([env.airspeed_max, env.alpha_max, env.beta_max, env.tension_max,
                             env.speed_max])
         path_scale = np.array([10.0, 0.1, 0.1, 1000.0, 10.0])
-        periodic = [model.index("states", n) for n in PERIODIC_STATES]
+        periodic = STATES.indices(PERIODIC_STATES)
         w, lbw, ubw, g, lbg, ubg = [], [], [], [], [], []
 
         def variable(name, n, lo, hi):
@@ -117,8 +118,8 @@ class StageProblem:
             rows += constraint(ca.diag(1.0 / x_scale) @ defect * ocp.collocation.step, 0.0, 0.0)
             if k == 0:
                 p0, v0 = start[0:3], start[3:6]
-                l0 = start[model.index("states", "tether_length")]
-                dl0 = start[model.index("states", "reel_speed")]
+                l0 = start[STATES.index("tether_length")]
+                dl0 = start[STATES.index("reel_speed")]
                 rows += constraint((0.5 * (ca.dot(p0, p0) - l0**2)) / length**2, 0.0, 0.0)
                 rows += constraint((ca.dot(v0, p0) - l0 * dl0) / (30.0 * length), 0.0, 0.0)
                 R0 = rotation_matrix(start)
@@ -176,7 +177,7 @@ def main():
     print(f"stage-wise NLP: {stage.nlp['x'].numel()} variables, {stage.nlp['g'].numel()} "
           f"constraints; stage states {stage.structure['nx'][1]}, controls "
           f"{stage.structure['nu'][0]}; Fatrop built in {time.perf_counter() - t:.1f} s")
-    cold = solver.solve(10.0)
+    cold = solver.cold(10.0)
     w = solver._pack(cold)
     print(f"IPOPT cold at 10 m/s: {cold.iterations} iterations, {cold.average_power / 1e3:.3f} kW; "
           f"its optimum violates the stage-wise constraints by "
@@ -185,7 +186,7 @@ def main():
           f"  ratio s/it")
     for label, wind in (("re-solve at 10 m/s", 10.0), ("warm 10 -> 10.5 m/s", 10.5)):
         t = time.perf_counter()
-        ipopt = solver.solve(wind, warm_start=cold, fallback=False)
+        ipopt = solver.warm(wind, cold, fallback=False)
         t_ipopt = time.perf_counter() - t
         t = time.perf_counter()
         fatrop(x0=np.clip(stage.lift(w), stage.bounds["lbx"], stage.bounds["ubx"]), p=wind,

@@ -31,6 +31,7 @@ import numpy as np
 from awesopt import load_preset
 from awesopt.config import replace
 from awesopt.cycle.solver import CycleSolver
+from awesopt.ocp.solver import WARM_START_OPTIONS
 from awesopt.ocp.transcription import Parameters
 from awesopt.runtime import limit_blas_threads
 
@@ -75,12 +76,12 @@ def levers(args):
         t = time.perf_counter()
         solver = CycleSolver(config, ipopt_options=ipopt)
         build = time.perf_counter() - t
-        cold = solver.solve(10.0)
+        cold = solver.cold(10.0)
         if cold.status == "failed":
             print(f"{name:<30} {build:7.1f} cold solve failed: {cold.message}")
             continue
-        again = solver.solve(10.0, warm_start=cold, fallback=False, multipliers=duals)
-        warm = solver.solve(10.5, warm_start=cold, fallback=False, multipliers=duals)
+        again = solver.warm(10.0, cold, fallback=False, multipliers=duals)
+        warm = solver.warm(10.5, cold, fallback=False, multipliers=duals)
         if base is None:
             base = (cold.solve_time, warm.solve_time)
         print(f"{name:<30} {build:7.1f} {cold.iterations:8d} {cold.solve_time:7.1f} "
@@ -98,8 +99,8 @@ def warm_variants(args):
     N, d = args.intervals, args.degree
     optima = {}
     for start in sorted({a for a, _ in WARM_STEPS}):
-        cold = solver.solve(start)
-        before = solver.solve(start - 0.5 if start > 5 else start + 0.5, warm_start=cold,
+        cold = solver.cold(start)
+        before = solver.warm(start - 0.5 if start > 5 else start + 0.5, cold,
                               fallback=False)
         optima[start] = (cold, before)
 
@@ -116,9 +117,9 @@ def warm_variants(args):
         return sol, time.perf_counter() - t
 
     lbx, ubx = ocp.variable_bounds(0.0)
-    options = {k: v for k, v in ocp._options.items() if k != "iteration_callback"}
-    sensitivity = ca.nlpsol("sensitivity", "ipopt", ocp._nlp, {
-        **options, **ocp.WARM_START_OPTIONS, "sens_linsol": "mumps", "error_on_fail": False})
+    options = {k: v for k, v in ocp.ipopt.options.items() if k != "iteration_callback"}
+    sensitivity = ca.nlpsol("sensitivity", "ipopt", ocp.ipopt.nlp, {
+        **options, **WARM_START_OPTIONS, "sens_linsol": "mumps", "error_on_fail": False})
 
     def tangent(result, wind):
         """Primal point and multipliers at ``wind`` and their derivatives in wind speed [per
@@ -162,15 +163,15 @@ def reverse_steps(args):
                                                    "degree": args.degree})
     solver = CycleSolver(config)
     for start, step in ((10.0, 0.5), (10.0, -0.5), (4.0, 0.5), (16.0, 0.5)):
-        chain = [solver.solve(start)]
+        chain = [solver.cold(start)]
         for _ in range(3):
-            chain.append(solver.solve(chain[-1].wind_speed_reference + step, warm_start=chain[-1],
+            chain.append(solver.warm(chain[-1].wind_speed_reference + step, chain[-1],
                                       fallback=False))
         for a, b in zip(chain, chain[1:]):
             if not (a.verified and b.verified):
                 print(f"{a.wind_speed_reference:g} -> {b.wind_speed_reference:g}: not verified")
                 continue
-            back = solver.solve(a.wind_speed_reference, warm_start=b, fallback=False)
+            back = solver.warm(a.wind_speed_reference, b, fallback=False)
             same = features(b).same_family(features(a))
             print(f"{a.wind_speed_reference:g} -> {b.wind_speed_reference:g} m/s (same family: "
                   f"{same}); back: {back.status}, {back.iterations} it, power "

@@ -21,15 +21,14 @@ import time
 from pathlib import Path
 
 from awesopt import load_preset
-
+from awesopt.config import replace
+from awesopt.curve.sweep import sweep
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import energy_yield
-from awesopt.config import replace
-from awesopt.outputs.progress import TextProgress
-from awesopt.runtime import limit_blas_threads
-from awesopt.curve.sweep import sweep
-from awesopt.outputs.write import manifest
 from awesopt.model.units import MWH
+from awesopt.outputs.progress import TextProgress
+from awesopt.outputs.write import manifest
+from awesopt.runtime import limit_blas_threads
 
 RECORDS = Path(__file__).parent / "records"
 

@@ -18,8 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from awesopt.study import run as study_module
-
+from awesopt import study as study_module
 from awesopt.outputs.write import run_study
 from awesopt.runtime import limit_blas_threads
 

@@ -22,4 +22,4 @@ def solver():
 @pytest.fixture(scope="session")
 def cycle10(solver):
     """The cold-started power-optimal cycle at 10 m/s."""
-    return solver.solve(10.0)
+    return solver.cold(10.0)

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from awesopt import load_preset
-from awesopt.cycle.verification import Check, Checks
 from awesopt.config import Numerics, replace
-from awesopt.cycle.solver import SUMMARY, CycleResult, StepReport
+from awesopt.cycle.result import CycleResult, StepReport
+from awesopt.cycle.summary import CycleSummary
+from awesopt.cycle.verification import Check, Checks
 from awesopt.model.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
 
 CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
@@ -33,7 +34,8 @@ class FamilySolver:
     def __init__(self, factor=lambda f, w: 1.0, cold=lambda g, w: "A", fails=lambda w: False,
                  max_step=10.0, log=None, jump_beyond=None, unverified=lambda w: False,
                  unverified_refined=lambda w: False, slow=lambda w: False):
-        self.factor, self.cold, self.fails, self.max_step = factor, cold, fails, max_step
+        self.factor, self.cold_family, self.fails = factor, cold, fails
+        self.max_step = max_step
         self.jump_beyond, self.unverified = jump_beyond, unverified
         self.unverified_refined, self.slow = unverified_refined, slow
         self.calls = []
@@ -45,17 +47,22 @@ class FamilySolver:
     def refined(self, intervals):
         """The same stand-in on a finer grid (its calls are tagged ``@<intervals>``)."""
         if intervals not in self._grids:
-            fine = FamilySolver(self.factor, self.cold, self.fails, self.max_step, self.log,
+            fine = FamilySolver(self.factor, self.cold_family, self.fails, self.max_step, self.log,
                                 self.jump_beyond, self.unverified_refined)
             fine.intervals, fine.calls, fine.limits = intervals, self.calls, self.limits
             self._grids[intervals] = fine
         return self._grids[intervals]
 
-    def solve(self, wind, warm_start=None, fallback=True, guess=None, multipliers=False,
-              max_iterations=None):
+    def cold(self, wind, guess=None):
+        return self._solve(wind, None, guess, None)
+
+    def warm(self, wind, start, fallback=True, multipliers=False, max_iterations=None):
+        return self._solve(wind, start, None, max_iterations)
+
+    def _solve(self, wind, warm_start, guess, max_iterations):
         if warm_start is None:
             name = "lemniscate" if not guess else guess.get("guess_shape", "other")
-            family, tag = self.cold(name, wind), f"cold:{name}"
+            family, tag = self.cold_family(name, wind), f"cold:{name}"
         else:
             family = tag = warm_start.message
             tag += f"@{self.intervals}" if self.intervals else ""
@@ -75,15 +82,15 @@ class FamilySolver:
             status = "User_Requested_Stop" if stopped and not self.fails(wind) else status
             return CycleResult(wind, "failed", f"IPOPT did not converge: {status}",
                                [StepReport("power", status, 400, 0.1)], 0.0, 0.1, np.zeros(3),
-                               {}, {}, {}, {}, {k: np.nan for k in SUMMARY}, None)
+                               {}, {}, {}, {}, CycleSummary.missing(), None)
         code = float(sum(map(ord, family)))
         series = {n: np.array([1.0, 0.5, 1.0]) for n in (*STATES, *CONTROLS, *OUTPUTS, *ALGEBRAIC)}
         series["p_y"] = np.array([0.0, wind, code])        # every cycle is its own
         series["reel_speed"] = np.array([1.0, -1.0, 1.0])
         power = 1000.0 * wind * self.factor(family, wind)
-        summary = {k: power for k in SUMMARY}
-        summary.update(period=60.0, tether_length_min=600.0 if family == "C" else 400.0,
-                       tether_length_max=700.0)
+        summary = CycleSummary(**{**{k: power for k in CycleSummary.names()}, "period": 60.0,
+                                  "tether_length_min": 600.0 if family == "C" else 400.0,
+                                  "tether_length_max": 700.0})
         checks = None
         if self.unverified(wind):
             checks = Checks((Check("interval_position", 0.05, 0.035, "-", False,
@@ -101,11 +108,11 @@ STUDY_SPEEDS = [6.0, 8.0, 10.0, 12.0]
 def stub_study(fails=lambda w: False, speeds=STUDY_SPEEDS):
     """An assessment of the stand-in's power curve (1 kW per m/s) for IEC classes I and II;
     with no yield and its reason where fewer than two points verify."""
+    from awesopt.curve.sweep import SweepPolicy, sweep
     from awesopt.energy import wind_resource as wr
     from awesopt.energy.assessment import Assessment, _too_few_points, yields_of
-    from awesopt.curve.sweep import sweep
 
-    curve = sweep(CONFIG, speeds, anchors=[10], solver=FamilySolver(fails=fails))
+    curve = sweep(CONFIG, speeds, policy=SweepPolicy(anchors=(10,)), solver=FamilySolver(fails=fails))
     problem = _too_few_points(curve)
     yields = [] if problem else yields_of(curve, [wr.iec_class("I"), wr.iec_class("II")])
     return Assessment(CONFIG, curve, yields, problem)

@@ -2,8 +2,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from awesopt.model import aerodynamics as aero
 from awesopt import load_preset
+from awesopt.model import aerodynamics as aero
 from awesopt.model.dynamics import numpy_on_casadi
 
 AP2 = load_preset("ap2").system

@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-
 from awesopt.model import atmosphere
 from awesopt.model.dynamics import numpy_on_casadi
 

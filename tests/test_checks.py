@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-
+from awesopt.config import replace
 from awesopt.cycle import verification as checks
 from awesopt.cycle.verification import (
     MAX_INTERVAL_DEVIATION,
@@ -21,9 +21,8 @@ from awesopt.cycle.verification import (
     project_to_rotation,
     rotation_angle,
 )
-from awesopt.config import replace
 from awesopt.model.dynamics import TetheredAircraft
-from awesopt.model.variables import STATES
+from awesopt.model.variables import CONTROLS, STATES
 
 AP2 = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
 slow = pytest.mark.slow
@@ -79,16 +78,16 @@ def test_checks_name_their_failures_and_round_trip_through_a_dict():
 
 def collocated(cycle, solver, states=None, jerk_offset=0.0):
     """The verification input of a solved cycle, optionally with its states or controls altered."""
-    model, d = solver.model, solver.numerics.degree
-    xs = np.array([cycle.states[v.name] for v in model.states]).T if states is None else states
-    u = np.array([cycle.controls[v.name][1::d] for v in model.controls]).T
-    u[:, model.index("controls", "reel_jerk")] += jerk_offset
+    d = solver.numerics.degree
+    xs = np.array([cycle.states[n] for n in STATES]).T if states is None else states
+    u = np.array([cycle.controls[n][1::d] for n in CONTROLS]).T
+    u[:, CONTROLS.index("reel_jerk")] += jerk_offset
     return Collocated(cycle.wind_speed_reference, cycle.period, np.vstack([xs[0], xs[d::d]]), u, xs,
                       cycle.average_power)
 
 
 def states_of(cycle, solver):
-    return np.array([cycle.states[v.name] for v in solver.model.states]).T
+    return np.array([cycle.states[n] for n in STATES]).T
 
 
 def failed(checks):
@@ -146,7 +145,7 @@ def test_a_mass_error_fails_verification(solver, cycle10):
 @slow
 def test_a_re_simulation_that_cannot_finish_fails_the_check(solver, cycle10, monkeypatch):
     monkeypatch.setattr(checks, "RESIMULATION_BUDGET", 2)     # 60 evaluations on 30 intervals
-    again = solver.solve(10.0, warm_start=cycle10)
+    again = solver.warm(10.0, cycle10)
     assert again.status == "unverified"
     assert again.checks.failures == ("the re-simulation of interval 0 did not finish within 60 "
                                      "evaluations (stiff or diverging dynamics)",)

@@ -7,15 +7,13 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-
-from awesopt.model import aerodynamics
-
-from awesopt.model import atmosphere
 from awesopt.cli import main
-from awesopt.ocp.collocation import RadauCollocation
 from awesopt.config import replace
-from awesopt.cycle.solver import CycleSolver, resample
 from awesopt.cycle.families import features
+from awesopt.cycle.result import resample
+from awesopt.cycle.solver import CycleSolver
+from awesopt.model import aerodynamics, atmosphere
+from awesopt.ocp.collocation import RadauCollocation
 
 pytestmark = pytest.mark.slow
 
@@ -82,7 +80,7 @@ def test_power_is_positive_and_below_loyds_limit(cycle10):
     s = AP2.system
     # Loyd: 2/27 rho S w^3 max(C_L^3 / C_D^2), wind at the highest point of the cycle
     # (C_L^3 / C_D^2 = 394 at alpha = 8.5 deg; w(h_max) = 16 m/s gives about 1.5e5 W)
-    wind = atmosphere.wind_speed(s.site, cycle10.summary["altitude_max"], 10.0)
+    wind = atmosphere.wind_speed(s.site, cycle10.summary.altitude_max, 10.0)
     limit = aerodynamics.loyd_power_limit(1.225, 3.0, wind, aerodynamics.glide_figure_of_merit(
         s.aerodynamics, s.envelope.alpha_min, s.envelope.alpha_max))
     assert 0 < cycle10.average_power < limit
@@ -90,11 +88,11 @@ def test_power_is_positive_and_below_loyds_limit(cycle10):
     reel = np.sign(cycle10.states["reel_speed"])
     assert np.count_nonzero(np.diff(reel) > 0) + (reel[0] > reel[-1]) == 2
     # electrical below mechanical power (losses), both positive on average
-    assert 0 < cycle10.summary["average_power_electrical"] < cycle10.summary["average_power_mechanical"]
+    assert 0 < cycle10.summary.average_power_electrical < cycle10.summary.average_power_mechanical
 
 
 def test_warm_start_at_a_neighbouring_wind_speed_takes_fewer_iterations(solver, cycle10):
-    warm = solver.solve(10.5, warm_start=cycle10)
+    warm = solver.warm(10.5, cycle10)
     assert warm.verified
     assert [s.name for s in warm.steps] == ["power"]
     assert warm.iterations < 0.6 * cycle10.iterations
@@ -103,15 +101,15 @@ def test_warm_start_at_a_neighbouring_wind_speed_takes_fewer_iterations(solver, 
 def test_a_primal_dual_warm_start_from_the_optimum_needs_no_iterations(solver, cycle10):
     # the same point with its multipliers and IPOPT's warm-start options: already optimal
     # (measured 0 iterations, against 51 from the primal point alone on this grid)
-    again = solver.solve(10.0, warm_start=cycle10, fallback=False, multipliers=True)
+    again = solver.warm(10.0, cycle10, fallback=False, multipliers=True)
     assert again.verified and again.iterations <= 2
     assert again.average_power == pytest.approx(cycle10.average_power, rel=1e-6)
-    primal = solver.solve(10.0, warm_start=cycle10, fallback=False)
+    primal = solver.warm(10.0, cycle10, fallback=False)
     assert primal.iterations > 10 * max(again.iterations, 1)
 
 
 def test_the_reel_start_phase_condition_puts_t0_where_reel_out_begins():
-    fixed = CycleSolver(replace(AP2, numerics={"phase_condition": "reel_start"})).solve(10.0)
+    fixed = CycleSolver(replace(AP2, numerics={"phase_condition": "reel_start"})).cold(10.0)
     assert fixed.verified
     assert fixed.states["reel_speed"][0] == pytest.approx(0.0, abs=1e-9)
     assert fixed.states["reel_acceleration"][0] >= -1e-9
@@ -153,7 +151,7 @@ def test_a_finer_grid_warm_starts_from_a_coarser_optimum(solver, cycle10):
     # the refinement of the sweep: 45 intervals from the 30-interval optimum, the same family
     fine = solver.refined(45)
     assert fine is solver.refined(45) and solver.refined(30) is solver
-    result = fine.solve(10.0, warm_start=cycle10, fallback=False)
+    result = fine.warm(10.0, cycle10, fallback=False)
     assert result.verified and result.numerics == {"intervals": 45, "degree": 4}
     assert [s.name for s in result.steps] == ["power"]
     assert result.iterations < cycle10.iterations
@@ -163,17 +161,17 @@ def test_a_finer_grid_warm_starts_from_a_coarser_optimum(solver, cycle10):
 
 
 def test_the_search_keeps_the_best_verified_start_and_names_the_others():
-    from stubs import FamilySolver
-
     from awesopt.cycle.solver import best_start
     from awesopt.ocp.guess import GUESSES
+
+    from stubs import FamilySolver
 
     class ByGuess(FamilySolver):
         """The stand-in, each guess landing in a family of its own name."""
 
-        def solve(self, wind, guess=None, **options):
+        def cold(self, wind, guess=None):
             self.current = next(n for n, g in GUESSES.items() if g == (guess or {}))
-            return super().solve(wind, guess=guess, **options)
+            return super().cold(wind, guess)
 
     power = {"lemniscate": 1.0, "circle": 1.05, "wide": 1.3, "stroke": 1.2, "side": 1.2004}
     stub = ByGuess(factor=lambda f, w: power[f], cold=lambda g, w: stub.current,
@@ -188,7 +186,7 @@ def test_the_search_keeps_the_best_verified_start_and_names_the_others():
 
 
 def test_flight_angles_by_hand():
-    from awesopt.cycle.solver import flight_angles
+    from awesopt.cycle.result import flight_angles
 
     # 100 m north, 100 m east, 100 sqrt(2) m up: elevation 45 deg, azimuth 45 deg; the body
     # rolled by 30 deg about x, then pitched by 10 deg, then yawed by 20 deg (R = Rz Ry Rx)

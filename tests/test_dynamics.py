@@ -32,8 +32,10 @@ def pitched(theta):
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
-def test_dimensions(model):
-    assert model.dimensions == {"states": 24, "algebraic": 1, "controls": 4, "parameters": 1,
+def test_dimensions():
+    from awesopt.model.variables import dimensions
+
+    assert dimensions() == {"states": 24, "algebraic": 1, "controls": 4, "parameters": 1,
                                 "outputs": 13}
 
 

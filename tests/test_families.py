@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from awesopt.config import Numerics, replace
-from awesopt.cycle.families import Features, cycle_digest, reel_out_strokes, winding_number
-from awesopt.ocp.guess import generate
+from awesopt.cycle.families import Features, reel_out_strokes, winding_number
+from awesopt.cycle.result import cycle_digest
 from awesopt.cycle.serialization import load_cycle, save_cycle
+from awesopt.ocp.guess import generate
 
 from stubs import CONFIG, FamilySolver
 
@@ -62,10 +63,10 @@ def test_same_family_needs_the_same_integers_and_a_close_stroke():
 
 def test_the_cycle_digest_survives_the_disk_and_tells_solves_apart(tmp_path):
     stub = FamilySolver()
-    cycle = stub.solve(10.0)
+    cycle = stub.cold(10.0)
     save_cycle(cycle, tmp_path)
     assert cycle_digest(load_cycle(tmp_path)) == cycle_digest(cycle)
-    assert cycle_digest(stub.solve(10.5)) != cycle_digest(cycle)
+    assert cycle_digest(stub.cold(10.5)) != cycle_digest(cycle)
     assert Numerics().guess_shape == "lemniscate"
 
 
@@ -74,16 +75,16 @@ def test_the_family_search_finds_two_families_at_4_m_s_on_a_coarse_grid():
     # measured on 20 x 3: the lemniscate guess gives a 3-stroke lemniscate (2.55 kW, period 29 s),
     # the circle guess a 2-stroke single loop (2.60 kW, period 25 s); both verified. (With the
     # 10 N tension floor of the preset before, the loop had 1 stroke, period 23 s, 2.60 kW.)
-    from awesopt.curve.sweep import sweep
+    from awesopt.curve.sweep import SweepPolicy, sweep
 
     coarse = replace(CONFIG, numerics={"intervals": 20, "degree": 3})
-    curve = sweep(coarse, [4.0], anchors=[4.0], starts=[("lemniscate", 4.0), ("circle", 4.0)])
-    rows = {row["guess"]: row for row in curve.meta["families"]}
-    assert rows["lemniscate"]["status"] == rows["circle"]["status"] == "verified"
-    assert (rows["lemniscate"]["strokes"], rows["lemniscate"]["winding"]) == (3, 0)
-    assert rows["circle"]["strokes"] == 2 and abs(rows["circle"]["winding"]) == 1
-    assert rows["circle"]["average_power_electrical_W"] == pytest.approx(2604, rel=0.01)
+    curve = sweep(coarse, [4.0], policy=SweepPolicy(anchors=(4,), starts=(('lemniscate', 0), ('circle', 0))))
+    rows = {row.guess: row for row in curve.meta.families}
+    assert rows["lemniscate"].status == rows["circle"].status == "verified"
+    assert (rows["lemniscate"].strokes, rows["lemniscate"].winding) == (3, 0)
+    assert rows["circle"].strokes == 2 and abs(rows["circle"].winding) == 1
+    assert rows["circle"].average_power_electrical == pytest.approx(2604, rel=0.01)
     # the curve follows the better one and names the other
     point = curve.points[0]
     assert point.provenance.family == "circle at 4 m/s"
-    assert point.alternative["family"] == "lemniscate at 4 m/s"
+    assert point.alternative.family == "lemniscate at 4 m/s"

@@ -16,20 +16,22 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
 import pytest
-from stubs import CONFIG, FamilySolver
 
 from awesopt import runtime
-from awesopt.study import run as study_module
-from awesopt.outputs.write import run_study, write_study
+from awesopt import study as study_module
 from awesopt.cli import main
 from awesopt.config import ConfigError
-from awesopt.errors import AwesoptWarning
-from awesopt.files import NotARegularFile, read_regular, write_atomically
 from awesopt.curve.power_curve import PowerCurvePoint, Provenance
 from awesopt.curve.store import PointStore
-from awesopt.curve.sweep import sweep
+from awesopt.curve.sweep import SweepPolicy, sweep
+from awesopt.errors import AwesoptWarning
+from awesopt.files import NotARegularFile, read_regular, write_atomically
+from awesopt.outputs.write import run_study, write_study
+from awesopt.study import run as study_run
+from awesopt.study import spec as study_spec
+
+from stubs import CONFIG, FamilySolver
 
 ROOT = Path(__file__).parent.parent
 SRC = str(ROOT / "src")
@@ -90,7 +92,7 @@ def test_an_interrupted_ipopt_solve_is_raised_not_taken_for_a_failed_step(solver
         timer = _interrupt_after(1.0)
         start = time.perf_counter()
         with pytest.raises(KeyboardInterrupt):
-            solver.solve(10.0)
+            solver.cold(10.0)
         timer.join()
     assert time.perf_counter() - start < 3.0             # measured: 1.02 s
 
@@ -110,10 +112,10 @@ class _InterruptedAt(FamilySolver):
         super().__init__(**kwargs)
         self.at = at
 
-    def solve(self, *args, **kwargs):
+    def _solve(self, *args, **kwargs):
         if len(self.calls) + 1 == self.at:
             raise runtime.Interrupted(signal.SIGINT)
-        return super().solve(*args, **kwargs)
+        return super()._solve(*args, **kwargs)
 
 
 def _records(root: Path) -> set[str]:
@@ -126,14 +128,14 @@ SPEEDS = [9.0, 9.5, 10.0, 10.5, 11.0]
 def test_an_interrupted_sweep_stores_nothing_of_the_interrupted_solve_and_resumes_exactly(
         tmp_path):
     reference = sweep(CONFIG, SPEEDS, store=tmp_path / "reference", solver=FamilySolver(),
-                      anchors=[10])
+                      policy=SweepPolicy(anchors=(10,)))
     for at in (1, 3, 6):
         folder = tmp_path / f"at-{at}"
         stub = _InterruptedAt(at)
         with pytest.raises(runtime.Interrupted):
-            sweep(CONFIG, SPEEDS, store=folder, solver=stub, anchors=[10])
+            sweep(CONFIG, SPEEDS, store=folder, solver=stub, policy=SweepPolicy(anchors=(10,)))
         assert len(_records(folder)) == at - 1            # each finished solve, not the stopped one
-        again = sweep(CONFIG, SPEEDS, store=folder, solver=FamilySolver(), anchors=[10])
+        again = sweep(CONFIG, SPEEDS, store=folder, solver=FamilySolver(), policy=SweepPolicy(anchors=(10,)))
         assert [(p.status, p.power, p.source) for p in again.points] == \
             [(p.status, p.power, p.source) for p in reference.points]
 
@@ -147,18 +149,17 @@ import os, sys, time
 sys.path[:0] = [{SRC!r}, {str(Path(__file__).parent)!r}]
 from stubs import CONFIG, FamilySolver
 from awesopt.runtime import interrupts_raise
-from awesopt.curve.sweep import sweep
+from awesopt.curve.sweep import SweepPolicy, sweep
 
 class Slow(FamilySolver):
-    def solve(self, *args, **kwargs):
+    def _solve(self, *args, **kwargs):
         with open({str(marker)!r}, "a") as fh:
             fh.write(f"{{os.getpid()}}\\n")
         time.sleep(30)
-        return super().solve(*args, **kwargs)
+        return super()._solve(*args, **kwargs)
 
 with interrupts_raise():
-    sweep(CONFIG, [9.5, 10.0], solver=Slow(), workers=2, anchors=[10], starts=[("lemniscate", 10),
-          ("circle", 10)])
+    sweep(CONFIG, [9.5, 10.0], solver=Slow(), workers=2, policy=SweepPolicy(anchors=(10,), starts=(('lemniscate', 0), ('circle', 0))))
 """
     process = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
@@ -308,7 +309,7 @@ def _listening(pid: int) -> set[tuple[str, int]]:
 
 @pytest.mark.slow
 def test_the_local_cluster_listens_on_this_machine_only():
-    client, cluster = study_module._cluster(None, 1)
+    client, cluster = study_run._cluster(None, 1)
     try:
         pids = [os.getpid()] + [w.process.pid for w in cluster.workers.values()]
         sockets = set().union(*(_listening(pid) for pid in pids))
@@ -377,7 +378,7 @@ def _banner_server():
 
 
 def test_a_scheduler_address_that_is_not_dask_is_one_line(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(study_module, "CONNECT_TIMEOUT", 3)
+    monkeypatch.setattr(study_run, "CONNECT_TIMEOUT", 3)
     server = _banner_server()
     try:
         address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
@@ -410,7 +411,7 @@ def test_a_study_of_too_many_cases_is_refused_before_a_case_is_built(monkeypatch
     text = f'base = "ap2"\n[grid]\n"envelope.altitude_min" = [{values}]\n' \
            f'"envelope.tether_length_max" = [{values}]\n'
     built = []
-    monkeypatch.setattr(study_module, "_configure", lambda *a: built.append(a))
+    monkeypatch.setattr(study_spec, "_configure", lambda *a: built.append(a))
     with pytest.raises(ConfigError, match="1000001 cases .* at most 200 unless --max-cases"):
         study_module.loads(text)
     assert built == []
@@ -471,18 +472,18 @@ def _failing_fsync(monkeypatch, fail_at: int, code=errno.ENOSPC):
 
 def test_a_full_disk_at_any_write_of_a_point_leaves_the_store_as_it_was(tmp_path, monkeypatch):
     stub = FamilySolver()
-    cycle = stub.solve(10.0)
+    cycle = stub.cold(10.0)
     point = PowerCurvePoint(10.0, "verified", "", Provenance("search", "cold"),
-                            dict(cycle.summary), 10, 0.1)
+                            cycle.summary, 10, 0.1)
     store = PointStore(tmp_path, "k" * 64, PowerCurvePoint)
     store.save(point, cycle, "up")
     newer = PowerCurvePoint(10.0, "verified", "", Provenance("search", "cold"),
-                            {k: 2 * v for k, v in cycle.summary.items()}, 11, 0.2)
+                            {k: 2 * v for k, v in cycle.summary.as_dict().items()}, 11, 0.2)
     for fail_at in (1, 2, 3):                 # cycle file, trajectory, record
         monkeypatch.undo()
         _failing_fsync(monkeypatch, fail_at)
         with pytest.raises(OSError, match="No space left"):
-            store.save(newer, stub.solve(10.0, guess={"guess_shape": "circle"}), "up")
+            store.save(newer, stub.cold(10.0, {"guess_shape": "circle"}), "up")
         monkeypatch.undo()
         loaded, _ = store.load(10.0, "up")
         assert loaded == point                               # the old point, whole

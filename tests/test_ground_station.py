@@ -2,8 +2,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from awesopt.model import ground_station as gs
 from awesopt import load_preset
+from awesopt.model import ground_station as gs
 from awesopt.model.dynamics import numpy_on_casadi
 
 

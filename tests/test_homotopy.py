@@ -5,12 +5,11 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-
-from awesopt.ocp import homotopy
 from awesopt.config import replace
 from awesopt.model.dynamics import TetheredAircraft
-from awesopt.ocp.transcription import TRACKED_STATES, PeriodicOCP
 from awesopt.model.variables import STATES
+from awesopt.ocp import homotopy
+from awesopt.ocp.transcription import TRACKED_STATES, PeriodicOCP
 
 N, D = 4, 2
 AP2 = replace(load_preset("ap2"), numerics={"intervals": N, "degree": D})

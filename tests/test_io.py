@@ -6,8 +6,8 @@ import os
 import numpy as np
 import pytest
 
-from awesopt.files import write_atomically
 from awesopt.cycle.serialization import cycle_to_dict, load_cycle, save_cycle, summary_table
+from awesopt.files import write_atomically
 
 slow = pytest.mark.slow
 
@@ -36,7 +36,7 @@ def test_a_failed_atomic_write_keeps_the_old_file(tmp_path, monkeypatch):
 def test_saved_result_loads_back(cycle10, tmp_path):
     save_cycle(cycle10, tmp_path)
     back = load_cycle(tmp_path)
-    assert back.status == cycle10.status and back.summary == pytest.approx(cycle10.summary)
+    assert back.status == cycle10.status and back.summary.as_dict() == pytest.approx(cycle10.summary.as_dict())
     np.testing.assert_allclose(back.states["p_x"], cycle10.states["p_x"])
     assert back.checks == cycle10.checks
     doc = json.loads((tmp_path / "cycle.json").read_text())
@@ -47,7 +47,7 @@ def test_saved_result_loads_back(cycle10, tmp_path):
 @slow
 def test_loaded_result_warm_starts(solver, cycle10, tmp_path):
     save_cycle(cycle10, tmp_path)
-    again = solver.solve(10.0, warm_start=load_cycle(tmp_path))
+    again = solver.warm(10.0, load_cycle(tmp_path))
     # primal warm start only (no multipliers on disk): measured 25 iterations against 135 cold
     assert again.verified and again.iterations < 0.4 * cycle10.iterations
     assert again.average_power == pytest.approx(cycle10.average_power, rel=1e-4)
@@ -57,6 +57,6 @@ def test_loaded_result_warm_starts(solver, cycle10, tmp_path):
 def test_the_cycle_document_and_the_summary_table_carry_units(cycle10):
     doc = cycle_to_dict(cycle10)
     assert doc["status"] == "verified" and doc["wind_speed_reference_m_s"] == 10.0
-    assert doc["tension_max_N"] == pytest.approx(cycle10.summary["tension_max"])
+    assert doc["tension_max_N"] == pytest.approx(cycle10.summary.tension_max)
     table = summary_table(cycle10)
     assert f"{cycle10.average_power / 1e3:.2f}" in table and "kW" in table

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-
-from awesopt.ocp import homotopy
 from awesopt.config import replace
 from awesopt.model.dynamics import TetheredAircraft
+from awesopt.model.variables import STATES
+from awesopt.ocp import homotopy
 from awesopt.ocp.transcription import (
     PATH_OUTPUTS,
     PERIOD_SCALE,
@@ -18,7 +18,6 @@ from awesopt.ocp.transcription import (
     Parameters,
     PeriodicOCP,
 )
-from awesopt.model.variables import STATES
 
 N, D = 4, 2
 AP2 = replace(load_preset("ap2"), numerics={"intervals": N, "degree": D})

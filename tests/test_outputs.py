@@ -5,8 +5,9 @@ import json
 import pytest
 import yaml
 
-from awesopt.outputs.write import awesio_document, write_assessment
 from awesopt.model.units import MWH
+from awesopt.outputs.awesio import awesio_document
+from awesopt.outputs.write import write_assessment
 
 from stubs import CONFIG, STUDY_SPEEDS, stub_study
 
@@ -69,11 +70,11 @@ def test_a_results_folder_keeps_its_configuration_and_what_made_it(tmp_path):
 
 
 def test_a_finished_assessment_is_read_back_from_its_folder_solving_nothing(tmp_path):
-    from stubs import FamilySolver
-
+    from awesopt.curve.sweep import sweep
     from awesopt.energy import wind_resource as wr
     from awesopt.energy.assessment import Assessment, yields_of
-    from awesopt.curve.sweep import sweep
+
+    from stubs import FamilySolver
 
     curve = sweep(CONFIG, STUDY_SPEEDS, store=tmp_path / "points", solver=FamilySolver())
     measured = wr.HistogramResource("measured", (0.0, 5.0, 10.0, 15.0), (0.3, 0.5, 0.2))

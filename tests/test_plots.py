@@ -3,6 +3,7 @@ shown."""
 
 import numpy as np
 
+from awesopt.model.units import MWH
 from awesopt.outputs.plots import (
     plot_energy_per_bin,
     plot_path,
@@ -10,7 +11,6 @@ from awesopt.outputs.plots import (
     save_assessment_figure,
     save_cycle_figures,
 )
-from awesopt.model.units import MWH
 
 from stubs import STUDY_SPEEDS, FamilySolver, stub_study
 
@@ -34,7 +34,7 @@ def test_the_energy_bars_sum_to_the_annual_energy():
 
 
 def test_figures_are_written_as_png(tmp_path):
-    cycle = FamilySolver().solve(10.0, guess={})
+    cycle = FamilySolver().cold(10.0, {})
     assert plot_path(cycle).name == "3d"
     files = save_cycle_figures(cycle, tmp_path)
     assert [f.name for f in files] == ["path.png", "timeseries.png"]
@@ -68,7 +68,7 @@ def test_the_time_series_show_the_envelope_and_the_reel_out(solver, cycle10):
     # the reel-out runs are shaded: together they last the cycle's reel-out time
     spans = [p for p in panel["tension"].patches]
     shaded = sum(p.get_width() for p in spans)
-    assert shaded > 0 and abs(shaded - cycle10.summary["reel_out_time"]) < 0.1 * cycle10.period
+    assert shaded > 0 and abs(shaded - cycle10.summary.reel_out_time) < 0.1 * cycle10.period
 
 
 def test_the_path_is_drawn_to_scale(cycle10):
@@ -89,7 +89,7 @@ def test_no_text_of_a_saved_figure_is_below_9_pt(tmp_path, monkeypatch):
     monkeypatch.setattr(plots, "_save", lambda fig, path, **o: figures.append(fig) or saver(
         fig, path, **o))
     save_assessment_figure(stub_study(), tmp_path / "a.png")
-    save_cycle_figures(FamilySolver().solve(10.0, guess={}), tmp_path)
+    save_cycle_figures(FamilySolver().cold(10.0, {}), tmp_path)
     sizes = [t.get_fontsize() for fig in figures for t in fig.findobj(matplotlib.text.Text)
              if t.get_text() and t.get_visible()]
     assert sizes and min(sizes) >= 9

@@ -8,14 +8,13 @@ import pytest
 import yaml
 
 from awesopt import load_preset
-
+from awesopt.config import replace
+from awesopt.curve.power_curve import PowerCurve, PowerCurvePoint, Provenance, read_power_curve
+from awesopt.curve.sweep import sweep
+from awesopt.cycle.solver import CycleSolver
 from awesopt.energy import wind_resource as wr
 from awesopt.energy.assessment import assess
 from awesopt.outputs.write import write_assessment
-from awesopt.config import replace
-from awesopt.cycle.solver import CycleSolver
-from awesopt.curve.power_curve import PowerCurve, PowerCurvePoint, Provenance, read_power_curve
-from awesopt.curve.sweep import sweep
 
 from stubs import FamilySolver
 
@@ -35,10 +34,9 @@ class CountingSolver(CycleSolver):
 
     calls: list
 
-    def solve(self, wind_speed_reference, *args, **kwargs):
-        cold = kwargs.get("warm_start", args[0] if args else None) is None
-        self.calls.append((float(wind_speed_reference), "cold" if cold else "warm"))
-        return super().solve(wind_speed_reference, *args, **kwargs)
+    def _solve(self, wind_speed_reference, warm_start, *args):
+        self.calls.append((float(wind_speed_reference), "cold" if warm_start is None else "warm"))
+        return super()._solve(wind_speed_reference, warm_start, *args)
 
 
 @pytest.fixture(scope="module")
@@ -89,8 +87,8 @@ def test_sweep_starts_cold_at_10_and_continues_both_ways(study):
     for w in (9.5, 10.5):
         assert points[w].provenance.start == "warm" and points[w].provenance.origin == 10.0
     assert all(p.verified for p in points.values())
-    families = study["result"].power_curve.meta["families"]
-    assert [(r["guess"], r["anchor_m_s"]) for r in families] == [("lemniscate", 10.0),
+    families = study["result"].power_curve.meta.families
+    assert [(r.guess, r.anchor) for r in families] == [("lemniscate", 10.0),
                                                                  ("stroke", 10.0)]
 
 
@@ -230,6 +228,6 @@ def test_no_neighbour_improves_a_point_of_the_finished_curve(study, solver):
     for i, p in enumerate(curve.points):
         for j in (i - 1, i + 1):
             if 0 <= j < len(curve.points):
-                again = solver.solve(p.wind_speed_reference, warm_start=cycles[SPEEDS[j]],
+                again = solver.warm(p.wind_speed_reference, cycles[SPEEDS[j]],
                                      fallback=False)
                 assert not again.verified or again.average_power <= p.power * (1 + 0.005)

@@ -5,10 +5,11 @@ happened, lines that fit 100 columns in a pipe, a live bar on a terminal."""
 import io
 
 import pytest
-from stubs import CONFIG, FamilySolver
 
+from awesopt.curve.sweep import SweepPolicy, sweep
 from awesopt.outputs.progress import TextProgress, clock, progress_display
-from awesopt.curve.sweep import sweep
+
+from stubs import CONFIG, FamilySolver
 
 SPEEDS = [6.0, 6.5, 7.0, 7.5, 8.0, 8.5, 9.0, 9.5, 10.0, 10.5]
 
@@ -20,8 +21,7 @@ def steps():
     solver = FamilySolver(factor=lambda f, w: 1.1 if f == "B" and w >= 9 else 1.0,
                           cold=lambda g, w: "B" if g == "circle" else "A",
                           fails=lambda w: w == 7.0)
-    sweep(CONFIG, SPEEDS, solver=solver, anchors=[10, 6], progress=seen.append,
-          starts=[("lemniscate", 10), ("circle", 6)])
+    sweep(CONFIG, SPEEDS, solver=solver, policy=SweepPolicy(anchors=(10, 6), starts=(('lemniscate', 0), ('circle', 1))), progress=seen.append)
     return seen
 
 

@@ -2,8 +2,8 @@
 
 import base64
 
-from awesopt.outputs.report import write_report
 from awesopt.model.units import MWH
+from awesopt.outputs.report import write_report
 
 from stubs import stub_study
 
@@ -31,8 +31,8 @@ def test_the_report_shows_the_cycles_in_3d_offline_with_their_figures_and_the_co
         tmp_path):
     import re
 
-    from awesopt.outputs.write import write_assessment
     from awesopt.outputs.report import shown_speeds
+    from awesopt.outputs.write import write_assessment
 
     study = stub_study()                                      # 6, 8, 10, 12 m/s
     assert shown_speeds(study.power_curve) == [6.0, 10.0, 12.0]   # cut-in, 10, rated = cut-out

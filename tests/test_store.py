@@ -13,12 +13,9 @@ import warnings
 from pathlib import Path
 
 import pytest
-from stubs import FamilySolver
 
 from awesopt import load_preset
 from awesopt.config import replace
-from awesopt.errors import AwesoptWarning
-from awesopt.files import write_atomically
 from awesopt.curve.power_curve import PowerCurvePoint, Provenance
 from awesopt.curve.store import (
     PointStore,
@@ -28,6 +25,11 @@ from awesopt.curve.store import (
     solver_identity,
 )
 from awesopt.curve.sweep import sweep
+from awesopt.cycle.summary import CycleSummary
+from awesopt.errors import AwesoptWarning
+from awesopt.files import write_atomically
+
+from stubs import FamilySolver
 
 CONFIG = replace(load_preset("ap2"), numerics={"intervals": 30, "degree": 4})
 SRC = str(Path(__file__).parent.parent / "src")
@@ -96,6 +98,23 @@ def test_the_key_covers_the_solver_and_the_code():
     assert fingerprint(CONFIG, plan) != fingerprint(CONFIG, {"wind_speeds": [10.5]})
 
 
+def test_a_store_of_an_earlier_format_is_named_and_never_read(tmp_path):
+    from awesopt.curve.store import STORE_FORMAT
+
+    old = tmp_path / "0123456789abcdef"                      # awesopt 0.3: no format in it
+    (old / "up" / point_name(10.0)).mkdir(parents=True)
+    (old / "inputs.json").write_text('{"fingerprint": "0123456789abcdef", "plan": {}}')
+    with pytest.warns(AwesoptWarning, match=r"1 store\(s\) of another awesopt version are not "
+                      r"read \(0123456789abcdef \(format 1\); this version writes format "
+                      f"{STORE_FORMAT}\\)"):
+        store = PointStore(tmp_path, "k" * 64, PowerCurvePoint)
+    assert store.root.name == "k" * 16 and store.load(10.0, "up") is None
+    with warnings.catch_warnings():                          # a store of this format: silent
+        warnings.simplefilter("error")
+        PointStore(tmp_path / "fresh", "k" * 64, PowerCurvePoint)
+        PointStore(tmp_path / "fresh", "j" * 64, PowerCurvePoint)
+
+
 def test_the_source_digest_follows_the_solving_modules(monkeypatch):
     import awesopt.curve.store as store
 
@@ -157,15 +176,15 @@ def test_worker_processes_stop_when_the_sweep_process_is_killed(tmp_path):
         from stubs import CONFIG, FamilySolver
 
         class Slow(FamilySolver):
-            def solve(self, *args, **kwargs):
+            def _solve(self, *args, **kwargs):
                 with open({str(marker)!r}, "a") as fh:
                     fh.write(f"{{os.getpid()}}\\n")
                 time.sleep(0.4)
-                return super().solve(*args, **kwargs)
+                return super()._solve(*args, **kwargs)
 
-        from awesopt.curve.sweep import sweep
+        from awesopt.curve.sweep import SweepPolicy, sweep
         sweep(CONFIG, {speeds!r}, store={str(tmp_path / "store")!r}, solver=Slow(), workers=2,
-              anchors=[10], progress=lambda step: print(step.done, flush=True))
+              policy=SweepPolicy(anchors=(10,)), progress=lambda step: print(step.done, flush=True))
         """)], stdout=subprocess.PIPE, text=True)
     for _ in range(4):                         # the two cold starts, then a point of each pass
         sweeper.stdout.readline()
@@ -197,8 +216,8 @@ def _alive(pid: int) -> bool:
 def test_a_point_record_round_trips_with_its_provenance(tmp_path):
     store = PointStore(tmp_path, "k" * 64, PowerCurvePoint)
     provenance = Provenance("continuation", "warm", 9.5, "ab" * 8, (9.75,), "circle at 10 m/s")
-    point = PowerCurvePoint(10.0, "failed", "why", provenance, {"average_power_electrical": 1.0},
-                            3, 0.1)
+    summary = CycleSummary(*[float(i) for i in range(len(CycleSummary.names()))])
+    point = PowerCurvePoint(10.0, "failed", "why", provenance, summary, 3, 0.1)
     store.save(point, None, "up")
     loaded = store.load(10.0, "up")[0]
     assert loaded == point and loaded.provenance.via == (9.75,)

@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 from awesopt import load_preset
-from awesopt.study import run as study_module
-from awesopt.outputs.write import run_study, write_study
+from awesopt import study as study_module
 from awesopt.cli import main
 from awesopt.config import ConfigError
+from awesopt.outputs.write import run_study, write_study
+from awesopt.study import run as study_run
 
 ROOT = Path(__file__).parent.parent
 SMALL = ROOT / "examples" / "study-small.toml"
@@ -142,10 +143,10 @@ def test_a_progress_line_names_case_phase_speed_power_and_outcome():
     message = {"case": "01-envelope-altitude-min-130", "phase": "continuation", "done": 3,
                "total": 41, "wind": 10.5, "power": 10460.0, "status": "verified",
                "outcome": "verified", "resumed": False}
-    line = study_module._point_line(message, 12.3)
+    line = study_run._point_line(message, 12.3)
     assert line.split() == ["01-envelope-altitude-min-130", "continuation", "3/41", "w",
                             "10.50", "m/s", "10.46", "kW", "verified", "(12", "s)"]
-    worse = study_module._point_line(message | {"phase": "consistency", "outcome": "no better",
+    worse = study_run._point_line(message | {"phase": "consistency", "outcome": "no better",
                                                 "resumed": True}, 0.0)
     assert worse.split()[8:11] == ["no", "better", "resumed"]
     assert len(worse) <= 100
@@ -218,7 +219,7 @@ def test_a_worker_killed_mid_study_and_the_study_completes_with_identical_result
 
 
 def test_an_unreachable_scheduler_is_a_one_line_error(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(study_module, "CONNECT_TIMEOUT", 1)
+    monkeypatch.setattr(study_run, "CONNECT_TIMEOUT", 1)
     code = main(["study", str(SMALL), "--out", str(tmp_path), "--scheduler", "tcp://127.0.0.1:9"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1
@@ -231,10 +232,10 @@ def test_an_unreachable_scheduler_is_a_one_line_error(tmp_path, capsys, monkeypa
 ])
 def test_the_table_figures_and_report_of_each_kind_of_study(text, tmp_path, monkeypatch):
     # the stand-in's power curve for every case (no optimisation): the outputs' layout only
-    from stubs import stub_study
-
-    from awesopt.outputs import plots
     from awesopt.data import paper_power_curve
+    from awesopt.outputs import plots
+
+    from stubs import stub_study
 
     figures, save = {}, plots._save
     monkeypatch.setattr(plots, "_save", lambda fig, path, **o: figures.setdefault(

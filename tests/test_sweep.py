@@ -6,7 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from awesopt.curve.sweep import CONTINUATION_ITERATIONS, IMPROVEMENT, anchor_speeds, sweep
+from awesopt.curve.policy import SweepPolicy, anchor_speeds
+from awesopt.curve.power_curve import Alternative
+from awesopt.curve.sweep import sweep
+
+CONTINUATION_ITERATIONS = SweepPolicy().continuation_iterations
+IMPROVEMENT = SweepPolicy().improvement
 
 from stubs import CONFIG, FamilySolver
 
@@ -24,7 +29,7 @@ def test_anchors_move_to_the_grid_and_keep_their_distance():
     assert anchor_speeds([9.5, 10.0, 10.5]) == {10.0: 10.0}
     assert anchor_speeds([float(w) for w in range(1, 22)]) == {10.0: 10.0, 4.0: 4.0, 16.0: 16.0,
                                                                7.0: 7.0}
-    assert anchor_speeds([2.0, 3.0, 12.0], anchors=(10.0, 4.0)) == {10.0: 12.0, 4.0: 3.0}
+    assert anchor_speeds([2.0, 3.0, 12.0], SweepPolicy(anchors=(10.0, 4.0))) == {10.0: 12.0, 4.0: 3.0}
     assert anchor_speeds([]) == {}
 
 
@@ -33,30 +38,30 @@ def test_the_curve_follows_the_better_family_where_they_cross_and_names_the_othe
     # stays a branch of the continuation (within the branch margin) and wins from 11 m/s
     stub = FamilySolver(factor=b_better_from(11, 0.01),
                         cold=lambda g, w: "B" if g == "circle" else "A")
-    curve = sweep(CONFIG, [8, 9, 10, 11, 12, 13], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12, 13], policy=SweepPolicy(anchors=(10,)), solver=stub)
     points = by_speed(curve)
     for w in (8, 9, 10):
         assert points[w].power == pytest.approx(1000 * w)
         assert points[w].provenance.family == "lemniscate at 10 m/s"
-        assert points[w].alternative == {"family": "stroke at 10 m/s", "power": pytest.approx(990 * w)}
+        assert points[w].alternative == Alternative("stroke at 10 m/s", pytest.approx(990 * w))
     for w in (11, 12, 13):
         assert points[w].power == pytest.approx(1010 * w)
         assert points[w].provenance.family == "stroke at 10 m/s"
-        assert points[w].alternative == {"family": "lemniscate at 10 m/s",
-                                         "power": pytest.approx(1000 * w)}
+        assert points[w].alternative == Alternative("lemniscate at 10 m/s",
+                                                    pytest.approx(1000 * w))
     assert points[10].provenance.phase == "search" and points[10].provenance.start == "cold"
     assert points[12].provenance.phase == "continuation"
     assert points[12].provenance.origin == 11
-    families = {row["family"]: row for row in curve.meta["families"]}
-    assert families["stroke at 10 m/s"]["curve_points"] == 3
-    assert families["lemniscate at 10 m/s"]["curve_points"] == 3
-    assert set(curve.meta["phases_s"]) == {"search", "continuation", "consistency", "refinement"}
+    families = {row.family: row for row in curve.meta.families}
+    assert families["stroke at 10 m/s"].curve_points == 3
+    assert families["lemniscate at 10 m/s"].curve_points == 3
+    assert set(curve.meta.phases_s) == {"search", "continuation", "consistency", "refinement"}
 
 
 def test_a_family_far_below_the_best_is_not_followed():
     # B is 10 % below A at the anchor: outside the branch margin, so it is not continued
     stub = FamilySolver(factor=b_better_from(11), cold=lambda g, w: "B" if g == "circle" else "A")
-    curve = sweep(CONFIG, [9, 10, 11, 12], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [9, 10, 11, 12], policy=SweepPolicy(anchors=(10,)), solver=stub)
     assert all(p.provenance.family == "lemniscate at 10 m/s" for p in curve.points)
     assert not any(tag == "B" for _, tag in stub.calls)
 
@@ -74,7 +79,7 @@ def test_an_optimum_found_at_a_high_anchor_is_carried_down_to_where_it_stops_win
 
 def test_a_failed_warm_step_is_subdivided_and_says_through_where():
     stub = FamilySolver(max_step=0.3)
-    curve = sweep(CONFIG, [10, 10.5, 11], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [10, 10.5, 11], policy=SweepPolicy(anchors=(10,)), solver=stub)
     points = by_speed(curve)
     assert all(p.verified for p in curve.points)
     assert points[10.5].provenance.via == (10.25,)
@@ -86,13 +91,13 @@ def test_a_jump_to_a_worse_family_is_avoided_by_smaller_steps():
     # a 0.5 m/s step up lands in family C, 20 % worse; a 0.25 m/s step stays in A
     factor = lambda f, w: 0.8 if f == "C" else 1.0  # noqa: E731
     stub = FamilySolver(factor=factor, jump_beyond=0.3)
-    curve = sweep(CONFIG, [10, 10.5, 11], anchors=[10], starts=[("lemniscate", 10)], solver=stub)
+    curve = sweep(CONFIG, [10, 10.5, 11], policy=SweepPolicy(anchors=(10,), starts=(('lemniscate', 0),)), solver=stub)
     points = by_speed(curve)
     assert points[10.5].power == pytest.approx(10500) and points[10.5].provenance.via == (10.25,)
     assert points[11].power == pytest.approx(11000)
     # a jump that loses less than the margin is accepted as it is
     mild = FamilySolver(factor=lambda f, w: 0.99 if f == "C" else 1.0, jump_beyond=0.3)
-    curve = sweep(CONFIG, [10, 10.5], anchors=[10], starts=[("lemniscate", 10)], solver=mild)
+    curve = sweep(CONFIG, [10, 10.5], policy=SweepPolicy(anchors=(10,), starts=(('lemniscate', 0),)), solver=mild)
     assert by_speed(curve)[10.5].provenance.via == ()
     assert by_speed(curve)[10.5].power == pytest.approx(0.99 * 10500)
 
@@ -100,7 +105,7 @@ def test_a_jump_to_a_worse_family_is_avoided_by_smaller_steps():
 def test_unverified_optima_carry_the_chain_but_are_not_quoted():
     stub = FamilySolver(unverified=lambda w: w in (11, 11.5),
                         unverified_refined=lambda w: w in (11, 11.5))
-    curve = sweep(CONFIG, [10, 10.5, 11, 11.5, 12, 12.5], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [10, 10.5, 11, 11.5, 12, 12.5], policy=SweepPolicy(anchors=(10,)), solver=stub)
     points = by_speed(curve)
     assert points[11].status == points[11.5].status == "unverified"
     assert "re-simulated position deviates" in points[11].reason
@@ -113,7 +118,7 @@ def test_unverified_optima_carry_the_chain_but_are_not_quoted():
 def test_points_the_grid_cannot_verify_are_solved_again_on_a_finer_one():
     # 11 and 11.5 m/s fail a check on the 30-interval grid, not on 45 intervals (1.5 x)
     stub = FamilySolver(unverified=lambda w: w in (11, 11.5))
-    curve = sweep(CONFIG, [10, 10.5, 11, 11.5, 12], anchors=[10], starts=[("lemniscate", 10)],
+    curve = sweep(CONFIG, [10, 10.5, 11, 11.5, 12], policy=SweepPolicy(anchors=(10,), starts=(('lemniscate', 0),)),
                   solver=stub)
     points = by_speed(curve)
     assert all(p.verified for p in curve.points)
@@ -126,7 +131,7 @@ def test_points_the_grid_cannot_verify_are_solved_again_on_a_finer_one():
     # at 11: its own optimum (from 10.5, a refined start is resampled) and the warm start from the
     # verified 10.5; at 11.5: its own optimum and the warm start from the refined 11
     assert refined == [11, 11, 11.5, 11.5]
-    assert "refinement" in curve.meta["phases_s"]
+    assert "refinement" in curve.meta.phases_s
 
 
 def test_a_consistency_warm_start_stops_at_its_iteration_limit_and_is_not_subdivided():
@@ -134,7 +139,7 @@ def test_a_consistency_warm_start_stops_at_its_iteration_limit_and_is_not_subdiv
     # optimum at 11; every warm start at 10 m/s needs 300 iterations, above the limit of 150
     stub = FamilySolver(factor=b_better_from(11, 0.01), slow=lambda w: w == 10,
                         cold=lambda g, w: "B" if g == "circle" else "A")
-    curve = sweep(CONFIG, [10, 11, 12, 13], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [10, 11, 12, 13], policy=SweepPolicy(anchors=(10,)), solver=stub)
     assert stub.limits.count((10, 150)) == 1              # stopped, and not retried
     assert {limit for w, limit in stub.limits if w != 10} == {CONTINUATION_ITERATIONS}
     assert {w for w, _ in stub.calls} == {10, 11, 12, 13}  # no midpoint: not subdivided
@@ -146,7 +151,7 @@ def test_a_continuation_step_stops_at_its_iteration_limit_and_is_subdivided():
     # every solve at 12 m/s needs 300 iterations, above the continuation's limit of 250; the
     # refinement, which has no such limit, then solves it
     stub = FamilySolver(slow=lambda w: w == 12)
-    curve = sweep(CONFIG, [10, 11, 12], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [10, 11, 12], policy=SweepPolicy(anchors=(10,)), solver=stub)
     assert CONTINUATION_ITERATIONS == 250
     assert stub.limits.count((12, CONTINUATION_ITERATIONS)) == 3   # from 11, 11.5 and 11.75
     assert {11.5, 11.75} <= {w for w, _ in stub.calls}         # the step was halved twice
@@ -157,7 +162,7 @@ def test_a_continuation_step_stops_at_its_iteration_limit_and_is_subdivided():
 
 def test_a_pass_stops_after_two_consecutive_failures_and_says_so():
     stub = FamilySolver(fails=lambda w: w >= 13)
-    curve = sweep(CONFIG, [10, 11, 12, 13, 14, 15, 16], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [10, 11, 12, 13, 14, 15, 16], policy=SweepPolicy(anchors=(10,)), solver=stub)
     status = {p.wind_speed_reference: (p.status, p.reason) for p in curve.points}
     assert [status[w][0] for w in (10, 11, 12)] == ["verified"] * 3
     assert status[13][0] == "failed" and "Maximum_Iterations_Exceeded" in status[13][1]
@@ -170,7 +175,7 @@ def test_a_pass_stops_after_two_consecutive_failures_and_says_so():
 def test_the_finished_curve_is_a_fixed_point_of_warm_starts_from_its_neighbours():
     factor = b_better_from(11, 0.01)
     stub = FamilySolver(factor=factor, cold=lambda g, w: "B" if g == "circle" else "A")
-    curve = sweep(CONFIG, [8, 9, 10, 11, 12, 13], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12, 13], policy=SweepPolicy(anchors=(10,)), solver=stub)
     points = curve.points
 
     def family(p):       # the stand-in's family, read back from its power
@@ -191,15 +196,15 @@ def test_the_same_curve_with_one_or_two_workers_and_a_rerun_solves_nothing(tmp_p
     stub = FamilySolver(factor=b_better_from(9.5), cold=lambda g, w: "B" if g == "circle" else "A",
                         log=log)
     speeds = [8, 8.5, 9, 9.5, 10, 10.5, 11]
-    reference = sweep(CONFIG, speeds, anchors=[10], solver=FamilySolver(
+    reference = sweep(CONFIG, speeds, policy=SweepPolicy(anchors=(10,)), solver=FamilySolver(
         factor=b_better_from(9.5), cold=lambda g, w: "B" if g == "circle" else "A"))
-    curve = sweep(CONFIG, speeds, anchors=[10], store=tmp_path / "points", solver=stub,
+    curve = sweep(CONFIG, speeds, policy=SweepPolicy(anchors=(10,)), store=tmp_path / "points", solver=stub,
                   workers=workers)
     assert [(p.status, p.power, p.source) for p in curve.points] == \
         [(p.status, p.power, p.source) for p in reference.points]
     assert len(log.read_text().splitlines()) > 0
     log.write_text("")
-    again = sweep(CONFIG, speeds, anchors=[10], store=tmp_path / "points", solver=stub,
+    again = sweep(CONFIG, speeds, policy=SweepPolicy(anchors=(10,)), store=tmp_path / "points", solver=stub,
                   workers=workers)
     assert log.read_text() == ""                    # resumed whole, in no process a solve
     assert [p.power for p in again.points] == [p.power for p in curve.points]
@@ -209,7 +214,7 @@ def test_a_candidate_must_beat_a_point_by_the_improvement_margin():
     # B is better than A by less than the margin: the curve keeps the chain's family
     factor = lambda f, w: 1.0 if f == "A" else 1.0 + 0.5 * IMPROVEMENT  # noqa: E731
     stub = FamilySolver(factor=factor, cold=lambda g, w: "B" if g == "circle" else "A")
-    curve = sweep(CONFIG, [9, 10, 11], anchors=[10], solver=stub)
+    curve = sweep(CONFIG, [9, 10, 11], policy=SweepPolicy(anchors=(10,)), solver=stub)
     assert all(p.provenance.family == "lemniscate at 10 m/s" for p in curve.points)
 
 
@@ -217,12 +222,12 @@ def test_bad_arguments_are_refused():
     with pytest.raises(ValueError, match="workers"):
         sweep(CONFIG, [10], workers=0, solver=FamilySolver())
     with pytest.raises(ValueError, match="guess 'spiral'"):
-        sweep(CONFIG, [10], starts=[("spiral", 10.0)], solver=FamilySolver())
+        sweep(CONFIG, [10], policy=SweepPolicy(starts=(("spiral", 0),)), solver=FamilySolver())
 
 
 def test_speeds_above_the_envelope_are_classified_without_a_solve():
     stub = FamilySolver()
-    curve = sweep(CONFIG, [20, 21, 22, 23], anchors=[20], solver=stub)
+    curve = sweep(CONFIG, [20, 21, 22, 23], policy=SweepPolicy(anchors=(20,)), solver=stub)
     status = {p.wind_speed_reference: p.status for p in curve.points}
     assert status[22] == status[23] == "infeasible"
     assert by_speed(curve)[22].provenance.phase == "envelope"

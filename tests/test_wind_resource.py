@@ -6,11 +6,10 @@ import pytest
 from scipy import integrate
 
 from awesopt import load_preset
-
-from awesopt.model import atmosphere
 from awesopt.config import ConfigError
-from awesopt.errors import DataError
 from awesopt.energy import wind_resource as wr
+from awesopt.errors import DataError
+from awesopt.model import atmosphere
 
 
 def test_rayleigh_is_weibull_k2_with_scale_from_the_mean():

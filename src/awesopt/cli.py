@@ -18,8 +18,8 @@ from pathlib import Path
 from awesopt import __version__
 from awesopt import config as cfg
 from awesopt.errors import AwesoptWarning, InputError
-from awesopt.runtime import Interrupted, interrupts_raise, limit_blas_threads
 from awesopt.model.units import KWH, MWH
+from awesopt.runtime import Interrupted, interrupts_raise, limit_blas_threads
 
 #: Processes of a sweep: its two passes at once where there are two cores.
 DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
@@ -117,10 +117,11 @@ def _preset_show(args) -> None:
 
 def _model_info(args) -> None:
     from awesopt.model.dynamics import TetheredAircraft
+    from awesopt.model.variables import dimensions
 
     configuration = _configuration(args)
     model = TetheredAircraft(configuration.system)
-    dims = model.dimensions
+    dims = dimensions()
     print(f"{configuration.name}: {configuration.description}")
     print(f"aerodynamic model: {configuration.system.aerodynamics.model}")
     print("dimensions: " + ", ".join(f"{k} {v}" for k, v in dims.items()))
@@ -128,9 +129,10 @@ def _model_info(args) -> None:
 
 
 def _cycle(args) -> None:
-    from awesopt.cycle.solver import infeasibility, solve_cycle
-    from awesopt.ocp.guess import GUESSES
     from awesopt.cycle.serialization import save_cycle, summary_table
+    from awesopt.cycle.solver import solve_cycle
+    from awesopt.model.feasibility import infeasibility
+    from awesopt.ocp.guess import GUESSES
     from awesopt.outputs.write import remove_stale, write_provenance
 
     configuration = _numerics_configuration(args)
@@ -253,15 +255,15 @@ def _rated(curve) -> str:
 
 def _print_sweep(curve) -> None:
     """Seconds per phase of the sweep, and the families its search found."""
-    phases = curve.meta.get("phases_s", {})
-    print("sweep: " + ", ".join(f"{name} {seconds:.0f} s" for name, seconds in phases.items())
-          + f" ({curve.meta.get('consistency_rounds', 0)} consistency rounds)")
-    for row in curve.meta.get("families", []):
-        power = row["average_power_electrical_W"]
-        text = f"{power / 1e3:6.2f} kW" if row["status"] == "verified" else f"{row['status']:>9}"
-        print(f"  family {row['family']:<24} {text}, {row['strokes']} stroke(s), winding "
-              f"{row['winding']:+d}, tether {row['tether_length_min_m']:.0f}-"
-              f"{row['tether_length_max_m']:.0f} m; followed by {row['curve_points']} points")
+    meta = curve.meta
+    print("sweep: " + ", ".join(f"{name} {seconds:.0f} s" for name, seconds in meta.phases_s.items())
+          + f" ({meta.consistency_rounds} consistency rounds)")
+    for row in meta.families:
+        text = (f"{row.average_power_electrical / 1e3:6.2f} kW" if row.status == "verified"
+                else f"{row.status:>9}")
+        print(f"  family {row.family:<24} {text}, {row.strokes} stroke(s), winding "
+              f"{row.winding:+d}, tether {row.tether_length_min:.0f}-"
+              f"{row.tether_length_max:.0f} m; followed by {row.curve_points} points")
 
 
 def _print_yields(yields) -> None:
@@ -273,9 +275,9 @@ def _print_yields(yields) -> None:
 
 
 def _power_curve(args) -> None:
-    from awesopt.outputs.write import remove_stale, write_cycles, write_provenance
-    from awesopt.outputs.progress import progress_display
     from awesopt.curve.sweep import sweep
+    from awesopt.outputs.progress import progress_display
+    from awesopt.outputs.write import remove_stale, write_cycles, write_provenance
 
     configuration = _numerics_configuration(args)
     speeds = _wind_speeds(args)
@@ -305,8 +307,8 @@ def _power_curve(args) -> None:
 
 
 def _aep(args) -> None:
-    from awesopt.energy.aep import energy_yield
     from awesopt.curve.power_curve import read_power_curve
+    from awesopt.energy.aep import energy_yield
 
     configuration = _configuration(args)
     resources = _resources(args, configuration.system.site, None)
@@ -316,11 +318,10 @@ def _aep(args) -> None:
 
 
 def _assess(args) -> None:
-    from awesopt.energy.assessment import assess
-    from awesopt.outputs.write import write_assessment
-    from awesopt.outputs.progress import progress_display
-
     from awesopt.energy.aep import check_household_energy
+    from awesopt.energy.assessment import assess
+    from awesopt.outputs.progress import progress_display
+    from awesopt.outputs.write import write_assessment
 
     configuration = _numerics_configuration(args)
     resources = _resources(args, configuration.system.site, ["I", "II"])
@@ -426,8 +427,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _study(args) -> None:
+    from awesopt import study as study_module
     from awesopt.outputs.write import run_study
-    from awesopt.study import run as study_module
 
     spec = study_module.load(args.file, args.max_cases or study_module.MAX_CASES)
     out = _output_folder(args.out)                # every case validated before any work

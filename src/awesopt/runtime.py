@@ -89,7 +89,7 @@ def _raise(signum, frame) -> None:
 def interrupts_deferred():
     """Around a call into a solver: an interrupt under :func:`interrupts_raise` is only
     remembered, not raised, inside it. IPOPT's iteration callback then stops the solve at the
-    next iteration (:class:`awesopt.ocp.transcription.IterationLimit`), and the caller raises
+    next iteration (:class:`awesopt.ocp.solver.IterationLimit`), and the caller raises
     :func:`interrupted` after it, once the solver has returned cleanly."""
     _deferring[0] += 1
     try:

@@ -9,16 +9,20 @@ import csv
 import io
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+from awesopt.cycle.summary import CycleSummary, Grid
 from awesopt.errors import AwesoptWarning, DataError, InputError, read_user_text
 from awesopt.files import write_atomically
-from awesopt.curve.store import WIND_SPEED_DECIMALS
 from awesopt.model.units import column_name
+
+#: Wind speeds of a curve are rounded to this many decimals (0.01 m/s): the curve's resolution,
+#: and the key of a stored point.
+WIND_SPEED_DECIMALS = 2
 
 #: Phases of a sweep that can produce a point (:class:`Provenance`).
 PHASES = ("search", "continuation", "consistency", "refinement", "envelope", "skipped")
@@ -41,7 +45,7 @@ class Provenance:
     origin : float or None
         Wind speed of the warm start [m/s].
     origin_cycle : str
-        Digest of the warm start's cycle (:func:`awesopt.cycle.families.cycle_digest`).
+        Digest of the warm start's cycle (:func:`awesopt.cycle.result.cycle_digest`).
     via : tuple of float
         Intermediate wind speeds of a step that was subdivided after a failure [m/s].
     family : str
@@ -80,6 +84,15 @@ class Provenance:
         return f"{self.phase}: {text}" if self.start != "none" else text
 
 
+@dataclass(frozen=True)
+class Alternative:
+    """The best optimum of another family found at a point's speed, which the curve did not
+    follow."""
+
+    family: str    #: the search start it descends from
+    power: float   #: its cycle-average electrical power [W]
+
+
 @dataclass
 class PowerCurvePoint:
     """One wind speed of the power curve.
@@ -95,33 +108,37 @@ class PowerCurvePoint:
         Why, for anything but verified.
     provenance : Provenance
         How it was obtained (phase, warm start, family).
-    summary : dict
-        :data:`awesopt.cycle.solver.SUMMARY` quantities [SI]; NaN without a cycle.
+    summary : CycleSummary
+        What the cycle amounts to [SI]; NaN without a cycle.
     iterations : int
         IPOPT iterations spent on this point.
     seconds : float
         Wall time spent on this point.
     strokes, winding : int
         Family features of the cycle (:class:`awesopt.cycle.families.Features`); 0 without a cycle.
-    alternative : dict
-        Where another family was found at this speed: its ``family`` and ``power`` [W], the best
-        of the candidates the curve did not follow (empty if none).
+    alternative : Alternative or None
+        Where another family was found at this speed, the best of the candidates the curve did
+        not follow.
     """
 
     wind_speed_reference: float
     status: str
     reason: str
     provenance: Provenance
-    summary: dict[str, float]
+    summary: CycleSummary
     iterations: int
     seconds: float
     strokes: int = 0
     winding: int = 0
-    alternative: dict = field(default_factory=dict)
+    alternative: Alternative | None = None
 
-    def __post_init__(self):
-        if isinstance(self.provenance, dict):         # a record read from disk
+    def __post_init__(self):                          # a record read from disk: dicts
+        if isinstance(self.provenance, dict):
             self.provenance = Provenance(**self.provenance)
+        if isinstance(self.summary, dict):
+            self.summary = CycleSummary.from_dict(self.summary)
+        if isinstance(self.alternative, dict):
+            self.alternative = Alternative(**self.alternative) if self.alternative else None
 
     @property
     def verified(self) -> bool:
@@ -129,7 +146,7 @@ class PowerCurvePoint:
 
     @property
     def power(self) -> float:
-        return self.summary["average_power_electrical"]
+        return self.summary.average_power_electrical
 
     @property
     def source(self) -> str:
@@ -143,6 +160,37 @@ def cycle_folder(wind_speed: float) -> str:
     return f"cycles/w_{wind_speed:05.2f}"
 
 
+@dataclass(frozen=True)
+class FamilyRow:
+    """One optimum of the sweep's family search (a row of ``families.csv``)."""
+
+    family: str                      #: its name, e.g. "stroke at 10 m/s"
+    anchor: float                    #: the anchor wind speed it was found at [m/s]
+    guess: str                       #: the generated guess it started from
+    status: str                      #: verified, unverified or failed
+    average_power_electrical: float  #: [W]; NaN unless verified
+    period: float                    #: [s]
+    tether_length_min: float         #: [m]
+    tether_length_max: float         #: [m]
+    strokes: int                     #: reel-out strokes per cycle
+    winding: int                     #: winding number of the path
+    curve_points: int                #: verified curve points that descend from it
+
+    def as_record(self) -> dict:
+        """The row by column name of ``families.csv`` (units in the names)."""
+        return {FAMILY_COLUMNS.get(f.name, f.name): getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class CurveMeta:
+    """How a sweep made its curve."""
+
+    grid: Grid                         #: the configuration's collocation grid
+    phases_s: dict[str, float]         #: seconds per phase of the sweep
+    consistency_rounds: int            #: rounds the consistency phase ran
+    families: list[FamilyRow]          #: the search's optima
+
+
 @dataclass
 class PowerCurve:
     """Points sorted by wind speed, with the derived cut-in, rated and cut-out values.
@@ -154,7 +202,7 @@ class PowerCurve:
 
     points: list[PowerCurvePoint]
     fingerprint: str = ""
-    meta: dict = field(default_factory=dict)
+    meta: CurveMeta | None = None
     cycles: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
@@ -230,25 +278,20 @@ class PowerCurve:
                 if w[0] < p.wind_speed_reference < w[-1] and not p.verified]
 
     # ------------------------------------------------------------------------------------------
-    COLUMNS = ("average_power_electrical", "average_power_mechanical", "period",
-               "energy_per_cycle", "reel_out_power", "reel_in_power", "reel_out_time",
-               "reel_in_time", "tension_max", "tether_length_min", "tether_length_max",
-               "altitude_min", "altitude_max")
-
     def _table(self) -> tuple[list[str], list[list]]:
         """The points as a header (unit-suffixed names) and a row of values per wind speed."""
         header = ([column_name("wind_speed_reference"), "status"]
-                  + [column_name(c) for c in self.COLUMNS]
+                  + [column_name(c) for c in CycleSummary.names()]
                   + ["strokes", "winding", "family", "other_family",
-                     column_name("other_family_power"), "iterations", "solve_time_s", "source",
+                     column_name("other_family_power"), "iterations", column_name("solve_time"), "source",
                      "reason", "cycle"])
         rows = []
         for p in self.points:
-            other = p.alternative or {}
+            other = p.alternative or Alternative("", math.nan)
             w = p.wind_speed_reference
-            rows.append([w, p.status] + [float(p.summary.get(c, math.nan)) for c in self.COLUMNS]
-                        + [p.strokes, p.winding, p.provenance.family, other.get("family", ""),
-                           float(other.get("power", math.nan)), p.iterations,
+            rows.append([w, p.status] + [float(v) for v in p.summary.as_dict().values()]
+                        + [p.strokes, p.winding, p.provenance.family, other.family,
+                           float(other.power), p.iterations,
                            round(p.seconds, 3), p.source, p.reason,
                            cycle_folder(w) if w in self.cycles else ""])
         return header, rows
@@ -273,19 +316,19 @@ class PowerCurve:
         return pd.DataFrame(rows, columns=header).set_index(header[0])
 
     def families_to_csv(self, path: str | Path) -> Path:
-        """The optima of the sweep's family search (``meta["families"]``), one row each: anchor,
-        guess, power, period, tether range, strokes, winding and how many curve points descend
-        from it."""
-        rows = self.meta.get("families", [])
-        names = ["family", "anchor_m_s", "guess", "status", "average_power_electrical_W",
-                 "period_s", "tether_length_min_m", "tether_length_max_m", "strokes", "winding",
-                 "curve_points"]
+        """The optima of the sweep's family search (``meta.families``), one row each
+        (:class:`FamilyRow`), the column names with their units."""
         table = io.StringIO(newline="")
         writer = csv.writer(table)
-        writer.writerow(names)
-        for row in rows:
-            writer.writerow([row[n] for n in names])
+        writer.writerow([FAMILY_COLUMNS.get(f.name, f.name) for f in fields(FamilyRow)])
+        for row in self.meta.families if self.meta else []:
+            writer.writerow(row.as_record().values())
         return write_atomically(path, table.getvalue())
+
+
+#: The columns of ``families.csv`` whose names carry a unit (the others are names as they are).
+FAMILY_COLUMNS = {n: column_name(n) for n in (
+    "anchor", "average_power_electrical", "period", "tether_length_min", "tether_length_max")}
 
 
 #: Units a power column may declare (suffix ``_W``, ``_kW``, ``_MW`` or ``[kW]``...) -> factor to W.
@@ -389,7 +432,7 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 # --------------------------------------------------------------------------------------------
 
 #: The highest wind speed a sweep or a cycle is asked for [m/s]: far above any cut-out (the
-#: envelope's own limit, :func:`awesopt.cycle.solver.highest_feasible_wind_speed`, is about 21 m/s
+#: envelope's own limit, :func:`awesopt.model.feasibility.highest_feasible_wind_speed`, is about 21 m/s
 #: for the AP2), low enough that a typing slip (1000 for 10.00) is caught.
 MAX_WIND_SPEED = 60.0
 #: The most wind speeds one sweep takes: a point costs seconds to minutes, so a longer grid is
@@ -425,7 +468,7 @@ def default_wind_speeds() -> np.ndarray:
 
 def wind_speed_grid(speeds) -> np.ndarray:
     """The sorted wind speeds of a sweep [m/s], each rounded to 0.01 m/s, the resolution at which
-    points are stored (:data:`awesopt.curve.store.WIND_SPEED_DECIMALS`).
+    points are stored (:data:`WIND_SPEED_DECIMALS`).
 
     Raises
     ------

@@ -35,12 +35,10 @@ from typing import Any
 
 from awesopt import __version__
 from awesopt.config import Configuration, dumps
+from awesopt.curve.power_curve import WIND_SPEED_DECIMALS
+from awesopt.cycle.serialization import cycle_from_texts, cycle_texts
 from awesopt.errors import AwesoptWarning, InputError
 from awesopt.files import read_regular, write_atomically
-from awesopt.cycle.serialization import cycle_from_texts, cycle_texts
-
-#: Wind speeds key the store to this many decimals (0.01 m/s); every sweep rounds its speeds so.
-WIND_SPEED_DECIMALS = 2
 
 #: What decides a solved point beyond its configuration: the base modules and the layers up to the
 #: curve (awesopt's packages in import order). Every module in them is part of the store key, so a
@@ -50,6 +48,11 @@ SOLVING_MODULES = ("errors.py", "files.py", "runtime.py")
 SOLVING_PACKAGES = ("config", "model", "ocp", "cycle", "curve")
 
 RECORD = "point.json"
+
+#: The layout and record format of a store: part of its key, and written to ``inputs.json``. A
+#: store of another format is never read (its key differs); :class:`PointStore` names such
+#: stores beside it once. 2: awesopt 0.4.0 (the layers as packages, typed records).
+STORE_FORMAT = 2
 
 try:                                     # POSIX: flock, released by the kernel when the holder dies
     import fcntl
@@ -129,7 +132,8 @@ def fingerprint(configuration: Configuration, plan: dict[str, Any]) -> str:
     """Hash of every input of a sweep: configuration (system and numerics), the sweep's plan
     (speeds, anchors, ...) and :func:`solver_identity`."""
     text = json.dumps({"configuration": dumps(configuration), "plan": plan,
-                       "identity": solver_identity()}, sort_keys=True, default=float)
+                       "identity": solver_identity(), "format": STORE_FORMAT}, sort_keys=True,
+                      default=float)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -169,10 +173,11 @@ class PointStore:
         self.point_type = point_type
         manifest = self.root / "inputs.json"
         if not manifest.exists():
-            write_atomically(manifest, json.dumps({"fingerprint": key, "plan": plan,
-                                                   "identity": solver_identity()},
+            write_atomically(manifest, json.dumps({"fingerprint": key, "format": STORE_FORMAT,
+                                                   "plan": plan, "identity": solver_identity()},
                                                   indent=1, default=float) + "\n")
         self._lock_fd: int | None = None
+        _name_earlier_stores(Path(directory))
 
     # ---- the lock --------------------------------------------------------------------------
     def __enter__(self) -> "PointStore":
@@ -289,3 +294,25 @@ class PointStore:
         for stale in folder.iterdir():
             if stale.name != RECORD and stale.name not in files:
                 stale.unlink(missing_ok=True)
+
+
+def _name_earlier_stores(directory: Path) -> None:
+    """A warning naming the stores in ``directory`` of another :data:`STORE_FORMAT` (an earlier
+    awesopt's): they are not read, so their points are solved again."""
+    earlier = []
+    for entry in sorted(directory.iterdir()):
+        inputs = entry / "inputs.json"
+        if not inputs.is_file():
+            continue
+        try:
+            found = json.loads(read_regular(inputs, "record")).get("format", 1)
+        except (OSError, ValueError, AttributeError):
+            found = "unreadable"
+        if found != STORE_FORMAT:
+            earlier.append(f"{entry.name} (format {found})")
+    if earlier:
+        warnings.warn(f"{directory}: {len(earlier)} store(s) of another awesopt version are not "
+                      f"read ({', '.join(earlier[:3])}{', ...' if len(earlier) > 3 else ''}; this "
+                      f"version writes format {STORE_FORMAT}): their points are solved again; "
+                      "delete them to free the space", AwesoptWarning, stacklevel=3)
+

@@ -3,29 +3,30 @@ make the curve a fixed point of warm starts from its neighbours.
 
 The periodic OCP is non-convex: at one wind speed, optima of different stroke, period or pattern
 differ by up to 15 % in power (measured on the AP2), and a chain of warm starts keeps to the
-family it started in. The sweep therefore runs in four named phases (:meth:`Sweep.run`):
+family it started in. The sweep therefore runs in four named phases (:meth:`Sweep.run`),
+whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curve.policy.SweepPolicy`:
 
 1. **search**: cold starts from a few generated guesses at anchor wind speeds (low, middle and
-   high: :data:`ANCHORS`). Each optimum found is classified (:mod:`awesopt.cycle.families`) and
+   high: the policy's ``anchors``). Each optimum found is classified (:mod:`awesopt.cycle.families`) and
    tabulated.
 2. **continuation**: two passes, each a chain of warm starts over the grid: ``up`` from the
    lowest anchor to the highest speed, ``down`` from the highest anchor to the lowest. At each
    anchor the search's optima join as candidates, and each point of a pass keeps the best
    verified candidate (the chain's warm step or an anchor's cold optimum). A failed warm step is
-   stopped at :data:`CONTINUATION_ITERATIONS` and subdivided (halfway, up to :data:`MAX_HALVINGS`
+   stopped at ``continuation_iterations`` and subdivided (halfway, up to ``max_halvings``
    times) before it counts as a miss; after
-   :data:`GIVE_UP_AFTER` consecutive misses a pass stops. The curve takes, at each speed, the
+   ``give_up_after`` consecutive misses a pass stops. The curve takes, at each speed, the
    better of the two passes.
 3. **consistency**: rounds of two passes over the curve (up and down again), each point
    warm-started from its neighbour's optimum on the curve; a point is replaced when that is
-   better by more than :data:`IMPROVEMENT`. A warm start already made (from that exact cycle, in
+   better by more than ``improvement``. A warm start already made (from that exact cycle, in
    any phase) is not repeated, nor one back along a regular continuation step (the neighbour was
    warm-started from this very point and stayed in its family, so the step back returns to it).
-   Rounds repeat until one changes nothing (at most :data:`MAX_ROUNDS`): then no neighbour's
+   Rounds repeat until one changes nothing (at most ``max_rounds``): then no neighbour's
    optimum improves any point, the curve is a fixed point. A consistency warm start is not
-   subdivided and stops after :data:`CONSISTENCY_ITERATIONS`.
+   subdivided and stops after ``consistency_iterations``.
 4. **refinement**: the feasible points still without a verified cycle are solved again on a
-   grid of :data:`REFINEMENT` times the intervals, from their own optimum and from the verified
+   grid of ``refinement`` times the intervals, from their own optimum and from the verified
    neighbour below (:meth:`Sweep.refinement`).
 
 Determinism: the two passes of a phase never read each other's results (a pass's own
@@ -34,32 +35,41 @@ on iterations and powers only (no time limit decides: see ``Numerics.max_step_se
 the merge is a fixed rule. So the curve is the same with one worker or two, loaded or idle, and
 after any interruption (every solve is stored the moment it ends, see :mod:`awesopt.curve.store`).
 
-Solves run on a :class:`concurrent.futures.Executor`: by default, in this process for one worker
-and in a pool of forked processes for more (the built problem is inherited, not rebuilt); any
-other executor (a Dask client's, for instance) can be given.
+Solves run on a :class:`concurrent.futures.Executor` (:mod:`awesopt.curve.execution`): by
+default, in this process for one worker and in a pool of forked processes for more (the built
+problem is inherited, not rebuilt); any other executor (a Dask client's, for instance) can be
+given. The candidates at a speed and the rule that picks among them are in
+:mod:`awesopt.curve.candidates`.
 """
+
 
 from __future__ import annotations
 
 import concurrent.futures as futures
 import contextlib
-import hashlib
 import math
-import multiprocessing
-import os
-import threading
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Generator
 
-import numpy as np
-
-from awesopt.config import Configuration, dumps
-from awesopt.cycle.solver import SUMMARY, CycleResult, CycleSolver, infeasibility
-from awesopt.cycle.families import cycle_digest, features
-from awesopt.ocp.guess import GUESSES
+from awesopt.config import Configuration
+from awesopt.curve.candidates import (
+    Cost,
+    Outcome,
+    best_of,
+    continues,
+    jumped,
+    outcome_of,
+    runners_up,
+    without_cycle,
+)
+from awesopt.curve.execution import SOLVERS, InlineExecutor, Request, process_pool, solve_request
+from awesopt.curve.policy import SweepPolicy, anchor_speeds, placed_starts
 from awesopt.curve.power_curve import (
+    Alternative,
+    CurveMeta,
+    FamilyRow,
     PowerCurve,
     PowerCurvePoint,
     ProgressCallback,
@@ -68,224 +78,14 @@ from awesopt.curve.power_curve import (
     default_wind_speeds,
     wind_speed_grid,
 )
-from awesopt.runtime import ignore_interrupts
 from awesopt.curve.store import PointStore, fingerprint
+from awesopt.cycle.result import CycleResult, cycle_digest
+from awesopt.cycle.solver import CycleSolver
+from awesopt.cycle.summary import Grid
+from awesopt.model.feasibility import infeasibility
+from awesopt.ocp.guess import GUESSES
 
-#: Anchor wind speeds of the family search [m/s], in order of priority: each moves to the
-#: nearest feasible speed of the grid and is dropped if that lies within :data:`ANCHOR_GAP` of
-#: an anchor already placed (so a short grid has one). Low speeds belong among them: on the AP2
-#: the best family at 10 m/s was reached only by continuation from below 4 m/s, never by a cold
-#: start at 10 m/s (eight guesses tried).
-ANCHORS = (10.0, 4.0, 16.0, 7.0)
-ANCHOR_GAP = 3.0
-
-def default_starts(anchors) -> list[tuple[str, float]]:
-    """The search's cold starts, (guess, anchor) pairs: the lemniscate at the first two
-    anchors, the stroke guess at the first, the wide guess at the second, the side guess at the
-    third and the circle at the fourth (a cold start costs 20 to 60 s on the default grid). Measured on the
-    AP2 (40 x 4) at 4 m/s: lemniscate 2.575 kW (3 strokes), circle 2.639 kW, wide 2.710 kW (a
-    loop, period 43 s); at 7 m/s: lemniscate 7.27 kW, circle 7.88 kW (two loops, tether
-    337-540 m); at 10 m/s: lemniscate 9.06 kW (two strokes, 587-700 m), circle 9.00 kW, stroke
-    10.35 kW (one stroke, 437-700 m); at 16 m/s: lemniscate 8.61 kW, stroke 9.74 kW, side
-    10.02 kW.
-
-    >>> default_starts(ANCHORS)
-    [('lemniscate', 10.0), ('stroke', 10.0), ('lemniscate', 4.0), ('wide', 4.0), ('side', 16.0), ('circle', 7.0)]
-    """
-    plan = (("lemniscate", 0), ("stroke", 0), ("lemniscate", 1), ("wide", 1), ("side", 2),
-            ("circle", 3))
-    anchors = [float(a) for a in anchors]
-    return [(guess, anchors[i]) for guess, i in plan if i < len(anchors)]
-
-
-#: A failed warm step is retried through its midpoint, recursively, this many times.
-MAX_HALVINGS = 2
-
-#: Iteration limit of a continuation warm step (each leg of a subdivided step too). Measured on
-#: the AP2 (40 x 4): the warm steps that verified took 37 to 354 iterations, 4 of 85 more than
-#: 250; a step that fails diverges slowly, with IPOPT's Hessian regularisation growing to 1e5-1e7,
-#: and its iterations grow costly: from 19 to 19.5 m/s, 150 iterations took 20 s, 250 took 39 s
-#: and the numerics' 400 took 381 s.
-CONTINUATION_ITERATIONS = 250
-
-#: A warm step up in wind that lands in another family with this much less power (relative)
-#: than its start is retried through its midpoint (:func:`_jumped`).
-JUMP_DROP = 0.03
-
-#: A continuation pass follows at most this many families at once: its best and the next best
-#: within BRANCH_MARGIN of it (relative power).
-MAX_BRANCHES = 2
-BRANCH_MARGIN = 0.02
-
-#: After this many consecutive wind speeds without a converged optimum, a pass stops.
-GIVE_UP_AFTER = 2
-
-#: A candidate replaces a point when its verified power is higher by this fraction.
-IMPROVEMENT = 1e-3
-
-#: At most this many consistency rounds.
-MAX_ROUNDS = 4
-
-#: Where a step's midpoint is rounded [m/s decimals]: a midpoint is not a stored point.
-MIDPOINT_DECIMALS = 4
-
-#: Iteration limit of a consistency warm start (not subdivided). Measured on the AP2 (40 x 4):
-#: the warm starts from a neighbour that improved a point took 40 to 106 iterations; those
-#: above 150 (up to 383 iterations, 285 s) improved none by more than 0.2 %.
-CONSISTENCY_ITERATIONS = 150
-
-#: The refinement's grid has this many times the configuration's intervals (rounded up).
-#: Measured on the AP2 at 17.5 to 19.5 m/s: on 40 intervals the re-simulated velocity deviates by
-#: up to 10 % (7 % allowed) and the altitude dips up to 2.8 m below its floor between
-#: collocation points (1 m allowed); the interval error falls about as h^5 (degree 4).
-REFINEMENT = 1.5
-
-
-# --------------------------------------------------------------------------------------------
-# Solving on an executor
-# --------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Request:
-    """One solve: cold from a named guess, or warm from a cycle."""
-
-    wind: float
-    warm_start: CycleResult | None = None
-    guess: str = ""
-    intervals: int = 0                     # another grid than the configuration's (refinement)
-    max_iterations: int | None = None      # a lower iteration limit for a warm start
-
-
-#: Solvers of this process, by configuration digest (forked workers inherit the parent's).
-_SOLVERS: dict[str, CycleSolver] = {}
-
-
-def _configuration_digest(configuration: Configuration) -> str:
-    return hashlib.sha256(dumps(configuration).encode()).hexdigest()
-
-
-def solve_request(configuration: Configuration, request: Request) -> CycleResult:
-    """Run one solve in this process, building the configuration's solver on first use.
-
-    This is what a worker executes; it is a plain module-level function of picklable
-    arguments, so any :class:`concurrent.futures.Executor` can run it.
-    """
-    key = _configuration_digest(configuration)
-    solver = _SOLVERS.get(key)
-    if solver is None:
-        solver = _SOLVERS[key] = CycleSolver(configuration)
-    if request.intervals:
-        solver = solver.refined(request.intervals)
-    if request.warm_start is not None:
-        return solver.solve(request.wind, warm_start=request.warm_start, fallback=False,
-                            max_iterations=request.max_iterations)
-    return solver.solve(request.wind, guess=GUESSES[request.guess])
-
-
-class InlineExecutor(futures.Executor):
-    """Runs each submitted call at once, in this process (the one-worker executor)."""
-
-    def submit(self, fn, /, *args, **kwargs):
-        future: futures.Future = futures.Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except BaseException as exc:                     # delivered through the future
-            future.set_exception(exc)
-        return future
-
-
-class NotStored(LookupError):
-    """A sweep on :class:`StoredOnly` needed a solve that its store does not hold."""
-
-
-class StoredOnly(futures.Executor):
-    """An executor that runs nothing: a sweep on it rebuilds a finished curve from its store
-    alone (a study's finished case, read back as data), and stops with :class:`NotStored` at
-    the first solve the store does not hold."""
-
-    def submit(self, fn, /, *args, **kwargs):
-        future: futures.Future = futures.Future()
-        request = next((a for a in args if isinstance(a, Request)), None)
-        future.set_exception(NotStored(f"a solve at {request.wind:g} m/s is not in the store"
-                                       if request else "a solve is not in the store"))
-        return future
-
-
-def _start_worker() -> None:
-    """In a worker: leave interrupts to the sweep's process (:func:`ignore_interrupts`), and
-    exit as soon as that process is gone (killed, even with -9), instead of solving on for
-    nobody."""
-    ignore_interrupts()
-    parent = multiprocessing.parent_process()
-
-    def watch():
-        while parent is None or parent.is_alive():
-            time.sleep(0.5)
-        os._exit(1)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
-class _Pool(futures.ProcessPoolExecutor):
-    """A process pool whose workers die with the block that uses it when that block ends on an
-    exception (an interrupt above all): their half-done solves are of no use, and waiting for
-    them took minutes."""
-
-    def __exit__(self, kind, value, traceback):
-        if kind is None:
-            return super().__exit__(kind, value, traceback)
-        processes = list((self._processes or {}).values())   # the executor's own table
-        self.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            process.kill()
-        for process in processes:
-            process.join()
-        return False
-
-
-def process_pool(workers: int) -> futures.Executor:
-    """A pool of ``workers`` processes, forked where the platform can (each inherits the built
-    problem), spawned elsewhere (each builds its own). Used as a context manager, it waits for
-    its workers on a normal exit and kills them on an exception."""
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    return _Pool(max_workers=workers, mp_context=context, initializer=_start_worker)
-
-
-# --------------------------------------------------------------------------------------------
-# The sweep
-# --------------------------------------------------------------------------------------------
-
-@dataclass
-class _Outcome:
-    """A point of one phase with its cycle (None without one)."""
-
-    point: PowerCurvePoint
-    cycle: CycleResult | None
-    resumed: bool = False
-
-    @property
-    def verified(self) -> bool:
-        return self.point.verified
-
-    @property
-    def converged(self) -> bool:
-        """A converged optimum (verified or not): it can carry a chain of warm starts."""
-        return self.cycle is not None
-
-    @property
-    def rank(self) -> int:
-        return 2 if self.verified else (1 if self.converged else 0)
-
-
-@dataclass
-class _Cost:
-    iterations: int = 0
-    seconds: float = 0.0
-
-    def add(self, result: CycleResult) -> None:
-        self.iterations += result.iterations
-        self.seconds += result.solve_time
+__all__ = ["Sweep", "SweepPolicy", "anchor_speeds", "sweep"]
 
 
 @dataclass
@@ -304,58 +104,99 @@ class _Tally:
         self.phase, self.done, self.total = phase, 0, total
 
 
-@dataclass
 class Sweep:
     """The power curve of one configuration over a grid of wind speeds (see the module notes).
 
-    Build it, then :meth:`run`; or call :func:`sweep`.
+    Parameters
+    ----------
+    configuration : Configuration
+    speeds : array
+        The grid [m/s] (sorted and rounded to 0.01 m/s here).
+    policy : SweepPolicy
+        The knobs of the search, the passes and the checks.
+    store : path, optional
+        Folder of the solved points (locked for the run; a rerun resumes); none: in memory.
+    executor : concurrent.futures.Executor, optional
+        Where the solves run; default: this process (``workers`` 1) or a pool of ``workers``.
+    workers : int
+        Processes of the default executor.
+    solver : CycleSolver, optional
+        A solver already built for this configuration (reused, and inherited by the workers).
+    progress : callable, optional
+        ``progress(step)`` after each step (:class:`~awesopt.curve.power_curve.SweepProgress`).
 
     Attributes
     ----------
-    configuration : Configuration
-    speeds : ndarray
-        The grid [m/s], sorted, rounded to 0.01 m/s.
+    feasible : list of float
+        The speeds of the grid where a cycle may exist [m/s].
     anchors : list of float
-        Anchor speeds of the search [m/s], on the grid.
+        Anchor speeds of the search on the grid [m/s].
     starts : list of (str, float)
         The search's cold starts: (guess name, anchor speed).
     timings : dict
         Seconds per phase, after :meth:`run`.
     """
 
-    configuration: Configuration
-    speeds: np.ndarray
-    store: PointStore | None = None
-    progress: ProgressCallback | None = None
-    executor: futures.Executor | None = None
-    anchors: list[float] = field(default_factory=list)
-    starts: list[tuple[str, float]] = field(default_factory=list)
-    timings: dict[str, float] = field(default_factory=dict)
-
-    def __post_init__(self):
-        self.system = self.configuration.system
+    def __init__(self, configuration: Configuration, speeds, policy: SweepPolicy = SweepPolicy(),
+                 store: str | Path | None = None, executor: futures.Executor | None = None,
+                 workers: int = 1, solver: CycleSolver | None = None,
+                 progress: ProgressCallback | None = None):
+        if not (isinstance(workers, int) and workers >= 1):
+            raise ValueError(f"workers = {workers!r}: must be an integer >= 1")
+        self.configuration, self.policy = configuration, policy
+        self.speeds = wind_speed_grid(speeds)
+        self.system = configuration.system
         self.feasible = [float(w) for w in self.speeds if infeasibility(self.system, w) is None]
-        self._memo: dict[tuple[float, str], _Outcome] = {}   # (speed, start digest) -> warm solve
-        self._all: dict[float, list[_Outcome]] = {}   # every outcome at each speed
-        self.found: dict[tuple[str, float], _Outcome] = {}
+        self.anchors = sorted(anchor_speeds(self.feasible, policy).values())
+        self.starts = placed_starts(self.feasible, policy)
+        if self.feasible and not self.starts:
+            raise ValueError(f"no start of the family search falls on the grid: starts "
+                             f"{policy.starts!r}, anchors {policy.anchors!r}")
+        self._store_folder, self._executor, self._workers = store, executor, workers
+        self._solver, self.progress = solver, progress
+        self.store: PointStore | None = None
+        self.executor: futures.Executor | None = None
+        self.timings: dict[str, float] = {}
+        self._memo: dict[tuple, Outcome] = {}        # (speed, start digest, grid) -> warm solve
+        self._all: dict[float, list[Outcome]] = {}   # every outcome at each speed
+        self.found: dict[tuple[str, float], Outcome] = {}
         self._tally = _Tally()
 
     @property
     def plan(self) -> dict:
         """What, beyond the configuration, decides the curve (part of the store key)."""
         return {"wind_speeds": self.speeds.tolist(), "starts": [list(s) for s in self.starts],
-                "guesses": {g: GUESSES[g] for g, _ in self.starts},
-                "max_halvings": MAX_HALVINGS, "give_up_after": GIVE_UP_AFTER,
-                "continuation_iterations": CONTINUATION_ITERATIONS,
-                "max_branches": MAX_BRANCHES, "branch_margin": BRANCH_MARGIN,
-                "jump_drop": JUMP_DROP,
-                "improvement": IMPROVEMENT, "max_rounds": MAX_ROUNDS,
-                "consistency_iterations": CONSISTENCY_ITERATIONS, "refinement": REFINEMENT}
+                "guesses": {g: GUESSES[g] for g, _ in self.starts}, "policy": asdict(self.policy)}
 
     # ---- the phases --------------------------------------------------------------------------
     def run(self) -> PowerCurve:
-        """Search, continuation, consistency, refinement; the curve with its families and phase
+        """Search, continuation, consistency, refinement (with the store locked first, so a
+        second sweep of the same store builds nothing); the curve with its families and phase
         timings."""
+        key = fingerprint(self.configuration, self.plan)
+        with contextlib.ExitStack() as stack:
+            self._open(stack, key)
+            curve, rounds = self._phases()
+        points = [self._labelled(curve[float(w)]) for w in self.speeds]
+        numerics = self.configuration.numerics
+        return PowerCurve(points, cycles={w: o.cycle for w, o in curve.items() if o.cycle},
+                          meta=CurveMeta(Grid(numerics.intervals, numerics.degree),
+                                         dict(self.timings), rounds, self.families(points)),
+                          fingerprint=key)
+
+    def _open(self, stack: contextlib.ExitStack, key: str) -> None:
+        """The store (locked), this process's solver and the executor, for the run."""
+        if self._store_folder is not None:
+            self.store = stack.enter_context(PointStore(self._store_folder, key, PowerCurvePoint,
+                                                        self.plan))
+        parallel = self._executor is None and self._workers > 1 and bool(self.feasible)
+        if self._solver is not None or parallel:
+            # this process's solver, for its own solves and for the workers forked from it
+            stack.enter_context(SOLVERS.lent(self.configuration, self._solver))
+        self.executor = self._executor or (stack.enter_context(process_pool(self._workers))
+                                           if parallel else InlineExecutor())
+
+    def _phases(self) -> tuple[dict[float, Outcome], int]:
         up, down = self._pass_speeds()
         self._tally.planned = len(self.starts) + len(up) + len(down) + 2 * len(self.feasible)
         t = time.perf_counter()
@@ -370,15 +211,9 @@ class Sweep:
         t = time.perf_counter()
         curve = self.refinement(curve)
         self.timings["refinement"] = time.perf_counter() - t
-        points = [self._labelled(curve[float(w)]) for w in self.speeds]
-        cycles = {w: o.cycle for w, o in curve.items() if o.cycle is not None}
-        numerics = self.configuration.numerics
-        return PowerCurve(points, cycles=cycles, meta={
-            "numerics": {"intervals": numerics.intervals, "degree": numerics.degree},
-            "phases_s": dict(self.timings), "consistency_rounds": rounds,
-            "families": self.families(points)})
+        return curve, rounds
 
-    def search(self) -> dict[tuple[str, float], _Outcome]:
+    def search(self) -> dict[tuple[str, float], Outcome]:
         """Phase 1: a cold start from each (guess, anchor) of :attr:`starts`, all at once."""
         pending = {}
         self._tally.begin("search", len(self.starts))
@@ -391,9 +226,9 @@ class Sweep:
                 pending[(guess, anchor)] = self._submit(Request(anchor, guess=guess))
         for (guess, anchor), future in pending.items():
             result = future.result()
-            cost = _Cost()
+            cost = Cost()
             cost.add(result)
-            outcome = self._outcome(anchor, result, Provenance(
+            outcome = outcome_of(anchor, result, Provenance(
                 "search", "cold", family=f"{guess} at {anchor:g} m/s"), cost)
             self._save(f"search-{guess}", outcome)
             self.found[(guess, anchor)] = outcome
@@ -401,17 +236,17 @@ class Sweep:
         self.found = {start: self.found[start] for start in self.starts}   # a fixed order
         return self.found
 
-    def continuation(self) -> dict[float, _Outcome]:
+    def continuation(self) -> dict[float, Outcome]:
         """Phase 2: the ``up`` and ``down`` passes, at once; at each speed the better one."""
         if not self.anchors:                   # no feasible speed: nothing to continue
             return {float(w): self._unattempted(float(w)) for w in self.speeds}
-        seeds: dict[float, list[_Outcome]] = {}
+        seeds: dict[float, list[Outcome]] = {}
         for (_, anchor), outcome in self.found.items():
             seeds.setdefault(anchor, []).append(outcome)
         up, down = self._pass_speeds()
         self._tally.begin("continuation", len(up) + len(down))
-        passes = self._drive({"up": self._pass("continuation", up, seeds=seeds),
-                              "down": self._pass("continuation", down, seeds=seeds)})
+        passes = self._drive({"up": self._continuation_pass(up, seeds),
+                              "down": self._continuation_pass(down, seeds)})
         curve = {}
         for w in map(float, self.speeds):
             candidates = [passes[name][w] for name in ("up", "down") if w in passes[name]]
@@ -427,14 +262,13 @@ class Sweep:
         return ([w for w in self.feasible if w >= lowest],
                 [w for w in self.feasible if w <= highest][::-1])
 
-    def consistency(self, curve: dict[float, _Outcome]) -> tuple[dict[float, _Outcome], int]:
+    def consistency(self, curve: dict[float, Outcome]) -> tuple[dict[float, Outcome], int]:
         """Phase 3: rounds of warm starts from each point's neighbours on the curve, until none
-        improves a point (at most :data:`MAX_ROUNDS`). Returns the curve and the rounds run."""
-        for number in range(1, MAX_ROUNDS + 1):
+        improves a point (at most ``max_rounds``). Returns the curve and the rounds run."""
+        for number in range(1, self.policy.max_rounds + 1):
             self._tally.begin("consistency", 2 * len(self.feasible))
-            checks = self._drive({"up": self._pass("consistency", self.feasible, curve=curve),
-                                  "down": self._pass("consistency", self.feasible[::-1],
-                                                     curve=curve)})
+            checks = self._drive({"up": self._consistency_pass(self.feasible, curve),
+                                  "down": self._consistency_pass(self.feasible[::-1], curve)})
             changed = False
             for w in self.feasible:
                 best = self._best([curve[w]] + [c[w] for c in checks.values() if w in c])
@@ -442,21 +276,20 @@ class Sweep:
                     curve[w], changed = best, True
             if not changed:
                 return curve, number
-        return curve, MAX_ROUNDS
+        return curve, self.policy.max_rounds
 
     @property
     def refined_intervals(self) -> int:
-        """Intervals of the refinement's grid (:data:`REFINEMENT` times the configuration's)."""
-        return math.ceil(REFINEMENT * self.configuration.numerics.intervals)
-
-    def refinement(self, curve: dict[float, _Outcome]) -> dict[float, _Outcome]:
+        """Intervals of the refinement's grid (``refinement`` times the configuration's)."""
+        return math.ceil(self.policy.refinement * self.configuration.numerics.intervals)
+    def refinement(self, curve: dict[float, Outcome]) -> dict[float, Outcome]:
         """Phase 4: the feasible points the default grid did not verify, solved again on a grid
         of :attr:`refined_intervals`, in one pass up in wind.
 
         At each such speed the candidates are the point's own optimum (when it converged: its
         checks failed, typically the re-simulation between collocation points) and the warm
         start from the previous speed, where that is verified (refined or not); both are
-        resampled onto the finer grid (:func:`awesopt.cycle.solver.resample`). So a run of failed
+        resampled onto the finer grid (:func:`awesopt.cycle.result.resample`). So a run of failed
         speeds beyond the last verified one is continued on the finer grid. A refined point
         replaces the curve's only if it ranks higher (verified over unverified)."""
         order = [w for w in self.feasible if not curve[w].verified]
@@ -468,11 +301,11 @@ class Sweep:
             curve[w] = self._best([curve[w], outcome])
         return curve
 
-    def _refine(self, order: list[float], curve: dict[float, _Outcome]):
+    def _refine(self, order: list[float], curve: dict[float, Outcome]):
         """The refinement's pass (a generator of solve requests, see :meth:`_drive`): the refined
         outcome at each speed of ``order`` that had a start."""
         intervals = self.refined_intervals
-        refined: dict[float, _Outcome] = {}
+        refined: dict[float, Outcome] = {}
         for number, w in enumerate(order, 1):
             i = self.feasible.index(w)
             previous = None
@@ -492,74 +325,64 @@ class Sweep:
                          all(o.resumed for o in outcomes))
         return refined
 
-    # ---- one pass ----------------------------------------------------------------------------
-    def _pass(self, phase: str, order: list[float], seeds: dict | None = None,
-              curve: dict | None = None) -> Generator[Request, CycleResult, dict[float, _Outcome]]:
+
+    # ---- the passes --------------------------------------------------------------------------
+    def _continuation_pass(self, order: list[float], seeds: dict[float, list[Outcome]]
+                           ) -> Generator[list[Request], list[CycleResult], dict[float, Outcome]]:
         """A chain of warm starts over ``order``, as a generator of solve requests (see
         :meth:`_drive`); returns the pass's point at each speed.
 
-        Continuation (``seeds``): the pass carries up to :data:`MAX_BRANCHES` branches, each
-        warm-started from its own previous point; at each speed the candidates are the branches'
-        steps and the seeds there; the best is the pass's point, and the next best of another
-        family within :data:`BRANCH_MARGIN` of it stays a branch (so a family that loses at an
-        anchor but wins further on is not dropped there). Consistency (``curve``): one branch,
-        the candidates at each speed the curve's point and the warm start from the pass's
-        previous point."""
-        results: dict[float, _Outcome] = {}
-        branches: list[_Outcome] = []
+        The pass carries up to ``max_branches`` branches, each warm-started from its own
+        previous point; at each speed the candidates are the branches' steps and the seeds
+        there; the best is the pass's point, and the next best of another family within
+        ``branch_margin`` of it stays a branch (so a family that loses at an anchor but wins
+        further on is not dropped there). After ``give_up_after`` speeds in a row without a
+        converged optimum the pass stops. An unverified optimum carries the chain: a check of
+        its accuracy failed, not the solve (docs/tuning.md)."""
+        results: dict[float, Outcome] = {}
+        branches: list[Outcome] = []
         misses = 0
         for w in order:
-            candidates = [] if curve is None else [curve[w]]
-            steps = [self._warm(branch, w, phase)
-                     for branch in branches
-                     if curve is None or not _continues(branch, curve[w])]
-            solved = yield from _together(steps)
-            candidates += solved + (seeds or {}).get(w, [])
-            resumed = bool(solved) and all(o.resumed for o in solved)
+            solved = yield from _together([self._warm(b, w, "continuation") for b in branches])
+            candidates = solved + seeds.get(w, [])
             if not candidates:
                 results[w] = self._unattempted(w)
                 self._report(results[w], results[w].point.status, False)
-                if curve is None and misses >= GIVE_UP_AFTER:
-                    continue
                 misses += 1
                 continue
-            best = self._best(candidates)
-            results[w] = best
-            if curve is not None:
-                self._report(best, "kept" if not solved else (
-                    "no better" if best is curve[w] else "improved"), resumed)
-                branches = [best] if best.converged else []
-                continue
-            self._report(best, best.point.status, resumed)
-            # an unverified optimum carries the chain: a check of its accuracy failed, not the
-            # solve (measured on the AP2: the low-wind family's optima at 11 and 11.5 m/s fail
-            # the interval check, and from them the chain reaches 10.4 kW at 12 m/s)
+            best = results[w] = self._best(candidates)
+            self._report(best, best.point.status, bool(solved) and all(o.resumed for o in solved))
             misses = 0 if best.converged else misses + 1
-            if misses >= GIVE_UP_AFTER:
+            if misses >= self.policy.give_up_after:
                 branches = []
             elif best.converged:
-                branches = [best] + self._runners_up(best, candidates)
+                branches = [best] + runners_up(best, candidates, self.policy)
         return results
 
-    def _runners_up(self, best: _Outcome, candidates: list[_Outcome]) -> list[_Outcome]:
-        """Verified candidates of other optima than ``best`` within :data:`BRANCH_MARGIN` of its
-        power, best first, at most :data:`MAX_BRANCHES` - 1."""
-        floor = best.point.power - BRANCH_MARGIN * abs(best.point.power)
-        others = []
-        for c in sorted(candidates, key=lambda c: -c.point.power if c.verified else math.inf):
-            if not c.verified or c is best or c.point.power < floor:
-                continue
-            if any(_same_optimum(c, o) for o in [best, *others]):
-                continue
-            others.append(c)
-        return others[:MAX_BRANCHES - 1]
+    def _consistency_pass(self, order: list[float], curve: dict[float, Outcome]
+                          ) -> Generator[list[Request], list[CycleResult], dict[float, Outcome]]:
+        """One branch over ``order``: at each speed the candidates are the curve's point and the
+        warm start from the pass's previous point (not repeated where the curve's point is a
+        regular continuation step of that previous point: :func:`continues`)."""
+        results: dict[float, Outcome] = {}
+        branches: list[Outcome] = []
+        for w in order:
+            steps = [self._warm(b, w, "consistency") for b in branches
+                     if not continues(b, curve[w])]
+            solved = yield from _together(steps)
+            best = results[w] = self._best([curve[w]] + solved)
+            self._report(best, "kept" if not solved else (
+                "no better" if best is curve[w] else "improved"),
+                bool(solved) and all(o.resumed for o in solved))
+            branches = [best] if best.converged else []
+        return results
 
-    def _warm(self, start: _Outcome, w: float, phase: str, intervals: int = 0):
+    def _warm(self, start: Outcome, w: float, phase: str, intervals: int = 0):
         """The warm solve at ``w`` from ``start``'s cycle: from the memo when that exact start
         was solved at ``w`` (on the same grid) before, in any phase or run. In the continuation
-        a step stops after :data:`CONTINUATION_ITERATIONS` and a failed one is subdivided
+        a step stops after ``continuation_iterations`` and a failed one is subdivided
         (:meth:`_step`); in the other phases not, and a consistency warm start stops after
-        :data:`CONSISTENCY_ITERATIONS`. ``intervals``: another grid."""
+        ``consistency_iterations``. ``intervals``: another grid."""
         digest = cycle_digest(start.cycle)
         key = (w, digest, intervals)
         if key in self._memo:
@@ -567,42 +390,43 @@ class Sweep:
         section = f"warm-from-{digest}" + (f"-on-{intervals}" if intervals else "")
         outcome = self._load(section, w)
         if outcome is None:
-            cost = _Cost()
-            limit = {"continuation": CONTINUATION_ITERATIONS,
-                     "consistency": CONSISTENCY_ITERATIONS}.get(phase)
+            cost = Cost()
+            limit = {"continuation": self.policy.continuation_iterations,
+                     "consistency": self.policy.consistency_iterations}.get(phase)
             result, via = yield from self._step(
-                start.cycle, w, cost, depth=0 if phase == "continuation" else MAX_HALVINGS,
+                start.cycle, w, cost, depth=0 if phase == "continuation" else self.policy.max_halvings,
                 request=Request(w, intervals=intervals, max_iterations=limit))
-            outcome = self._outcome(w, result, Provenance(
+            outcome = outcome_of(w, result, Provenance(
                 phase, "warm", start.point.wind_speed_reference, digest, via,
                 start.point.provenance.family, intervals), cost)
             self._save(section, outcome)
         self._memo[key] = outcome
         return outcome
 
-    def _step(self, start: CycleResult, target: float, cost: _Cost, depth: int = 0,
+    def _step(self, start: CycleResult, target: float, cost: Cost, depth: int = 0,
               request: Request | None = None):
-        """Warm step from ``start`` to ``target``. Where it fails, or jumps (:func:`_jumped`),
-        it is retried through the midpoint (recursively, :data:`MAX_HALVINGS` deep), and the
+        """Warm step from ``start`` to ``target``. Where it fails, or jumps (:func:`~awesopt.curve.candidates.jumped`),
+        it is retried through the midpoint (recursively, ``max_halvings`` deep), and the
         better of the two routes is kept. ``request``: the grid and iteration limit of the
         solves (their speed and start are set here). Returns the result and the intermediate
         speeds of its route."""
         request = request or Request(target)
         result = yield replace(request, wind=target, warm_start=start)
         cost.add(result)
-        if (result.verified and not _jumped(start, result)) or depth >= MAX_HALVINGS:
+        if ((result.verified and not jumped(start, result, self.policy))
+                or depth >= self.policy.max_halvings):
             return result, ()
-        mid = round(0.5 * (start.wind_speed_reference + target), MIDPOINT_DECIMALS)
+        mid = round(0.5 * (start.wind_speed_reference + target), self.policy.midpoint_decimals)
         bridge, via_bridge = yield from self._step(start, mid, cost, depth + 1, request)
         if not bridge.verified:
             return result, ()
         retry, via_retry = yield from self._step(bridge, target, cost, depth + 1, request)
         if retry.verified and (not result.verified or retry.average_power > result.average_power
-                               + IMPROVEMENT * abs(result.average_power)):
+                               + self.policy.improvement * abs(result.average_power)):
             return retry, (*via_bridge, mid, *via_retry)
         return result, ()
 
-    def _drive(self, passes: dict[str, Generator]) -> dict[str, dict[float, _Outcome]]:
+    def _drive(self, passes: dict[str, Generator]) -> dict[str, dict[float, Outcome]]:
         """Run the passes at once on the executor. A pass yields a list of solve requests (its
         independent solves, e.g. one per branch) and receives their results in the same order,
         once all are done; each receives its own results only, so their order of completion
@@ -636,46 +460,18 @@ class Sweep:
     def _submit(self, request: Request) -> futures.Future:
         return self.executor.submit(solve_request, self.configuration, request)
 
-    def _outcome(self, wind: float, result: CycleResult, provenance: Provenance,
-                 cost: _Cost) -> _Outcome:
-        if result.status in ("verified", "unverified"):
-            status = result.status
-            reason = "" if result.verified else "; ".join(result.checks.failures)
-            summary = dict(result.summary)
-            f = features(result)
-            strokes, winding = f.strokes, f.winding
-        else:
-            last = result.steps[-1].status if result.steps else result.message
-            status = "infeasible" if last == "Infeasible_Problem_Detected" else "failed"
-            reason = (f"IPOPT: {last} (no periodic cycle within the envelope)"
-                      if status == "infeasible" else result.message)
-            summary, strokes, winding = {k: math.nan for k in SUMMARY}, 0, 0
-        point = PowerCurvePoint(wind, status, reason, provenance, summary, cost.iterations,
-                                cost.seconds, strokes, winding)
-        return _Outcome(point, result if status in ("verified", "unverified") else None)
-
-    def _unattempted(self, w: float) -> _Outcome:
+    def _unattempted(self, w: float) -> Outcome:
         reason = infeasibility(self.system, w)
         if reason is not None:
-            return _Outcome(PowerCurvePoint(w, "infeasible", reason, Provenance("envelope", "none"),
-                                            {k: math.nan for k in SUMMARY}, 0, 0.0), None)
-        return _Outcome(PowerCurvePoint(
-            w, "failed", f"not attempted: no pass reached it (each stops after {GIVE_UP_AFTER} "
-            "consecutive wind speeds without a converged optimum)", Provenance("skipped", "none"),
-            {k: math.nan for k in SUMMARY}, 0, 0.0), None)
+            return without_cycle(w, "infeasible", reason, Provenance("envelope", "none"))
+        return without_cycle(w, "failed", "not attempted: no pass reached it (each stops after "
+                             f"{self.policy.give_up_after} consecutive wind speeds without a "
+                             "converged optimum)", Provenance("skipped", "none"))
 
-    @staticmethod
-    def _best(candidates: list[_Outcome]) -> _Outcome:
-        """The best candidate: verified before converged-but-unverified before failed; among
-        equals the first, unless a later one has more power by more than :data:`IMPROVEMENT`."""
-        best = candidates[0]
-        for c in candidates[1:]:
-            if c.rank > best.rank or (c.rank == best.rank and c.rank > 0 and c.point.power
-                                      > best.point.power + IMPROVEMENT * abs(best.point.power)):
-                best = c
-        return best
+    def _best(self, candidates: list[Outcome]) -> Outcome:
+        return best_of(candidates, self.policy)
 
-    def _labelled(self, outcome: _Outcome) -> PowerCurvePoint:
+    def _labelled(self, outcome: Outcome) -> PowerCurvePoint:
         """The curve's point, with the best optimum of another family at its speed (if any)."""
         point = outcome.point
         others = [o for o in self._all.get(point.wind_speed_reference, [])
@@ -683,45 +479,43 @@ class Sweep:
         if not others or not point.verified:
             return point
         other = max(others, key=lambda o: o.point.power)
-        return replace(point, alternative={"family": other.point.provenance.family,
-                                           "power": other.point.power})
+        return replace(point, alternative=Alternative(other.point.provenance.family,
+                                                      other.point.power))
 
-    def families(self, points: list[PowerCurvePoint]) -> list[dict]:
+    def families(self, points: list[PowerCurvePoint]) -> list[FamilyRow]:
         """The search's optima: anchor, guess, features, and how many curve points descend from
         each."""
         rows = []
         for (guess, anchor), outcome in sorted(self.found.items(), key=lambda kv: (kv[0][1], kv[0][0])):
             p = outcome.point
             family = p.provenance.family
-            rows.append({
-                "family": family, "anchor_m_s": anchor, "guess": guess, "status": p.status,
-                "average_power_electrical_W": p.power if p.verified else math.nan,
-                "period_s": p.summary["period"], "tether_length_min_m": p.summary["tether_length_min"],
-                "tether_length_max_m": p.summary["tether_length_max"], "strokes": p.strokes,
-                "winding": p.winding,
-                "curve_points": sum(q.verified and q.provenance.family == family for q in points)})
+            rows.append(FamilyRow(
+                family, anchor, guess, p.status, p.power if p.verified else math.nan,
+                p.summary.period, p.summary.tether_length_min, p.summary.tether_length_max,
+                p.strokes, p.winding,
+                sum(q.verified and q.provenance.family == family for q in points)))
         return rows
 
     # ---- the store ---------------------------------------------------------------------------
-    def _remember(self, outcome: _Outcome) -> None:
+    def _remember(self, outcome: Outcome) -> None:
         self._all.setdefault(outcome.point.wind_speed_reference, []).append(outcome)
 
-    def _load(self, section: str, wind: float) -> _Outcome | None:
+    def _load(self, section: str, wind: float) -> Outcome | None:
         if self.store is None:
             return None
         saved = self.store.load(wind, section)
         if saved is None:
             return None
-        outcome = _Outcome(*saved, resumed=True)
+        outcome = Outcome(*saved, resumed=True)
         self._remember(outcome)
         return outcome
 
-    def _save(self, section: str, outcome: _Outcome) -> None:
+    def _save(self, section: str, outcome: Outcome) -> None:
         self._remember(outcome)
         if self.store is not None:
             self.store.save(outcome.point, outcome.cycle, section)
 
-    def _report(self, outcome: _Outcome, word: str, resumed: bool) -> None:
+    def _report(self, outcome: Outcome, word: str, resumed: bool) -> None:
         """One step of the phase done: counted, and shown (:class:`SweepProgress`)."""
         t = self._tally
         t.done += 1
@@ -754,61 +548,8 @@ def _together(steps: list[Generator]):
     return values
 
 
-def _jumped(start: CycleResult, result: CycleResult) -> bool:
-    """Whether a verified warm step up in wind landed in another family with less power than
-    its start by more than :data:`JUMP_DROP`: a jump to a worse family, which a smaller step
-    may avoid (measured on the AP2 at 11.5 -> 12 m/s: 10.03 -> 8.96 kW, the tether range from
-    220-484 m to 571-700 m, where 10.42 kW exists). Power falls naturally with the wind below
-    rated and its family's features drift at low wind, so only this case is retried."""
-    return (result.wind_speed_reference > start.wind_speed_reference
-            and result.average_power < start.average_power - JUMP_DROP * abs(start.average_power)
-            and not features(result).same_family(features(start)))
-
-
-def _continues(neighbour: _Outcome, point: _Outcome) -> bool:
-    """Whether ``neighbour`` is a regular continuation step of ``point``: warm-started from
-    ``point``'s very cycle, and of its family. A warm start back from it then returns to
-    ``point``'s optimum (the branch is locally unique), so the consistency pass skips it."""
-    return (point.verified and neighbour.point.provenance.origin_cycle == cycle_digest(point.cycle)
-            and features(neighbour.cycle).same_family(features(point.cycle)))
-
-
-def _same_optimum(a: _Outcome, b: _Outcome) -> bool:
-    """Whether two verified outcomes are the same optimum (to 1e-4 in power, same family)."""
-    return (abs(a.point.power - b.point.power) <= 1e-4 * abs(b.point.power)
-            and features(a.cycle).same_family(features(b.cycle)))
-
-
-def _restore_solver(digest: str, previous: CycleSolver | None) -> None:
-    if previous is None:
-        _SOLVERS.pop(digest, None)
-    else:
-        _SOLVERS[digest] = previous
-
-
-def anchor_speeds(feasible: list[float], anchors=ANCHORS) -> dict[float, float]:
-    """Where each anchor falls on the grid: anchor -> the nearest feasible grid speed [m/s], in
-    the anchors' order of priority, leaving out an anchor that falls within :data:`ANCHOR_GAP`
-    of one placed before it.
-
-    >>> anchor_speeds([9.5, 10.0, 10.5])
-    {10.0: 10.0}
-    >>> anchor_speeds([float(w) for w in range(1, 22)])
-    {10.0: 10.0, 4.0: 4.0, 16.0: 16.0, 7.0: 7.0}
-    """
-    placed: dict[float, float] = {}
-    if not feasible:
-        return placed
-    grid = np.asarray(feasible, dtype=float)
-    for anchor in anchors:
-        speed = float(grid[np.argmin(np.abs(grid - anchor))])
-        if all(abs(speed - other) >= ANCHOR_GAP for other in placed.values()):
-            placed[float(anchor)] = speed
-    return placed
-
-
 def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
-          anchors=None, starts=None, progress: ProgressCallback | None = None,
+          policy: SweepPolicy = SweepPolicy(), progress: ProgressCallback | None = None,
           solver: CycleSolver | None = None, workers: int = 1,
           executor: futures.Executor | None = None) -> PowerCurve:
     """The power curve of ``configuration`` over ``wind_speeds`` [m/s].
@@ -821,15 +562,12 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         Reference-height wind speeds [m/s] (default :func:`default_wind_speeds`).
     store : path, optional
         Folder for the solved points (resumable); none: kept in memory only.
-    anchors : list of float, optional
-        Anchor speeds of the family search [m/s], in order of priority (default
-        :data:`ANCHORS`; see :func:`anchor_speeds`).
-    starts : list of (str, float), optional
-        The search's cold starts: (a guess of :data:`GUESSES`, one of the anchors) (default
-        :func:`default_starts`); starts at an anchor that was left out are dropped.
+    policy : SweepPolicy, optional
+        The sweep's knobs: anchors and cold starts of the family search, iteration limits,
+        margins (default: the one the AP2 curve was tuned with, docs/tuning.md).
     progress : callable, optional
-        ``progress(step)`` after each step (:class:`awesopt.curve.power_curve.SweepProgress`): each
-        cold start of the search, each point of a pass of the later phases.
+        ``progress(step)`` after each step (:class:`awesopt.curve.power_curve.SweepProgress`):
+        each cold start of the search, each point of a pass of the later phases.
     solver : CycleSolver, optional
         A solver already built for this configuration (it is reused in this process and, forked,
         by the workers).
@@ -841,41 +579,9 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     Returns
     -------
     PowerCurve
-        With ``meta["families"]`` (the search's optima), ``meta["phases_s"]`` (seconds per phase)
-        and each point's provenance and family.
+        With ``meta.families`` (the search's optima), ``meta.phases_s`` (seconds per phase) and
+        each point's provenance and family.
     """
-    speeds = default_wind_speeds() if wind_speeds is None else wind_speed_grid(wind_speeds)
-    if not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"workers = {workers!r}: must be an integer >= 1")
-    plan_sweep = Sweep(configuration, speeds, progress=progress)
-    anchors = ANCHORS if anchors is None else anchors
-    placed = anchor_speeds(plan_sweep.feasible, anchors)
-    plan_sweep.anchors = sorted(placed.values())
-    for guess, anchor in default_starts(anchors) if starts is None else starts:
-        if guess not in GUESSES:
-            raise ValueError(f"guess {guess!r}: expected one of {sorted(GUESSES)}")
-        if float(anchor) in placed and (guess, placed[float(anchor)]) not in plan_sweep.starts:
-            plan_sweep.starts.append((guess, placed[float(anchor)]))
-    if plan_sweep.feasible and not plan_sweep.starts:
-        raise ValueError(f"no start of the family search falls on the grid: starts {starts!r}, "
-                         f"anchors {anchors!r}")
-    key = fingerprint(configuration, plan_sweep.plan)
-    digest = _configuration_digest(configuration)
-    with contextlib.ExitStack() as stack:
-        if store is not None:                 # the lock first: a second sweep builds nothing
-            plan_sweep.store = stack.enter_context(PointStore(store, key, PowerCurvePoint,
-                                                              plan_sweep.plan))
-        parallel = executor is None and workers > 1 and bool(plan_sweep.feasible)
-        if solver is not None or parallel:
-            # this process's solver, for its own solves and for the workers forked from it
-            previous = _SOLVERS.get(digest)
-            _SOLVERS[digest] = solver or previous or CycleSolver(configuration)
-            stack.callback(_restore_solver, digest, previous)
-        if executor is None:
-            executor = stack.enter_context(process_pool(workers)) if parallel else InlineExecutor()
-        plan_sweep.executor = executor
-        curve = plan_sweep.run()
-    curve.fingerprint = key
-    return curve
-
-
+    speeds = default_wind_speeds() if wind_speeds is None else wind_speeds
+    return Sweep(configuration, speeds, policy, store=store, executor=executor, workers=workers,
+                 solver=solver, progress=progress).run()

@@ -9,19 +9,17 @@ cycle alone, so that every optimum a sweep finds can be classified and tabulated
 
 from __future__ import annotations
 
-import hashlib
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from awesopt.cycle.solver import CycleResult
-from awesopt.model.variables import ALGEBRAIC, CONTROLS, STATES
+from awesopt.cycle.result import CycleResult
+from awesopt.model.variables import STATES
 
 #: Two optima are of the same family when their integer features agree and their tether ranges
-#: and periods differ by less than these [m], [s]. Along one family on the AP2 (40 x 4) the
-#: tether range moves up to 40 m per 0.5 m/s; between families at one speed it differs by 100 m
-#: and more.
+#: and periods differ by less than these [m], [s]: more than a family drifts per step, less
+#: than families differ at one speed (docs/tuning.md).
 SAME_TETHER = 60.0
 SAME_PERIOD = 6.0
 
@@ -119,20 +117,8 @@ def features(result: CycleResult) -> Features:
     s = result.summary
     positions = np.column_stack([result.states[n]
                                  for n in STATES.names[STATES.block("position")]])
-    return Features(power=float(s["average_power_electrical"]), period=float(s["period"]),
-                    tether_length_min=float(s["tether_length_min"]),
-                    tether_length_max=float(s["tether_length_max"]),
+    return Features(power=float(s.average_power_electrical), period=float(s.period),
+                    tether_length_min=float(s.tether_length_min),
+                    tether_length_max=float(s.tether_length_max),
                     strokes=reel_out_strokes(result.states["reel_speed"][1:]),
                     winding=winding_number(positions))
-
-
-def cycle_digest(result: CycleResult) -> str:
-    """A short digest of a cycle's trajectory (states, controls, lambda, time grid): equal for a
-    cycle and its copy loaded from disk, different for any other solve."""
-    digest = hashlib.sha256()
-    for group, names in ((result.states, STATES), (result.controls, CONTROLS),
-                         (result.algebraic, ALGEBRAIC)):
-        for name in names:
-            digest.update(name.encode() + np.ascontiguousarray(group[name], dtype=float).tobytes())
-    digest.update(np.ascontiguousarray(result.time, dtype=float).tobytes())
-    return digest.hexdigest()[:16]

@@ -1,5 +1,5 @@
 """Results on disk: a cycle as JSON (summary, status, checks) and CSV (trajectories), units in the
-names; power curves as CSV and awesIO YAML."""
+names (read and written by the store and the outputs alike)."""
 
 from __future__ import annotations
 
@@ -12,12 +12,13 @@ from pathlib import Path
 import numpy as np
 
 from awesopt import __version__
-from awesopt.cycle.verification import Checks
-from awesopt.cycle.solver import SUMMARY, CycleResult, StepReport
-from awesopt.model.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
 from awesopt.cycle.families import features
+from awesopt.cycle.result import CycleResult, StepReport
+from awesopt.cycle.summary import CycleSummary, Grid
+from awesopt.cycle.verification import Checks
 from awesopt.files import read_regular, write_atomically
 from awesopt.model.units import column_name
+from awesopt.model.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
 
 CYCLE_JSON = "cycle.json"
 TRAJECTORY_CSV = "trajectory.csv"
@@ -31,13 +32,13 @@ def cycle_to_dict(result: CycleResult) -> dict:
         "message": result.message,
         column_name("wind_speed_reference"): result.wind_speed_reference,
     }
-    doc.update({column_name(k): v for k, v in result.summary.items()})
+    doc.update({column_name(k): v for k, v in result.summary.as_dict().items()})
     doc.update({
         "iterations": result.iterations,
-        "build_time_s": result.build_time,
-        "solve_time_s": result.solve_time,
+        column_name("build_time"): result.build_time,
+        column_name("solve_time"): result.solve_time,
         "steps": [asdict(s) for s in result.steps],
-        "numerics": result.numerics,
+        "numerics": asdict(result.grid) if result.grid else {},
         "checks": result.checks.to_dict() if result.checks else None,
     })
     if result.guess:                          # a searched cycle: its start and the others found
@@ -95,17 +96,17 @@ def cycle_from_texts(document: str, trajectory: str) -> CycleResult:
         wind_speed_reference=doc[column_name("wind_speed_reference")],
         status=doc["status"], message=doc["message"],
         steps=[StepReport(**s) for s in doc["steps"]],
-        build_time=doc["build_time_s"], solve_time=doc["solve_time_s"],
+        build_time=doc[column_name("build_time")], solve_time=doc[column_name("solve_time")],
         time=column[column_name("time")], states=pick(STATES), controls=pick(CONTROLS),
         algebraic=pick(ALGEBRAIC), outputs=pick(OUTPUTS),
-        summary={k: doc[column_name(k)] for k in SUMMARY},
+        summary=CycleSummary(*[doc[column_name(k)] for k in CycleSummary.names()]),
         checks=Checks.from_dict(doc["checks"]) if doc["checks"] else None,
-        numerics=doc["numerics"])
+        grid=Grid(**doc["numerics"]) if doc["numerics"] else None)
 
 
 def summary_table(result: CycleResult) -> str:
     """A human-readable summary of a cycle (kW and kN where that reads better)."""
-    s = result.summary
+    s = result.summary.as_dict()
     lines = [
         f"reference wind speed              {result.wind_speed_reference:8.2f} m/s",
         f"status                            {result.status} ({result.message})",

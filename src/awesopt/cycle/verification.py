@@ -19,7 +19,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from awesopt.model.dynamics import TetheredAircraft
-from awesopt.model.variables import STATES
+from awesopt.model.variables import CONTROLS, OUTPUTS, STATES
 
 _POSITION, _VELOCITY = STATES.block("position"), STATES.block("velocity")
 _ATTITUDE, _LENGTH = STATES.block("attitude"), STATES.index("tether_length")
@@ -37,28 +37,20 @@ MAX_ATTITUDE_CLOSURE = 1e-2
 MAX_ORTHONORMALITY_DRIFT = 0.05
 #: Per-interval re-simulation from the collocated interval start: end-of-interval position error
 #: over the distance flown in that interval [-].
-MAX_INTERVAL_DEVIATION = 0.035     # measured: up to 0.029 (16.5 m/s); a 5 % mass error 0.042
+MAX_INTERVAL_DEVIATION = 0.035           # above every verified cycle, below a 5 % mass error
 #: The same for the velocity: end-of-interval velocity error over the speed there [-].
-MAX_INTERVAL_VELOCITY_DEVIATION = 0.07   # measured: up to 0.052 (11.5 m/s); errors 0.09-0.14
+MAX_INTERVAL_VELOCITY_DEVIATION = 0.07   # above every verified cycle, below model errors
 #: Samples per interval at which the re-simulated arcs are checked against the path bounds.
 PATH_SAMPLES = 8
-#: Right-hand-side evaluations allowed to each of the two re-simulations, per interval. A verified
-#: AP2 cycle needs about 230; a stiff or diverging trajectory would otherwise make the adaptive
-#: integrator crawl for minutes.
+#: Right-hand-side evaluations allowed to each of the two re-simulations, per interval: about ten
+#: times what a verified cycle needs, so that a diverging one stops early (docs/tuning.md).
 RESIMULATION_BUDGET = 2500
-#: Outputs checked along the re-simulated arcs (R projected onto SO(3)): their envelope bounds
-#: (names of :class:`awesopt.config.Envelope`; ``speed`` has no lower bound) and how far beyond a
-#: bound the arcs may go between collocation points, where the NLP does not bound them [SI].
-#: Measured on converged AP2 cycles (40 x 4, both families): airspeed up to 1.16 m/s above
-#: 32 m/s, alpha 0.042 rad above 22 deg, beta 0.020 rad, tension 34 N below its 10 N floor (a
-#: tether briefly slack), altitude 0.5 m below 100 m; the allowances are about twice that (the
-#: default curve's worst point uses 0.75 of its allowance).
-PATH_BOUNDS = {"airspeed": ("airspeed_min", "airspeed_max", 2.0),
-               "alpha": ("alpha_min", "alpha_max", 0.07),
-               "beta": ("beta_min", "beta_max", 0.05),
-               "tension": ("tension_min", "tension_max", 70.0),
-               "altitude": ("altitude_min", "altitude_max", 1.0),
-               "speed": (None, "speed_max", 2.0)}
+#: The outputs checked along the re-simulated arcs (R projected onto SO(3)) against their
+#: envelope bounds (:data:`awesopt.model.variables.OUTPUTS`), with how far beyond a bound an arc
+#: may go between collocation points, where the NLP does not bound it [SI]: about twice the most
+#: that converged cycles go (docs/tuning.md).
+PATH_ALLOWANCES = {"airspeed": 2.0, "alpha": 0.07, "beta": 0.05, "tension": 70.0,
+                   "altitude": 1.0, "speed": 2.0}
 
 
 class _OverBudget(Exception):
@@ -202,14 +194,14 @@ class Verifier:
 
     def __init__(self, model: TetheredAircraft):
         self.model = model
-        x = ca.SX.sym("x", len(model.states))
-        u = ca.SX.sym("u", len(model.controls))
+        x = ca.SX.sym("x", len(STATES))
+        u = ca.SX.sym("u", len(CONTROLS))
         w = ca.SX.sym("w")
         lam = model.algebraic_solution(x, u, w)
         y = model.output(x, lam, u, w)
         self.power_ode = ca.Function("power_ode", [x, u, w], [ca.vertcat(
-            model.ode(x, u, w), y[model.index("outputs", "power_electrical")])])
-        path = ca.vertcat(*[y[model.index("outputs", n)] for n in PATH_BOUNDS])
+            model.ode(x, u, w), y[OUTPUTS.index("power_electrical")])])
+        path = ca.vertcat(*[y[OUTPUTS.index(n)] for n in PATH_ALLOWANCES])
         self.path_outputs = ca.Function("path_outputs", [x, u, w], [path])
 
     # ------------------------------------------------------------------------------------------
@@ -350,7 +342,7 @@ class Verifier:
     def _path_bounds(self, cycle: Collocated, samples) -> Check:
         """The envelope's path bounds along the re-simulated arcs, with R projected onto SO(3)
         (a drifted R would misstate the airspeed and the angles). The value is the largest excess
-        beyond a bound over its allowance in :data:`PATH_BOUNDS` (passes up to 1)."""
+        beyond a bound over its allowance in :data:`PATH_ALLOWANCES` (passes up to 1)."""
         if not samples:
             return Check("path_bounds", math.nan, 1.0, "-", True)
         env = self.model.system.envelope
@@ -361,11 +353,10 @@ class Verifier:
         values = np.asarray(self.path_outputs.map(len(states))(
             states.T, controls.T, cycle.wind_speed_reference))
         worst, what = 0.0, ""
-        for row, (name, (lo_name, hi_name, allowance)) in zip(values, PATH_BOUNDS.items()):
-            sides = [("above", getattr(env, hi_name), row.max() - getattr(env, hi_name), row.max())]
-            if lo_name is not None:
-                lo = getattr(env, lo_name)
-                sides.append(("below", lo, lo - row.min(), row.min()))
+        lower, upper = OUTPUTS.bounds(env)
+        for row, (name, allowance) in zip(values, PATH_ALLOWANCES.items()):
+            lo, hi = lower[OUTPUTS.index(name)], upper[OUTPUTS.index(name)]
+            sides = [("above", hi, row.max() - hi, row.max()), ("below", lo, lo - row.min(), row.min())]
             for side, bound, excess, extreme in sides:
                 if excess / allowance > worst:
                     worst = excess / allowance

@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from awesopt.energy.wind_resource import WindResource
 from awesopt.errors import AwesoptWarning, InputError
 from awesopt.model.units import KWH, MWH
-from awesopt.energy.wind_resource import WindResource
 
 HOURS_PER_YEAR = 8760.0
 #: Household consumption used by the reference paper [J per year] (3500 kWh).

@@ -5,19 +5,19 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
 from awesopt import __version__
-from awesopt.energy.aep import HOUSEHOLD_ENERGY, EnergyYield, check_household_energy, energy_yield
 from awesopt.config import Configuration
-from awesopt.errors import DataError, read_user_text
 from awesopt.curve.power_curve import PowerCurve, ProgressCallback
 from awesopt.curve.sweep import sweep
-from awesopt.model.units import KWH, MWH
+from awesopt.energy.aep import HOUSEHOLD_ENERGY, EnergyYield, check_household_energy, energy_yield
 from awesopt.energy.wind_resource import HistogramResource, WindResource
+from awesopt.errors import DataError, read_user_text
+from awesopt.model.units import KWH, MWH
 
 
 @dataclass
@@ -53,7 +53,7 @@ class Assessment:
             not finish: rerun it).
         """
         from awesopt.config import load
-        from awesopt.curve.sweep import NotStored, StoredOnly
+        from awesopt.curve.execution import NotStored, StoredOnly
 
         folder = Path(folder)
         try:
@@ -88,10 +88,10 @@ class Assessment:
             "interpolated_gaps_m_s": pc.gaps,
             "power_at_10_m_s_W": _power_at(pc, 10.0),
             "points": pc.status_counts,
-            "numerics": pc.meta.get("numerics", {}),
-            "sweep_phases_s": pc.meta.get("phases_s", {}),
-            "consistency_rounds": pc.meta.get("consistency_rounds"),
-            "families": pc.meta.get("families", []),
+            "numerics": asdict(pc.meta.grid) if pc.meta else {},
+            "sweep_phases_s": pc.meta.phases_s if pc.meta else {},
+            "consistency_rounds": pc.meta.consistency_rounds if pc.meta else None,
+            "families": [row.as_record() for row in pc.meta.families] if pc.meta else [],
             "wind_resources": [{
                 **resource_record(y.resource),
                 "mean_wind_speed_m_s": y.resource.mean,

@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 from scipy import special, stats
 
-from awesopt.model import atmosphere
 from awesopt.config import ConfigError, Site
 from awesopt.errors import DataError, read_user_text
+from awesopt.model import atmosphere
 
 #: Annual mean wind speed V_ave of the IEC 61400-1 classes at hub height [m/s]
 #: (V_ave = 0.2 V_ref with V_ref = 50, 42.5, 37.5 m/s), Rayleigh distributed.

@@ -25,14 +25,18 @@ import contextlib
 import casadi as ca
 import numpy as np
 
-from awesopt.model import aerodynamics
-
-from awesopt.model import atmosphere
-
-from awesopt.model import ground_station
-from awesopt.model import tether as tether_model
 from awesopt.config import System
-from awesopt.model.variables import ALGEBRAIC, CONTROLS, FICTITIOUS, GROUPS, OUTPUTS, PARAMETERS, STATES
+from awesopt.model import aerodynamics, atmosphere, ground_station
+from awesopt.model import tether as tether_model
+from awesopt.model.variables import (
+    ALGEBRAIC,
+    CONTROLS,
+    FICTITIOUS,
+    GROUPS,
+    MODEL_GROUPS,
+    OUTPUTS,
+    STATES,
+)
 
 
 @contextlib.contextmanager
@@ -77,8 +81,6 @@ class TetheredAircraft:
 
     Attributes
     ----------
-    states, algebraic, controls, parameters, outputs : tuple of Variable
-        Names and units, in vector order.
     dae : casadi.Function
         ``(x, z, u, w_ref) -> (xdot, g)``, with g the algebraic equation 5b (eq. 4b).
     dae_relaxed : casadi.Function
@@ -97,9 +99,6 @@ class TetheredAircraft:
             raise ValueError(f"orthonormality_gain = {orthonormality_gain!r}: must be >= 0 [1/s]")
         self.system = system
         self.orthonormality_gain = float(orthonormality_gain)
-        self.states, self.algebraic = STATES.variables, ALGEBRAIC.variables
-        self.controls, self.parameters = CONTROLS.variables, PARAMETERS.variables
-        self.outputs = OUTPUTS.variables
         x = ca.SX.sym("x", len(STATES))
         z = ca.SX.sym("z", len(ALGEBRAIC))
         u = ca.SX.sym("u", len(CONTROLS))
@@ -123,16 +122,6 @@ class TetheredAircraft:
                                   list(names), ["y"])
 
     # ------------------------------------------------------------------------------------------
-    @property
-    def dimensions(self) -> dict[str, int]:
-        """Sizes of the state, algebraic, control, parameter and output vectors."""
-        return {"states": len(self.states), "algebraic": len(self.algebraic),
-                "controls": len(self.controls), "parameters": len(self.parameters),
-                "outputs": len(self.outputs)}
-
-    def index(self, group: str, name: str) -> int:
-        """Position of variable ``name`` in ``group`` ("states", "controls", "outputs", ...)."""
-        return GROUPS[group].index(name)
 
     def _equations(self, x, lam, u, w_ref, fict):
         """Right-hand side, algebraic equation, outputs and explicit lambda, symbolically."""
@@ -198,7 +187,7 @@ class TetheredAircraft:
         Parameters
         ----------
         x : array of len(STATES) floats
-            State [SI units, order of ``states``].
+            State [SI units, in the order of :data:`~awesopt.model.variables.STATES`].
         u : array of 4 floats
             Controls.
         wind_speed_reference : float
@@ -215,15 +204,14 @@ class TetheredAircraft:
         xdot, _ = self.dae(x, z, u, wind_speed_reference)
         y = np.asarray(self.output(x, z, u, wind_speed_reference)).ravel()
         out: dict[str, np.ndarray | float] = {"xdot": np.asarray(xdot).ravel(), "lambda": float(z)}
-        out.update({v.name: float(y[i]) for i, v in enumerate(self.outputs)})
+        out.update({name: float(y[i]) for i, name in enumerate(OUTPUTS)})
         return out
 
     def describe(self) -> str:
         """A table of the states, algebraic state, controls, parameters and outputs."""
         lines = []
-        for title, group in (("states", self.states), ("algebraic", self.algebraic),
-                             ("controls", self.controls), ("parameters", self.parameters),
-                             ("outputs", self.outputs)):
+        for title in MODEL_GROUPS:
+            group = GROUPS[title].variables
             lines.append(f"{title} ({len(group)}):")
             lines.extend(f"  {v.name:<26} [{v.unit}]  {v.description}" for v in group)
         return "\n".join(lines)

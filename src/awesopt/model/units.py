@@ -14,6 +14,8 @@ QUANTITIES: dict[str, Quantity] = {
     # time
     "time": Quantity("s", "time"),
     "period": Quantity("s", "cycle period"),
+    "build_time": Quantity("s", "wall time spent building the solver"),
+    "solve_time": Quantity("s", "wall time spent solving"),
     # the model's variables (awesopt.model.variables)
     **{v.name: Quantity(v.unit, v.description) for group in GROUPS.values()
        for v in group.variables},
@@ -22,6 +24,8 @@ QUANTITIES: dict[str, Quantity] = {
     "average_power_mechanical": Quantity("W", "cycle-average mechanical power"),
     "other_family_power": Quantity("W", "cycle-average electrical power of the best optimum of "
                                    "another family at the same wind speed"),
+    "anchor": Quantity("m/s", "reference wind speed of the anchor where the family search found "
+                       "an optimum"),
     "energy_per_cycle": Quantity("J", "electrical energy per cycle"),
     "reel_out_power": Quantity("W", "average electrical power while reeling out"),
     "reel_in_power": Quantity("W", "average electrical power while reeling in"),
@@ -32,7 +36,7 @@ QUANTITIES: dict[str, Quantity] = {
     "tether_length_max": Quantity("m", "maximum tether length over the cycle"),
     "altitude_min": Quantity("m", "minimum altitude over the cycle"),
     "altitude_max": Quantity("m", "maximum altitude over the cycle"),
-    # derived angles of a trajectory (awesopt.cycle.solver.flight_angles)
+    # derived angles of a trajectory (awesopt.cycle.result.flight_angles)
     "elevation": Quantity("rad", "elevation of the aircraft seen from the ground station"),
     "azimuth": Quantity("rad", "azimuth of the aircraft from downwind, positive east"),
     "roll": Quantity("rad", "roll angle (ZYX Euler angles of the body in the earth frame)"),

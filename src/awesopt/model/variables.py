@@ -208,7 +208,9 @@ FICTITIOUS = Group(
       for a in "xyz"),
 )
 
-#: Outputs of the model; those the NLP bounds along the path have their scale and bounds.
+#: Outputs of the model, with the envelope bounds of those the envelope limits (the NLP bounds
+#: some at the collocation points, :data:`awesopt.ocp.transcription.PATH_OUTPUTS`; the altitude
+#: through the states) and the nominal scale of those it bounds.
 OUTPUTS = Group(
     Variable("N", "tether tension at the aircraft", "tension", scale=1000.0,
              bounds=("tension_min", "tension_max")),
@@ -216,7 +218,8 @@ OUTPUTS = Group(
              bounds=("airspeed_min", "airspeed_max")),
     Variable("rad", "angle of attack", "alpha", scale=0.1, bounds=("alpha_min", "alpha_max")),
     Variable("rad", "angle of side slip", "beta", scale=0.1, bounds=("beta_min", "beta_max")),
-    Variable("m", "altitude above the ground station", "altitude"),
+    Variable("m", "altitude above the ground station", "altitude",
+             bounds=("altitude_min", "altitude_max")),
     Variable("m/s", "ground speed |v|", "speed", scale=10.0, bounds=(0.0, "speed_max")),
     Variable("m/s", "wind speed at the aircraft", "wind_speed"),
     Variable("-", "lift coefficient C_L", "lift_coefficient"),
@@ -230,3 +233,10 @@ OUTPUTS = Group(
 #: Every group, by the name the model uses for it.
 GROUPS = {"states": STATES, "algebraic": ALGEBRAIC, "controls": CONTROLS,
           "parameters": PARAMETERS, "fictitious": FICTITIOUS, "outputs": OUTPUTS}
+#: The groups of the model proper (the fictitious forces belong to the homotopy only).
+MODEL_GROUPS = ("states", "algebraic", "controls", "parameters", "outputs")
+
+
+def dimensions() -> dict[str, int]:
+    """Sizes of the model's vectors, by group (:data:`MODEL_GROUPS`)."""
+    return {name: len(GROUPS[name]) for name in MODEL_GROUPS}

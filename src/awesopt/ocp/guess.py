@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from awesopt.model import atmosphere
 from awesopt.config import Numerics, System
+from awesopt.model import atmosphere
 from awesopt.model.variables import STATES
 
 #: Angle of attack the guess attitude is built for [rad] (about C_L 1, well inside every envelope).
@@ -146,16 +146,8 @@ def generate(system: System, numerics: Numerics, wind_speed_reference: float, ta
 
 #: Generated-guess variants of a cold start, by name: ``guess_*`` values of the numerics (the
 #: starts of the sweep's family search, and of :func:`awesopt.cycle.solver.solve_cycle`). The
-#: ``stroke`` guess is a circle whose tether reels out from 440 to 700 m over half the period
-#: and back: the optima differ in stroke more than in pattern, and without a stroke in the guess
-#: no cold start reached the one-stroke family of long reel-out (436-700 m) that v0.2.0 found only
-#: by continuation from 3.5 m/s (measured on the AP2, 40 x 4: the stroke guess finds it at 10,
-#: 12 and 16 m/s: 10.35, 10.21 and 9.74 kW, against 9.06, 9.00 and 8.61 kW without a stroke).
-#: The ``side`` guess is the stroke guess centred 0.78 rad (45 deg) to the side of the wind: in
-#: high wind the optima fly their loop there, out of the centre of the wind window, and from the
-#: centred guess the loop settled nearer to it, in a family of less power (measured: 10.17,
-#: 10.02 and 9.57 kW at 15, 16 and 18 m/s against 10.01, 9.74 and 8.90 kW; the family v0.2.0
-#: reached by continuation, mirrored: 10.18, 10.02 and 9.57 kW).
+#: optima differ in stroke more than in pattern, hence ``stroke`` (reel-out from 440 to 700 m);
+#: in high wind they fly their loop to the side, hence ``side`` (docs/tuning.md).
 GUESSES: dict[str, dict] = {
     "lemniscate": {},
     "circle": {"guess_shape": "circle"},

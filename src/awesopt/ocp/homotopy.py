@@ -12,8 +12,7 @@ If ``power`` fails from ``track``, a slower ladder is tried: ``release`` (fictit
 halved, still tracking), ``free`` (no fictitious forces, still tracking), then ``power``.
 
 Above :data:`CONTINUATION_START` the jump from tracking to the power objective is too large (the
-optimal cycle is strongly depowered: measured, the power step did not converge at 16 m/s in 5
-minutes): a cold start then solves the two steps at that wind speed and follows the power optimum
+optimal cycle is strongly depowered; docs/tuning.md): a cold start then solves the two steps at that wind speed and follows the power optimum
 in wind-speed steps of :data:`CONTINUATION_STEP` (the wind speed is an NLP parameter).
 """
 
@@ -23,8 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from awesopt.ocp import guess as guess_module
 from awesopt.config import Numerics
+from awesopt.model.variables import CONTROLS
+from awesopt.ocp import guess as guess_module
 from awesopt.ocp.transcription import PeriodicOCP
 
 
@@ -62,7 +62,7 @@ def initial_point(ocp: PeriodicOCP, wind_speed_reference: float, numerics: Numer
     tau = np.concatenate([[0.0], col.collocation_times.reshape(-1)])
     g = guess_module.generate(model.system, numerics or ocp.numerics, wind_speed_reference, tau)
     x0, xc = g.states[0], g.states[1:].T
-    u0 = np.zeros(len(model.controls))
+    u0 = np.zeros(len(CONTROLS))
     zc = np.array([float(model.algebraic_solution(x, u0, wind_speed_reference)) for x in xc.T])
     N = ocp.numerics.intervals
     w0 = ocp.pack(x0, xc, zc, np.zeros((ocp.nu, N)), np.zeros((ocp.nf, N)), g.period)

@@ -27,11 +27,11 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from awesopt.ocp.collocation import RadauCollocation
 from awesopt.config import Numerics
 from awesopt.model.dynamics import TetheredAircraft, rotation_matrix
-from awesopt.runtime import Interrupted, interrupted, interrupts_deferred
 from awesopt.model.variables import ALGEBRAIC, CONTROLS, FICTITIOUS, OUTPUTS, STATES
+from awesopt.ocp.collocation import RadauCollocation
+from awesopt.ocp.solver import IpoptSolver, Solution
 
 #: The states that periodicity eq. 24 ties together: all but p_x and v_x (they follow from
 #: |p| = l and p . v = l dl/dt, up to the sign that the bound p_x(0) >= 0 fixes) and the attitude
@@ -74,42 +74,6 @@ class Layout:
     size: int
 
 
-class IterationLimit(ca.Callback):
-    """IPOPT's iteration callback that stops a solve after :attr:`limit` iterations (None: no
-    limit beyond the solver's ``max_iter``). IPOPT's own ``max_iter`` is fixed when the solver
-    is built (about 8 s for the default grid); this limit can change from one solve to the next.
-    A stopped solve returns the status ``User_Requested_Stop``."""
-
-    def __init__(self, n_variables: int, n_constraints: int):
-        ca.Callback.__init__(self)
-        self._sizes = {"f": (1, 1), "x": (n_variables, 1), "lam_x": (n_variables, 1),
-                       "g": (n_constraints, 1), "lam_g": (n_constraints, 1)}
-        self.limit: int | None = None
-        self.count = 0
-        self.construct("iteration_limit", {})
-
-    def get_n_in(self):
-        return ca.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return ca.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "stop"
-
-    def get_sparsity_in(self, i):
-        size = self._sizes.get(ca.nlpsol_out(i))
-        return ca.Sparsity.dense(*size) if size else ca.Sparsity(0, 0)
-
-    def eval(self, arg):
-        self.count += 1                       # called at iteration 0 too
-        stop = interrupted() is not None or (self.limit is not None and self.count > self.limit)
-        return [1 if stop else 0]
-
-
 @dataclass(frozen=True)
 class Parameters:
     """The NLP's parameters, by name.
@@ -130,21 +94,6 @@ class Parameters:
     relaxation: float
     power_weight: float
     reference: np.ndarray | None = None
-
-
-@dataclass(frozen=True)
-class Solution:
-    """One IPOPT solve of the NLP: the scaled primal point, objective, constraints and
-    multipliers, and IPOPT's verdict."""
-
-    w: np.ndarray
-    f: float
-    g: np.ndarray
-    lam_x: np.ndarray
-    lam_g: np.ndarray
-    success: bool
-    status: str
-    iterations: int
 
 
 class PeriodicOCP:
@@ -191,10 +140,7 @@ class PeriodicOCP:
         self.n_variables, self.n_constraints = w.numel(), g.numel()
         self.n_parameters = params.numel()
         self._nlp = {"x": w, "p": params, "f": objective, "g": g}
-        self._limit = IterationLimit(self.n_variables, self.n_constraints)
-        self._options = self._solver_options(ipopt_options)
-        self.solver = ca.nlpsol("periodic_ocp", "ipopt", self._nlp, self._options)
-        self._warm_solver = None
+        self.ipopt = IpoptSolver(self._nlp, numerics, ipopt_options)
         self._bounds()
 
     # ---- the transcription, one step per equation ---------------------------------------------
@@ -319,22 +265,6 @@ class PeriodicOCP:
         return (psi * terms.power + (1 - psi) * TRACKING_WEIGHT * terms.tracking
                 + terms.regularisation + fictitious)
 
-    def _solver_options(self, ipopt_options: dict | None) -> dict:
-        numerics = self.numerics
-        opts = {
-            "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.max_iter": numerics.max_iterations, "ipopt.tol": numerics.tolerance,
-            "ipopt.max_wall_time": numerics.max_step_seconds,
-            "ipopt.linear_solver": numerics.linear_solver,
-            # a small initial barrier keeps a warm start near its active bounds: measured at
-            # 18 -> 18.5 m/s, the adaptive strategy (mu_init 0.1) drove mu up to 1e3 and stalled;
-            # monotone from 1e-4 converged, and the cold homotopy got faster too (6.7 against 8.2 s)
-            "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-4,
-        }
-        opts.update({f"ipopt.{k}": v for k, v in (ipopt_options or {}).items()})
-        opts["iteration_callback"] = self._limit
-        return opts
-
     # ------------------------------------------------------------------------------------------
     def _bounds(self) -> None:
         """Simple bounds on the scaled variables (eqs. 23d, 23f, 23g, 23i, 23j): those the
@@ -346,9 +276,8 @@ class PeriodicOCP:
         L = self.layout
         self.lbx = np.zeros(L.size)
         self.ubx = np.zeros(L.size)
-        # p_x(0) >= 0: periodicity leaves p_x free (it follows from |p| = l), but only up to its
-        # sign; without this a "cycle" may end at the mirror image of its start (measured at
-        # 15 to 21 m/s before the bound: p_x(0) = -p_x(T), about 10 % spurious power)
+        # p_x(0) >= 0: periodicity leaves p_x free (it follows from |p| = l) only up to its sign;
+        # without this a "cycle" may end at the mirror image of its start (docs/tuning.md)
         lo0, hi0 = lo.copy(), hi.copy()
         lo0[STATES.index("p_x")] = 0.0
         if self.numerics.phase_condition == "reel_start":     # t = 0 where reel-out begins
@@ -413,55 +342,15 @@ class PeriodicOCP:
             lbx[self.layout.F] = ubx[self.layout.F] = 0.0
         return lbx, ubx
 
-    #: IPOPT options of a solve that starts from a previous solution's primal and dual point.
-    WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
-                          "ipopt.warm_start_slack_bound_push": 1e-9,
-                          "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6}
-
     def solve(self, w0, parameters: Parameters, multipliers=None,
               max_iterations: int | None = None) -> Solution:
-        """One IPOPT solve from ``w0`` (scaled NLP vector).
-
-        Without relaxation the fictitious forces are fixed at zero, and IPOPT removes them from
-        the problem. With ``multipliers`` (``lam_x``, ``lam_g`` of a previous solution) the
-        solve starts from that primal-dual point with IPOPT's warm-start options (a second
-        solver of the same NLP, built on first use). ``max_iterations``: stop after that many
-        iterations (status ``User_Requested_Stop``) if it is below the numerics'
-        ``max_iterations``.
-
-        Raises
-        ------
-        awesopt.runtime.Interrupted
-            When the process was interrupted during the solve (Ctrl-C, SIGTERM): IPOPT stops at
-            its next iteration and the solve counts for nothing.
-        """
+        """One IPOPT solve from ``w0`` (scaled NLP vector) with ``parameters``
+        (:meth:`IpoptSolver.solve <awesopt.ocp.solver.IpoptSolver.solve>`: ``multipliers`` for a
+        primal-dual start, ``max_iterations`` for a lower limit, interrupts raised). Without
+        relaxation the fictitious forces are fixed at zero, and IPOPT removes them."""
         relaxed = parameters.relaxation != 0.0
         lbx, ubx = self.variable_bounds(parameters.relaxation)
         args = dict(x0=w0 if relaxed else np.clip(w0, lbx, ubx),
                     p=self.parameter_vector(parameters),
                     lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
-        solver = self.solver
-        if multipliers is not None:
-            if self._warm_solver is None:
-                self._warm_solver = ca.nlpsol("periodic_ocp_warm", "ipopt", self._nlp,
-                                              {**self._options, **self.WARM_START_OPTIONS})
-            solver = self._warm_solver
-            args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
-        self._limit.limit, self._limit.count = max_iterations, 0
-        try:
-            with interrupts_deferred():
-                sol = solver(**args)
-        finally:
-            self._limit.limit = None
-        stats = solver.stats()
-        # an interrupt stopped the solve (its callback, or, where no handler defers it, CasADi
-        # catching the KeyboardInterrupt: this status): it did not fail, nothing of it is kept
-        stop = interrupted()
-        if stop is not None:
-            raise stop
-        if stats["return_status"] == "NonIpopt_Exception_Thrown":
-            raise Interrupted()
-        return Solution(w=np.asarray(sol["x"]).ravel(), f=float(sol["f"]),
-                        g=np.asarray(sol["g"]).ravel(), lam_x=np.asarray(sol["lam_x"]).ravel(),
-                        lam_g=np.asarray(sol["lam_g"]).ravel(), success=bool(stats["success"]),
-                        status=stats["return_status"], iterations=int(stats["iter_count"]))
+        return self.ipopt.solve(args, multipliers, max_iterations)

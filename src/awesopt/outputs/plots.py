@@ -14,7 +14,6 @@ import numpy as np
 
 from awesopt.model.units import MWH, QUANTITIES
 
-
 #: The text of a saved figure: read in a report at print size (no label under 9 pt), and shown
 #: as written (names from a user's files, a case ``$\\foo$``, are no matplotlib math text, which
 #: could fail to parse after all the work is done).
@@ -99,7 +98,7 @@ def plot_path(result, ax=None):
     ax.figure.colorbar(sc, ax=ax, shrink=0.5, pad=0.12, label=_label("power_electrical"))
     s = result.summary
     ax.set_title(f"w_ref = {result.wind_speed_reference:g} m/s: P = "
-                 f"{s['average_power_electrical'] / 1e3:.2f} kW, T = {s['period']:.1f} s "
+                 f"{s.average_power_electrical / 1e3:.2f} kW, T = {s.period:.1f} s "
                  f"({result.status}; axes to scale)")
     return ax
 
@@ -137,7 +136,7 @@ def plot_timeseries(result, axes=None, envelope=None):
                 ax.axhline(float(_display(name, getattr(envelope, field))), color="0.3",
                            ls=":", lw=1)
         if name == "power_electrical":
-            ax.axhline(result.summary["average_power_electrical"] / 1e3, color="g", ls="--", lw=1,
+            ax.axhline(result.summary.average_power_electrical / 1e3, color="g", ls="--", lw=1,
                        label="average")
             ax.legend()
     for ax in axes[-2:]:

@@ -14,7 +14,7 @@ from awesopt.model.units import KWH, MWH
 
 if TYPE_CHECKING:                            # annotations only: the study is computed elsewhere
     from awesopt.energy.assessment import Assessment
-    from awesopt.study.run import StudyResult
+    from awesopt.study.result import StudyResult
 
 _STYLE = """body{font-family:sans-serif;max-width:60em;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.3em .6em;text-align:right}
@@ -143,7 +143,7 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
     points = "".join(
         f"<tr><td>{p.wind_speed_reference:g}</td><td class=\"{'' if p.verified else 'bad'}\">"
         f"{p.status}</td><td>{_fmt(p.power / 1e3 if p.status in ('verified', 'unverified') else math.nan)}</td>"
-        f"<td>{_fmt(p.summary['period'], 1)}</td><td>{_fmt(p.summary['tension_max'] / 1e3)}</td>"
+        f"<td>{_fmt(p.summary.period, 1)}</td><td>{_fmt(p.summary.tension_max / 1e3)}</td>"
         f"<td>{p.iterations}</td><td>{html.escape(p.source)}</td>"
         f"<td style=\"text-align:left\">{html.escape(p.reason)}</td></tr>" for p in pc.points)
     families = "".join(

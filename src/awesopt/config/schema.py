@@ -1,0 +1,126 @@
+"""How a configuration record validates itself: each field carries its SI unit and allowed range
+in its metadata (:func:`quantity`), and one validator reads that metadata after construction, so
+an error always names the field, the value and what is allowed."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import types
+import typing
+from dataclasses import field
+from typing import Any, Literal, Union
+
+from awesopt.errors import ConfigError
+
+
+def quantity(unit: str, doc: str, *, gt: float | None = None, ge: float | None = None,
+       lt: float | None = None, le: float | None = None, default: Any = dataclasses.MISSING,
+       length: int | None = None):
+    """Field with unit, description and allowed range in its metadata."""
+    meta = {"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "length": length}
+    return field(default=default, metadata=meta)
+
+
+def _describe_range(meta: dict) -> str:
+    parts = []
+    if meta.get("gt") is not None:
+        parts.append(f"> {meta['gt']:g}")
+    if meta.get("ge") is not None:
+        parts.append(f">= {meta['ge']:g}")
+    if meta.get("lt") is not None:
+        parts.append(f"< {meta['lt']:g}")
+    if meta.get("le") is not None:
+        parts.append(f"<= {meta['le']:g}")
+    return " and ".join(parts)
+
+
+def _check_number(name: str, value: float, meta: dict) -> None:
+    unit = meta.get("unit", "-")
+    shown = f"{name} = {value!r}" + (f" [{unit}]" if unit not in ("-", "") else "")
+    if not math.isfinite(value):
+        raise ConfigError(f"{shown}: must be a finite number")
+    bad = ((meta.get("gt") is not None and not value > meta["gt"])
+           or (meta.get("ge") is not None and not value >= meta["ge"])
+           or (meta.get("lt") is not None and not value < meta["lt"])
+           or (meta.get("le") is not None and not value <= meta["le"]))
+    if bad:
+        raise ConfigError(f"{shown}: allowed range is {_describe_range(meta)}")
+
+
+def _type_name(tp: Any) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _coerce(name: str, value: Any, tp: Any, meta: dict) -> Any:
+    """Check ``value`` against the annotation ``tp`` and return it normalised (int -> float,
+    list -> tuple)."""
+    origin = typing.get_origin(tp)
+    if origin is Literal:
+        allowed = typing.get_args(tp)
+        if value not in allowed:
+            raise ConfigError(f"{name} = {value!r}: allowed values are "
+                              + ", ".join(repr(a) for a in allowed))
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{name} = {value!r}: expected a number, got {type(value).__name__}")
+        value = float(value)
+        _check_number(name, value, meta)
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{name} = {value!r}: expected an integer, got {type(value).__name__}")
+        _check_number(name, value, meta)
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{name} = {value!r}: expected true or false")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{name} = {value!r}: expected a string")
+        return value
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{name} = {value!r}: expected a list of numbers")
+        n = meta.get("length")
+        if n is not None and len(value) != n:
+            raise ConfigError(f"{name} = {list(value)!r}: expected exactly {n} numbers, got {len(value)}")
+        item_meta = {k: v for k, v in meta.items() if k != "length"}
+        return tuple(_coerce(f"{name}[{i}]", v, float, item_meta) for i, v in enumerate(value))
+    if dataclasses.is_dataclass(tp) or origin in (Union, types.UnionType):
+        options = typing.get_args(tp) if origin in (Union, types.UnionType) else (tp,)
+        if not any(isinstance(value, o) for o in options):
+            raise ConfigError(f"{name}: expected {' or '.join(_type_name(o) for o in options)}, "
+                              f"got {type(value).__name__}")
+        return value
+    raise TypeError(f"unsupported annotation {tp!r} for {name}")  # a programming error
+
+
+class Validated:
+    """Mixin: validate every field from its annotation and metadata after construction, then
+    check every ``X_min`` / ``X_max`` pair."""
+
+    def __post_init__(self) -> None:
+        hints = typing.get_type_hints(type(self))
+        for f in dataclasses.fields(self):
+            value = _coerce(f.name, getattr(self, f.name), hints[f.name], dict(f.metadata))
+            object.__setattr__(self, f.name, value)
+        names = {f.name for f in dataclasses.fields(self)}
+        for name in names:
+            if name.endswith("_min") and name[:-4] + "_max" in names:
+                lo, hi = getattr(self, name), getattr(self, name[:-4] + "_max")
+                if not lo < hi:
+                    raise ConfigError(f"{name} = {lo!r} must be below {name[:-4]}_max = {hi!r}")
+        self._check()
+
+    def _check(self) -> None:
+        """Cross-field checks beyond the generic ones (override where needed)."""
+
+
+def suggest(key: str, allowed: list[str]) -> str:
+    """`` (did you mean 'x'?)`` for a key close to one of ``allowed``, else ""."""
+    close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""

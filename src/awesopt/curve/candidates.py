@@ -1,0 +1,125 @@
+"""Candidates for a point of the curve: a solve's outcome, the best-of rule that picks among
+them, the runners-up a continuation pass keeps following, and when two are the same optimum or
+one step jumped to a worse family."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from awesopt.curve.policy import SweepPolicy
+from awesopt.curve.power_curve import PowerCurvePoint, Provenance
+from awesopt.cycle.families import features
+from awesopt.cycle.result import CycleResult, cycle_digest
+from awesopt.cycle.summary import CycleSummary
+
+
+@dataclass
+class Outcome:
+    """A candidate point of one phase with its cycle (None without a converged one)."""
+
+    point: PowerCurvePoint
+    cycle: CycleResult | None
+    resumed: bool = False
+
+    @property
+    def verified(self) -> bool:
+        return self.point.verified
+
+    @property
+    def converged(self) -> bool:
+        """A converged optimum (verified or not): it can carry a chain of warm starts."""
+        return self.cycle is not None
+
+    @property
+    def rank(self) -> int:
+        """2 verified, 1 converged but unverified, 0 without a cycle."""
+        return 2 if self.verified else (1 if self.converged else 0)
+
+
+@dataclass
+class Cost:
+    """What the solves behind one outcome cost."""
+
+    iterations: int = 0
+    seconds: float = 0.0
+
+    def add(self, result: CycleResult) -> None:
+        self.iterations += result.iterations
+        self.seconds += result.solve_time
+
+
+def outcome_of(wind: float, result: CycleResult, provenance: Provenance, cost: Cost) -> Outcome:
+    """The candidate a solve gives at ``wind`` [m/s]: its point (status, reason, summary,
+    family features) and, when it converged, its cycle."""
+    if result.status in ("verified", "unverified"):
+        status = result.status
+        reason = "" if result.verified else "; ".join(result.checks.failures)
+        summary = result.summary
+        f = features(result)
+        strokes, winding = f.strokes, f.winding
+    else:
+        last = result.steps[-1].status if result.steps else result.message
+        status = "infeasible" if last == "Infeasible_Problem_Detected" else "failed"
+        reason = (f"IPOPT: {last} (no periodic cycle within the envelope)"
+                  if status == "infeasible" else result.message)
+        summary, strokes, winding = CycleSummary.missing(), 0, 0
+    point = PowerCurvePoint(wind, status, reason, provenance, summary, cost.iterations,
+                            cost.seconds, strokes, winding)
+    return Outcome(point, result if status in ("verified", "unverified") else None)
+
+
+def without_cycle(wind: float, status: str, reason: str, provenance: Provenance) -> Outcome:
+    """A point that no solve reached (outside the envelope, or skipped by every pass)."""
+    return Outcome(PowerCurvePoint(wind, status, reason, provenance, CycleSummary.missing(), 0,
+                                   0.0), None)
+
+
+def best_of(candidates: list[Outcome], policy: SweepPolicy) -> Outcome:
+    """The best candidate: verified before converged-but-unverified before failed; among equals
+    the first, unless a later one has more power by more than the policy's ``improvement``."""
+    best = candidates[0]
+    for c in candidates[1:]:
+        if c.rank > best.rank or (c.rank == best.rank and c.rank > 0 and c.point.power
+                                  > best.point.power + policy.improvement * abs(best.point.power)):
+            best = c
+    return best
+
+
+def runners_up(best: Outcome, candidates: list[Outcome], policy: SweepPolicy) -> list[Outcome]:
+    """Verified candidates of other optima than ``best`` within the policy's ``branch_margin``
+    of its power, best first, at most ``max_branches - 1``."""
+    floor = best.point.power - policy.branch_margin * abs(best.point.power)
+    others: list[Outcome] = []
+    for c in sorted(candidates, key=lambda c: -c.point.power if c.verified else math.inf):
+        if not c.verified or c is best or c.point.power < floor:
+            continue
+        if any(same_optimum(c, o) for o in [best, *others]):
+            continue
+        others.append(c)
+    return others[:policy.max_branches - 1]
+
+
+def same_optimum(a: Outcome, b: Outcome) -> bool:
+    """Whether two verified outcomes are the same optimum (to 1e-4 in power, same family)."""
+    return (abs(a.point.power - b.point.power) <= 1e-4 * abs(b.point.power)
+            and features(a.cycle).same_family(features(b.cycle)))
+
+
+def jumped(start: CycleResult, result: CycleResult, policy: SweepPolicy) -> bool:
+    """Whether a verified warm step up in wind landed in another family with less power than
+    its start by more than the policy's ``jump_drop``: a jump to a worse family, which a smaller
+    step may avoid (docs/tuning.md). Power falls naturally with the wind below rated, and a
+    family's features drift at low wind, so only this case is retried."""
+    return (result.wind_speed_reference > start.wind_speed_reference
+            and result.average_power < start.average_power
+            - policy.jump_drop * abs(start.average_power)
+            and not features(result).same_family(features(start)))
+
+
+def continues(neighbour: Outcome, point: Outcome) -> bool:
+    """Whether ``neighbour`` is a regular continuation step of ``point``: warm-started from
+    ``point``'s very cycle, and of its family. A warm start back from it then returns to
+    ``point``'s optimum (the branch is locally unique), so the consistency pass skips it."""
+    return (point.verified and neighbour.point.provenance.origin_cycle == cycle_digest(point.cycle)
+            and features(neighbour.cycle).same_family(features(point.cycle)))

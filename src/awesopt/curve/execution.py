@@ -1,0 +1,158 @@
+"""Where a sweep's solves run: one solve as a picklable request, the function a worker runs
+for it, this process's solver cache, and the executors (in this process, a pool of processes
+that die with the sweep, or none at all: a curve rebuilt from its store)."""
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import contextlib
+import hashlib
+import multiprocessing
+import os
+import threading
+import time
+from dataclasses import dataclass
+
+from awesopt.config import Configuration, dumps
+from awesopt.cycle.result import CycleResult
+from awesopt.cycle.solver import CycleSolver
+from awesopt.ocp.guess import GUESSES
+from awesopt.runtime import ignore_interrupts
+
+
+@dataclass(frozen=True)
+class Request:
+    """One solve: cold from a named guess, or warm from a cycle."""
+
+    wind: float
+    warm_start: CycleResult | None = None
+    guess: str = ""
+    intervals: int = 0                     # another grid than the configuration's (refinement)
+    max_iterations: int | None = None      # a lower iteration limit for a warm start
+
+
+class SolverCache:
+    """The solvers of this process, one per configuration (by its digest), built on first use.
+
+    A solver costs seconds to build, so it is built once per process and configuration. The
+    cache of a process is :data:`SOLVERS`: a sweep's forked workers inherit their parent's (the
+    built problem, not rebuilt), and a sweep given a solver lends it there for its duration
+    (:meth:`lent`)."""
+
+    def __init__(self):
+        self._solvers: dict[str, CycleSolver] = {}
+
+    @staticmethod
+    def key(configuration: Configuration) -> str:
+        return hashlib.sha256(dumps(configuration).encode()).hexdigest()
+
+    def get(self, configuration: Configuration) -> CycleSolver:
+        """The configuration's solver, built on first use."""
+        key = self.key(configuration)
+        if key not in self._solvers:
+            self._solvers[key] = CycleSolver(configuration)
+        return self._solvers[key]
+
+    @contextlib.contextmanager
+    def lent(self, configuration: Configuration, solver: CycleSolver | None = None):
+        """For the block: ``solver`` (or the one cached, or a new one) is the configuration's;
+        after it, the cache is as before."""
+        key = self.key(configuration)
+        previous = self._solvers.get(key)
+        self._solvers[key] = solver or previous or CycleSolver(configuration)
+        try:
+            yield self._solvers[key]
+        finally:
+            if previous is None:
+                self._solvers.pop(key, None)
+            else:
+                self._solvers[key] = previous
+
+
+#: This process's solvers (forked workers inherit the parent's).
+SOLVERS = SolverCache()
+
+
+def solve_request(configuration: Configuration, request: Request) -> CycleResult:
+    """Run one solve in this process, with the configuration's solver from :data:`SOLVERS`.
+
+    This is what a worker executes; it is a plain module-level function of picklable
+    arguments, so any :class:`concurrent.futures.Executor` can run it.
+    """
+    solver = SOLVERS.get(configuration)
+    if request.intervals:
+        solver = solver.refined(request.intervals)
+    if request.warm_start is not None:
+        return solver.warm(request.wind, request.warm_start, fallback=False,
+                           max_iterations=request.max_iterations)
+    return solver.cold(request.wind, GUESSES[request.guess])
+
+
+class InlineExecutor(futures.Executor):
+    """Runs each submitted call at once, in this process (the one-worker executor)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future: futures.Future = futures.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:                     # delivered through the future
+            future.set_exception(exc)
+        return future
+
+
+class NotStored(LookupError):
+    """A sweep on :class:`StoredOnly` needed a solve that its store does not hold."""
+
+
+class StoredOnly(futures.Executor):
+    """An executor that runs nothing: a sweep on it rebuilds a finished curve from its store
+    alone (a study's finished case, read back as data), and stops with :class:`NotStored` at
+    the first solve the store does not hold."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future: futures.Future = futures.Future()
+        request = next((a for a in args if isinstance(a, Request)), None)
+        future.set_exception(NotStored(f"a solve at {request.wind:g} m/s is not in the store"
+                                       if request else "a solve is not in the store"))
+        return future
+
+
+def _start_worker() -> None:
+    """In a worker: leave interrupts to the sweep's process (:func:`ignore_interrupts`), and
+    exit as soon as that process is gone (killed, even with -9), instead of solving on for
+    nobody."""
+    ignore_interrupts()
+    parent = multiprocessing.parent_process()
+
+    def watch():
+        while parent is None or parent.is_alive():
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+class _Pool(futures.ProcessPoolExecutor):
+    """A process pool whose workers die with the block that uses it when that block ends on an
+    exception (an interrupt above all): their half-done solves are of no use, and waiting for
+    them took minutes."""
+
+    def __exit__(self, kind, value, traceback):
+        if kind is None:
+            return super().__exit__(kind, value, traceback)
+        processes = list((self._processes or {}).values())   # the executor's own table
+        self.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.kill()
+        for process in processes:
+            process.join()
+        return False
+
+
+def process_pool(workers: int) -> futures.Executor:
+    """A pool of ``workers`` processes, forked where the platform can (each inherits the built
+    problem), spawned elsewhere (each builds its own). Used as a context manager, it waits for
+    its workers on a normal exit and kills them on an exception."""
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    return _Pool(max_workers=workers, mp_context=context, initializer=_start_worker)

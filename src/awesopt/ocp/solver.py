@@ -1,0 +1,148 @@
+"""The IPOPT call of a built NLP: its options, the solver built once (and a primal-dual
+warm-start twin on first use), an iteration limit that can change from one solve to the next,
+interrupts that stop a solve at its next iteration, and the typed solution."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from awesopt.config import Numerics
+from awesopt.runtime import Interrupted, interrupted, interrupts_deferred
+
+
+class IterationLimit(ca.Callback):
+    """IPOPT's iteration callback that stops a solve after :attr:`limit` iterations (None: no
+    limit beyond the solver's ``max_iter``). IPOPT's own ``max_iter`` is fixed when the solver
+    is built (about 8 s for the default grid); this limit can change from one solve to the next.
+    A stopped solve returns the status ``User_Requested_Stop``."""
+
+    def __init__(self, n_variables: int, n_constraints: int):
+        ca.Callback.__init__(self)
+        self._sizes = {"f": (1, 1), "x": (n_variables, 1), "lam_x": (n_variables, 1),
+                       "g": (n_constraints, 1), "lam_g": (n_constraints, 1)}
+        self.limit: int | None = None
+        self.count = 0
+        self.construct("iteration_limit", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "stop"
+
+    def get_sparsity_in(self, i):
+        size = self._sizes.get(ca.nlpsol_out(i))
+        return ca.Sparsity.dense(*size) if size else ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        self.count += 1                       # called at iteration 0 too
+        stop = interrupted() is not None or (self.limit is not None and self.count > self.limit)
+        return [1 if stop else 0]
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One IPOPT solve of the NLP: the scaled primal point, objective, constraints and
+    multipliers, and IPOPT's verdict."""
+
+    w: np.ndarray
+    f: float
+    g: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    success: bool
+    status: str
+    iterations: int
+
+
+#: IPOPT options of a solve that starts from a previous solution's primal and dual point.
+WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
+                      "ipopt.warm_start_slack_bound_push": 1e-9,
+                      "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6}
+
+
+def ipopt_options(numerics: Numerics, extra: dict | None = None) -> dict:
+    """CasADi's options of the IPOPT solver for ``numerics`` (``extra``: further IPOPT options,
+    names without the ``ipopt.`` prefix)."""
+    opts = {
+        "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+        "ipopt.max_iter": numerics.max_iterations, "ipopt.tol": numerics.tolerance,
+        "ipopt.max_wall_time": numerics.max_step_seconds,
+        "ipopt.linear_solver": numerics.linear_solver,
+        # a small initial barrier keeps a warm start near its active bounds (docs/tuning.md)
+        "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-4,
+    }
+    opts.update({f"ipopt.{k}": v for k, v in (extra or {}).items()})
+    return opts
+
+
+class IpoptSolver:
+    """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``), built once (about 8 s for the
+    default grid).
+
+    Parameters
+    ----------
+    nlp : dict
+        The NLP's symbols.
+    numerics : Numerics
+        Tolerance, iteration and time limits, linear solver.
+    extra : dict, optional
+        Further IPOPT options (names without the ``ipopt.`` prefix), e.g. for diagnostics.
+    """
+
+    def __init__(self, nlp: dict, numerics: Numerics, extra: dict | None = None):
+        self.nlp = nlp
+        self.limit = IterationLimit(nlp["x"].numel(), nlp["g"].numel())
+        self.options = ipopt_options(numerics, extra)
+        self.options["iteration_callback"] = self.limit
+        self.solver = ca.nlpsol("periodic_ocp", "ipopt", nlp, self.options)
+        self._warm_solver = None
+
+    def solve(self, args: dict, multipliers=None, max_iterations: int | None = None) -> Solution:
+        """One solve with CasADi's solver ``args`` (x0, p, lbx, ubx, lbg, ubg).
+
+        With ``multipliers`` (``lam_x``, ``lam_g`` of a previous solution) the solve starts from
+        that primal-dual point with :data:`WARM_START_OPTIONS` (a second solver of the same
+        NLP, built on first use). ``max_iterations``: stop after that many iterations (status
+        ``User_Requested_Stop``) if it is below the numerics' ``max_iterations``.
+
+        Raises
+        ------
+        awesopt.runtime.Interrupted
+            When the process was interrupted during the solve (Ctrl-C, SIGTERM): IPOPT stops at
+            its next iteration and the solve counts for nothing.
+        """
+        solver = self.solver
+        if multipliers is not None:
+            if self._warm_solver is None:
+                self._warm_solver = ca.nlpsol("periodic_ocp_warm", "ipopt", self.nlp,
+                                              {**self.options, **WARM_START_OPTIONS})
+            solver = self._warm_solver
+            args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
+        self.limit.limit, self.limit.count = max_iterations, 0
+        try:
+            with interrupts_deferred():
+                sol = solver(**args)
+        finally:
+            self.limit.limit = None
+        stats = solver.stats()
+        # an interrupt stopped the solve (its callback, or, where no handler defers it, CasADi
+        # catching the KeyboardInterrupt: this status): it did not fail, nothing of it is kept
+        stop = interrupted()
+        if stop is not None:
+            raise stop
+        if stats["return_status"] == "NonIpopt_Exception_Thrown":
+            raise Interrupted()
+        return Solution(w=np.asarray(sol["x"]).ravel(), f=float(sol["f"]),
+                        g=np.asarray(sol["g"]).ravel(), lam_x=np.asarray(sol["lam_x"]).ravel(),
+                        lam_g=np.asarray(sol["lam_g"]).ravel(), success=bool(stats["success"]),
+                        status=stats["return_status"], iterations=int(stats["iter_count"]))
