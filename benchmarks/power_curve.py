@@ -3,7 +3,7 @@ seconds per phase, the curve's figures and AEP, and (with --runs 2) a second run
 empty store to show that the curve is the same.
 
 Run: python benchmarks/power_curve.py [--workers 2] [--runs 2] [--intervals 40] [--out DIR]
-                                    [--record]
+                                    [--record] [--csv FILE]
 Goal (issue: a power curve in under 3 minutes): <= 180 s on the 2-core machines. Baseline: the
 v0.2.0 sweep, 1181 s on this machine (README), 66.07 MWh in IEC class 1A.
 
@@ -57,6 +57,8 @@ def main():
     parser.add_argument("--quiet", action="store_true")
     parser.add_argument("--record", action="store_true", help="keep the last run in "
                         "benchmarks/records/")
+    parser.add_argument("--csv", default=None, help="write the last run's curve to this CSV "
+                        "(for benchmarks/behaviour.py curve)")
     args = parser.parse_args()
     config = load_preset(args.preset)
     if args.intervals:
@@ -66,16 +68,18 @@ def main():
     for run in range(args.runs):
         curve, total, aep = one_run(config, root / f"run{run + 1}", args.workers, args.quiet)
         curves.append(curve)
-        phases = ", ".join(f"{k} {v:.0f} s" for k, v in curve.meta["phases_s"].items())
+        phases = ", ".join(f"{k} {v:.0f} s" for k, v in curve.meta.phases_s.items())
         print(f"run {run + 1}: {total:.0f} s with {args.workers} worker(s) ({phases}); "
               f"ratio to the v0.2.0 sweep's {BASELINE_S:.0f} s: {BASELINE_S / total:.2f}x; "
-              f"{curve.status_counts}; consistency rounds {curve.meta['consistency_rounds']}")
+              f"{curve.status_counts}; consistency rounds {curve.meta.consistency_rounds}")
         print(f"  AEP class 1A {aep:.2f} MWh (v0.2.0: {BASELINE_AEP_1A}); cut-in "
               f"{curve.cut_in:.2f} m/s, maximum {curve.rated_power / 1e3:.2f} kW at "
               f"{curve.peak_wind_speed:.1f} m/s (99 % from {curve.rated_wind_speed:.1f} m/s), "
               f"cut-out {curve.cut_out:.1f} m/s", flush=True)
     if args.record:
         record(config, args, curves[-1], total, aep)
+    if args.csv:
+        curves[-1].to_csv(args.csv)
     if len(curves) > 1:
         a, b = curves[0], curves[1]
         same = ([p.status for p in a.points] == [p.status for p in b.points]
@@ -96,7 +100,7 @@ def record(config, args, curve, total, aep) -> None:
         "benchmark": "benchmarks/power_curve.py", "preset": args.preset,
         "intervals": numerics.intervals, "degree": numerics.degree, "workers": args.workers,
         "cores": os.cpu_count(), "seconds": round(total, 1),
-        "phases_s": {k: round(v, 1) for k, v in curve.meta["phases_s"].items()},
+        "phases_s": {k: round(v, 1) for k, v in curve.meta.phases_s.items()},
         "points": curve.status_counts, "aep_class_I_MWh": round(aep, 3),
         "manifest": manifest()}, indent=2) + "\n")
 
