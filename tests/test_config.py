@@ -120,3 +120,20 @@ def test_dataclasses_validate_when_built_directly():
     a = cfg.Aircraft(mass=1, inertia_xx=1, inertia_yy=1, inertia_zz=1, inertia_xz=0,
                      wing_area=1, wing_span=1, chord=1)
     assert isinstance(a.mass, float)
+
+
+def test_override_sets_values_by_dotted_path_and_names_a_wrong_one():
+    from awesopt.config import override, value_at
+
+    base = cfg.load_preset("ap2")
+    changed = override(base, {"envelope.tension_min": 75.0, "site.roughness_length": 0.05})
+    assert (changed.system.envelope.tension_min, changed.system.site.roughness_length) == (75.0, 0.05)
+    assert value_at(changed, "envelope.tension_min") == 75.0
+    assert changed.system.aircraft == base.system.aircraft          # nothing else moved
+    with pytest.raises(ConfigError, match=r"envelope.tension_mni: unknown field "
+                       r"'envelope.tension_mni' \(did you mean 'tension_min'\?\)"):
+        override(base, {"envelope.tension_mni": 75.0})
+    with pytest.raises(ConfigError, match="envelope: is a table, not a value"):
+        override(base, {"envelope": 1.0})
+    with pytest.raises(ConfigError, match="tension_min"):
+        override(base, {"envelope.tension_min": -1.0})               # validated like a file

@@ -117,3 +117,13 @@ def test_no_function_is_longer_than_a_page():
                 if lines > MAX_FUNCTION_LINES:
                     long.append(f"{m}.{node.name}: {lines} lines")
     assert long == []
+
+
+def test_reading_a_curve_and_its_energy_loads_no_casadi():
+    # `awesopt aep` reads a CSV curve and integrates it: the layers above config load lazily,
+    # and the curve's data module needs no solver
+    probe = ("import sys, awesopt\nfrom awesopt import read_power_curve, energy_yield, iec_class\n"
+             "import awesopt.curve.power_curve, awesopt.energy.aep, awesopt.cycle.summary\n"
+             "print(sorted(m for m in sys.modules if m.split('.')[0] == 'casadi'))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

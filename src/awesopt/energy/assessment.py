@@ -17,7 +17,7 @@ from awesopt.curve.sweep import sweep
 from awesopt.energy.aep import HOUSEHOLD_ENERGY, EnergyYield, check_household_energy, energy_yield
 from awesopt.energy.wind_resource import HistogramResource, WindResource
 from awesopt.errors import DataError, read_user_text
-from awesopt.model.units import KWH, MWH
+from awesopt.model.units import KWH, MWH, column_name
 
 
 @dataclass
@@ -66,7 +66,7 @@ class Assessment:
             resources = [resource_from_record(r) for r in summary["wind_resources"]]
             first = summary["wind_resources"][0] if summary["wind_resources"] else {}
             return assess(configuration, resources, store=folder / "points", wind_speeds=speeds,
-                          rated_power=first.get("rated_power_W"),
+                          rated_power=first.get(column_name("rated_power")),
                           household_energy=first.get("household_energy_kWh", HOUSEHOLD_ENERGY / KWH) * KWH,
                           executor=StoredOnly())
         except (KeyError, TypeError, ValueError) as exc:
@@ -81,11 +81,11 @@ class Assessment:
             "awesopt_version": __version__,
             "system": self.configuration.name,
             "description": self.configuration.description,
-            "cut_in_wind_speed_m_s": pc.cut_in,
-            "rated_power_W": pc.rated_power,
-            "rated_wind_speed_m_s": pc.rated_wind_speed,
-            "cut_out_wind_speed_m_s": pc.cut_out,
-            "interpolated_gaps_m_s": pc.gaps,
+            column_name("cut_in_wind_speed"): pc.cut_in,
+            column_name("rated_power"): pc.rated_power,
+            column_name("rated_wind_speed"): pc.rated_wind_speed,
+            column_name("cut_out_wind_speed"): pc.cut_out,
+            column_name("interpolated_gaps"): pc.gaps,
             "power_at_10_m_s_W": _power_at(pc, 10.0),
             "points": pc.status_counts,
             "numerics": asdict(pc.meta.grid) if pc.meta else {},
@@ -94,11 +94,11 @@ class Assessment:
             "families": [row.as_record() for row in pc.meta.families] if pc.meta else [],
             "wind_resources": [{
                 **resource_record(y.resource),
-                "mean_wind_speed_m_s": y.resource.mean,
-                "annual_energy_J": y.annual_energy,
+                column_name("mean_wind_speed"): y.resource.mean,
+                column_name("annual_energy"): y.annual_energy,
                 "annual_energy_MWh": y.annual_energy / MWH,
                 "annual_energy_bin_method_MWh": y.annual_energy_bins / MWH,
-                "rated_power_W": y.rated_power,
+                column_name("rated_power"): y.rated_power,
                 "capacity_factor": y.capacity_factor,
                 "households": y.households,
                 "household_energy_kWh": y.household_energy / KWH,
@@ -110,17 +110,19 @@ def resource_record(resource) -> dict:
     """A wind resource as the data of ``summary.json``: its name and distribution."""
     if isinstance(resource, HistogramResource):
         return {"name": resource.name, "distribution": "histogram",
-                "bin_edges_m_s": list(resource.edges), "probabilities": list(resource.probabilities)}
+                column_name("bin_edges"): list(resource.edges),
+                "probabilities": list(resource.probabilities)}
     return {"name": resource.name, "distribution": "weibull", "weibull_shape": resource.shape,
-            "weibull_scale_m_s": resource.scale}
+            column_name("weibull_scale"): resource.scale}
 
 
 def resource_from_record(record: dict):
     """The wind resource of a :func:`resource_record`."""
     if record.get("distribution") == "histogram":
-        return HistogramResource(record["name"], tuple(record["bin_edges_m_s"]),
+        return HistogramResource(record["name"], tuple(record[column_name("bin_edges")]),
                                  tuple(record["probabilities"]))
-    return WindResource(record["name"], record["weibull_shape"], record["weibull_scale_m_s"])
+    return WindResource(record["name"], record["weibull_shape"],
+                        record[column_name("weibull_scale")])
 
 
 def _power_at(pc: PowerCurve, wind: float) -> float:

@@ -36,6 +36,17 @@ QUANTITIES: dict[str, Quantity] = {
     "tether_length_max": Quantity("m", "maximum tether length over the cycle"),
     "altitude_min": Quantity("m", "minimum altitude over the cycle"),
     "altitude_max": Quantity("m", "maximum altitude over the cycle"),
+    # the power curve and the energy yield (awesopt.curve.power_curve, awesopt.energy)
+    "cut_in_wind_speed": Quantity("m/s", "lowest wind speed of the curve with positive power"),
+    "rated_power": Quantity("W", "rated (maximum) power of the curve"),
+    "rated_wind_speed": Quantity("m/s", "wind speed where 99 % of the rated power is first "
+                                 "reached"),
+    "cut_out_wind_speed": Quantity("m/s", "highest wind speed of the curve with power"),
+    "interpolated_gaps": Quantity("m/s", "wind speeds inside the curve without a verified point"),
+    "mean_wind_speed": Quantity("m/s", "mean wind speed of a wind resource"),
+    "annual_energy": Quantity("J", "annual energy production"),
+    "weibull_scale": Quantity("m/s", "Weibull scale parameter A"),
+    "bin_edges": Quantity("m/s", "edges of the wind-speed bins of a histogram"),
     # derived angles of a trajectory (awesopt.cycle.result.flight_angles)
     "elevation": Quantity("rad", "elevation of the aircraft seen from the ground station"),
     "azimuth": Quantity("rad", "azimuth of the aircraft from downwind, positive east"),
