@@ -17,8 +17,8 @@ MODULES = sorted(".".join(p.relative_to(PACKAGE).with_suffix("").parts).removesu
                  for p in PACKAGE.rglob("*.py") if p.name != "__main__.py" and p != PACKAGE / "__init__.py")
 #: The layers from the bottom: the base modules, then the packages whose order is the
 #: architecture (README), then the CLI. A layer imports only the layers before it.
-LAYERS = ("files", "errors", "runtime", "data", "config", "model", "ocp", "cycle", "curve",
-          "energy", "study", "outputs", "cli")
+LAYERS = ("files", "errors", "runtime", "data", "config", "model", "qsm", "ocp", "cycle",
+          "curve", "energy", "study", "outputs", "cli")
 
 
 def _path(module: str) -> Path:

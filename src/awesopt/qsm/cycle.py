@@ -1,0 +1,274 @@
+"""The power-optimal quasi-steady pumping cycle at one wind speed: a reel-out phase and a reel-in
+phase (:mod:`awesopt.qsm.phases`) at one elevation and one representative tether length, over
+the same stroke, optimised within the envelope.
+
+Over a stroke dl, reel-out takes dl / v_out and reel-in dl / |v_in|, so the cycle's average
+electrical power does not depend on the stroke:
+
+    P = (P_out / v_out + P_in / |v_in|) / (1 / v_out + 1 / |v_in|).
+
+It is maximised over the angles of attack of both phases, the elevation, the tether length and
+both reel speeds, with the tension, airspeed, reel-speed, tether-length and altitude bounds of
+the envelope, and with each phase able to close its path (:func:`closure_margin`): SLSQP from
+the best points of a fixed grid (deterministic). The optimum is local: :func:`optimal_curve`
+continues it across the wind speeds. What it leaves out: gravity and inertia (the AP2 weighs
+361 N), the transitions between the phases, the pattern's excursions in azimuth and elevation,
+the side slip and the control surfaces. It is an estimate (on the AP2 the optimal-control
+curve is 0.53 of it at 3 m/s and 0.80 to 0.86 from 7 to 17.5 m/s: tests/test_qsm.py), and a
+seed for the optimal-control problem to come; never a verified cycle.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from awesopt.config import System
+from awesopt.model import atmosphere
+from awesopt.model.feasibility import infeasibility
+from awesopt.qsm.phases import Phase, phase, steady_flight
+
+#: Largest constraint violation of an accepted optimum, relative to each bound [-].
+FEASIBILITY_TOLERANCE = 1e-6
+#: Lowest elevation searched [rad]: below it the tether would lie on the ground.
+ELEVATION_MIN = 0.05
+#: Highest elevation searched [rad] (the wing straight above the ground station at pi / 2).
+ELEVATION_MAX = 1.4
+
+
+@dataclass(frozen=True)
+class QuasiSteadyCycle:
+    """The quasi-steady optimum at one wind speed (SI units), or why there is none."""
+
+    wind_speed_reference: float   #: [m/s]
+    feasible: bool                #: whether a cycle within the envelope was found
+    reason: str                   #: why not, when not
+    elevation: float              #: [rad]
+    tether_length: float          #: representative (mean) tether length [m]
+    reel_out: Phase | None
+    reel_in: Phase | None
+
+    @property
+    def altitude(self) -> float:
+        """[m]"""
+        return self.tether_length * math.sin(self.elevation)
+
+    @property
+    def average_power(self) -> float:
+        """Cycle-average electrical power [W] (NaN without a cycle)."""
+        if not self.feasible:
+            return math.nan
+        return cycle_power(self.reel_out, self.reel_in)
+
+    @property
+    def reel_out_fraction(self) -> float:
+        """Reel-out time over the period [-]."""
+        out, back = self.reel_out.reel_speed, -self.reel_in.reel_speed
+        return (1.0 / out) / (1.0 / out + 1.0 / back)
+
+
+def cycle_power(reel_out: Phase, reel_in: Phase) -> float:
+    """The average electrical power of two phases over the same stroke [W] (module notes)."""
+    out, back = reel_out.reel_speed, -reel_in.reel_speed
+    return ((reel_out.power_electrical / out + reel_in.power_electrical / back)
+            / (1.0 / out + 1.0 / back))
+
+
+def _phases(system: System, wind: float, x) -> tuple[Phase, Phase]:
+    alpha_out, alpha_in, elevation, length, v_out, v_in = x
+    return (phase(system, wind, alpha_out, elevation, length, v_out),
+            phase(system, wind, alpha_in, elevation, length, -v_in))
+
+
+def closure_margin(p: Phase, elevation: float) -> float:
+    """How far a phase is from being unable to close its path [-] (>= 0: it can).
+
+    On a closed path the wing's mean velocity normal to the tether is zero, so the apparent
+    wind's mean normal component is the wind's, w sin(beta); steady flight gives the apparent
+    wind a normal component of G times its radial one. Hence G (w cos(beta) - v_r) >= w sin(beta)
+    (relative to w). With the airspeed bound it gives back the envelope's proved wind limit
+    (:func:`awesopt.model.feasibility.highest_feasible_wind_speed`): reeling in,
+    v_a >= w(h_min)."""
+    radial = p.airspeed / math.sqrt(1.0 + p.lift_to_drag**2)
+    return (p.lift_to_drag * radial - p.wind_speed * math.sin(elevation)) / p.wind_speed
+
+
+def _margins(system: System, wind: float, x) -> np.ndarray:
+    """Each bound's margin, relative to the bound (>= 0 when it holds): the envelope's, and
+    that each phase can close its path (:func:`closure_margin`)."""
+    env = system.envelope
+    out, back = _phases(system, wind, x)
+    altitude = x[3] * math.sin(x[2])
+    margins = [altitude / env.altitude_min - 1.0, 1.0 - altitude / env.altitude_max]
+    for p in (out, back):
+        margins += [1.0 - p.tension / env.tension_max,
+                    (p.tension - env.tension_min) / env.tension_max,
+                    1.0 - p.airspeed / env.airspeed_max, p.airspeed / env.airspeed_min - 1.0,
+                    closure_margin(p, x[2])]
+    return np.array(margins)
+
+
+def optimal_cycle(system: System, wind_speed_reference: float,
+                  starts: tuple[QuasiSteadyCycle, ...] = ()) -> QuasiSteadyCycle:
+    """The power-optimal quasi-steady cycle at ``wind_speed_reference`` [m/s] (module notes):
+    the best of SLSQP runs from the best points of a grid over the six variables
+    (:func:`_grid_optima`), or, where no grid point is within the envelope (near the wind limit,
+    where little is), from :func:`_starts`; and from the optima of ``starts`` (cycles at other
+    wind speeds: :func:`optimal_curve` passes the neighbour's).
+
+    Returns
+    -------
+    QuasiSteadyCycle
+        ``feasible`` false, with the reason, above the envelope's proved wind limit (at once)
+        or where no start reaches a cycle within the envelope.
+    """
+    wind = float(wind_speed_reference)
+    reason = infeasibility(system, wind)
+    if reason is not None:
+        return QuasiSteadyCycle(wind, False, reason, math.nan, math.nan, None, None)
+    lower, upper = _variable_bounds(system)
+    points = _grid_optima(system, wind, lower, upper) or _starts(system, wind, lower, upper)
+    points += [_variables(c) for c in starts if c.feasible]
+    found = [x for x in (_polish(system, wind, s, lower, upper) for s in points) if x is not None]
+    x = max(found, key=lambda x: cycle_power(*_phases(system, wind, x)), default=None)
+    if x is None:
+        return QuasiSteadyCycle(wind, False, f"no quasi-steady cycle within the envelope at "
+                                f"w_ref = {wind:g} m/s", math.nan, math.nan, None, None)
+    out, back = _phases(system, wind, x)
+    return QuasiSteadyCycle(wind, True, "", float(x[2]), float(x[3]), out, back)
+
+
+def optimal_curve(system: System, wind_speeds) -> list[QuasiSteadyCycle]:
+    """The optimal cycle at each of ``wind_speeds`` [m/s] (in increasing order), each also
+    polished from the optimum below it: a continuation that keeps the curve on one family of
+    optima where the grid's best points alone miss it (the AP2 at 14.5 m/s: 20 % lower)."""
+    cycles: list[QuasiSteadyCycle] = []
+    for wind in sorted(float(w) for w in wind_speeds):
+        cycles.append(optimal_cycle(system, wind, tuple(cycles[-1:])))
+    return cycles
+
+
+def _variables(cycle: QuasiSteadyCycle) -> np.ndarray:
+    """The optimiser's variables of a cycle."""
+    return np.array([cycle.reel_out.alpha, cycle.reel_in.alpha, cycle.elevation,
+                     cycle.tether_length, cycle.reel_out.reel_speed, -cycle.reel_in.reel_speed])
+
+
+def _polish(system: System, wind: float, start, lower, upper) -> np.ndarray | None:
+    """SLSQP from ``start``: its optimum, or the start where that left the envelope or lost
+    power; None where neither is within the envelope."""
+    env = system.envelope
+    scale = upper - lower
+    start = np.clip(start, lower, upper)
+    at_floor = float(atmosphere.wind_speed(system.site, env.altitude_min, wind))
+
+    def unscaled(y):
+        return lower + scale * np.clip(y, 0.0, 1.0)
+
+    def objective(y):
+        return -cycle_power(*_phases(system, wind, unscaled(y))) / (env.tension_max * at_floor)
+
+    result = minimize(objective, (start - lower) / scale, method="SLSQP",
+                      bounds=[(0.0, 1.0)] * len(start), options={"maxiter": 200, "ftol": 1e-12},
+                      constraints=[{"type": "ineq",
+                                    "fun": lambda y: _margins(system, wind, unscaled(y))}])
+    candidates = [x for x in (unscaled(result.x), start)
+                  if _margins(system, wind, x).min() >= -FEASIBILITY_TOLERANCE]
+    return max(candidates, key=lambda x: cycle_power(*_phases(system, wind, x)), default=None)
+
+
+def _variable_bounds(system: System) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of (alpha_out, alpha_in, elevation, tether length, v_out, |v_in|) [SI]."""
+    env = system.envelope
+    return (np.array([env.alpha_min, env.alpha_min, ELEVATION_MIN,
+                      max(env.tether_length_min, env.altitude_min), 1e-3, 1e-3]),
+            np.array([env.alpha_max, env.alpha_max, ELEVATION_MAX, env.tether_length_max,
+                      env.reel_speed_max, -env.reel_speed_min]))
+
+
+def _starts(system: System, wind: float, lower, upper) -> list[np.ndarray]:
+    """The fallback's starts, the same for every call (16: two reel-out angles of attack, two
+    elevations, two tether lengths and two reel-in speeds, reeling out at a third of the wind)."""
+    env = system.envelope
+    alpha_range = env.alpha_max - env.alpha_min
+    starts = []
+    for alpha, elevation, share, back in itertools.product((0.3, 0.6), (0.35, 0.7), (0.3, 0.8),
+                                                           (0.2, 0.8)):
+        length = lower[3] + share * (upper[3] - lower[3])
+        starts.append(np.array([
+            env.alpha_min + alpha * alpha_range, env.alpha_min + 0.3 * alpha_range, elevation,
+            max(length, 1.05 * env.altitude_min / math.sin(elevation)),
+            min(wind / 3.0, env.reel_speed_max), -back * env.reel_speed_min]))
+    return starts
+
+
+#: Points of the grid per variable: elevation, tether length (and the length at the altitude
+#: floor), and for each phase the angle of attack and the reel speed.
+GRID = {"elevation": 14, "tether_length": 10, "alpha": 12, "reel_speed": 12}
+#: SLSQP runs from this many of the grid's best points (each of its own elevation and length):
+#: from the best alone, half the speeds from 13.5 to 15.5 m/s ended 20 % lower on the AP2.
+GRID_STARTS = 4
+
+
+def _grid_optima(system: System, wind: float, lower, upper) -> list[np.ndarray]:
+    """The best points within every bound of a grid over the six variables, one per
+    (elevation, tether length), at most :data:`GRID_STARTS`, best first (none: empty). Both
+    phases are evaluated on every (elevation, tether length, angle of attack, reel speed), then
+    every feasible reel-out is paired with every feasible reel-in of the same elevation and
+    length."""
+    env = system.envelope
+    elevations = np.linspace(lower[2], upper[2], GRID["elevation"])
+    # per elevation: the length that puts the wing at the altitude floor (where the optimum
+    # often lies), then lengths evenly spread over their bounds
+    floor = np.clip((1.0 + 1e-9) * env.altitude_min / np.sin(elevations), lower[3], upper[3])
+    lengths = np.column_stack([floor, *np.linspace(lower[3], upper[3], GRID["tether_length"])
+                               [:, None].repeat(len(elevations), axis=1)])
+    alphas = np.linspace(lower[0], upper[0], GRID["alpha"])
+    speeds = np.linspace(lower[4], upper[4], GRID["reel_speed"])
+    shape = (len(elevations), lengths.shape[1], len(alphas), len(speeds))
+    elevation = np.broadcast_to(elevations[:, None, None, None], shape)
+    length = np.broadcast_to(lengths[:, :, None, None], shape)
+    alpha = np.broadcast_to(alphas[None, None, :, None], shape)
+    speed = np.broadcast_to(speeds[None, None, None, :], shape)
+    back_speed = np.linspace(lower[5], upper[5], GRID["reel_speed"])[None, None, None, :]
+    energy, time = [], []
+    for sign, reel in ((1.0, speed), (-1.0, back_speed + 0.0 * speed)):
+        flight = steady_flight(system, wind, alpha, elevation, length, sign * reel)
+        margin = np.minimum.reduce([
+            1.0 - flight["tension"] / env.tension_max,
+            (flight["tension"] - env.tension_min) / env.tension_max,
+            1.0 - flight["airspeed"] / env.airspeed_max,
+            flight["airspeed"] / env.airspeed_min - 1.0,
+            (flight["lift_to_drag"] * flight["airspeed"] / np.sqrt(1 + flight["lift_to_drag"]**2)
+             - flight["wind_speed"] * np.sin(elevation)) / flight["wind_speed"]])
+        feasible = margin >= 0.0
+        energy.append(np.where(feasible, flight["power_electrical"] / reel, np.nan))  # J/m
+        time.append(1.0 / reel)                                                        # s/m
+    altitude = length[..., 0, 0] * np.sin(elevation[..., 0, 0])
+    within = (altitude >= env.altitude_min) & (altitude <= env.altitude_max)
+    n_e, n_l = within.shape
+    e_out, e_in = (e.reshape(n_e, n_l, -1) for e in energy)
+    t_out, t_in = (np.broadcast_to(t, speed.shape).reshape(n_e, n_l, -1) for t in time)
+    power = ((e_out[..., :, None] + e_in[..., None, :])
+             / (t_out[..., :, None] + t_in[..., None, :]))
+    power = np.where(within[..., None, None], power, np.nan)
+    flat = power.reshape(n_e * n_l, -1)
+    has = ~np.all(np.isnan(flat), axis=1)
+    best_pair = np.full(n_e * n_l, -np.inf)
+    best_pair[has] = np.nanmax(flat[has], axis=1)
+    starts = []
+    for k in np.argsort(-best_pair, kind="stable")[:GRID_STARTS]:
+        if not has[k]:
+            break
+        i, j = divmod(int(k), n_l)
+        a, b = np.unravel_index(int(np.nanargmax(flat[k])), power.shape[2:])
+        ia, iv = np.unravel_index(a, alpha.shape[2:])
+        ib, jb = np.unravel_index(b, alpha.shape[2:])
+        starts.append(np.array([alpha[i, j, ia, iv], alpha[i, j, ib, jb], elevation[i, j, 0, 0],
+                                length[i, j, 0, 0], speed[i, j, ia, iv],
+                                back_speed[0, 0, 0, jb]]))
+    return starts
