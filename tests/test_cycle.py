@@ -219,3 +219,30 @@ def test_the_cycle_command_reaches_the_power_curves_optimum_at_10_m_s(tmp_path, 
     assert doc["average_power_electrical_W"] == pytest.approx(curve[10.0], rel=0.01)
     assert set(doc["others"]) == {"lemniscate", "circle", "wide", "side"}
     assert "another optimum at this speed" in capsys.readouterr().out
+
+
+def test_below_the_descents_speed_the_search_continues_its_start_down_and_keeps_the_best():
+    from stubs import FamilySolver
+
+    from awesopt.cycle.solver import DESCENT, best_start, descent
+
+    assert DESCENT == ("circle", 7.0)
+    # the circle at 7 m/s lands in family B, 10 % above A (every other start) where both exist
+    stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0,
+                        cold=lambda g, w: "B" if (g, w) == ("circle", 7.0) else "A")
+    assert descent(stub, 7.0) is None and stub.calls == []
+    down = descent(stub, 5.2)
+    assert [w for w, _ in stub.calls] == [7.0, 6.5, 6.0, 5.5, 5.2]
+    assert stub.calls[0][1] == "cold:circle" and {f for _, f in stub.calls[1:]} == {"B"}
+    assert down.verified and down.wind_speed_reference == 5.2
+    assert down.guess == "circle at 7 m/s, continued down"
+    assert len(down.steps) == 5 and down.solve_time == pytest.approx(0.5)   # the whole route
+    stub.calls.clear()
+    best = best_start(stub, 5.2, ["lemniscate", "circle"], descend=True)
+    assert best.guess == "circle at 7 m/s, continued down"
+    assert best.average_power == pytest.approx(1.1 * 5200)
+    assert list(best.others) == ["lemniscate", "circle"]
+    # a route that breaks off above the speed is a failed candidate, never the answer
+    broken = FamilySolver(fails=lambda w: w == 6.0)
+    failed = descent(broken, 5.0)
+    assert failed.status == "failed" and "stopped at 6 m/s" in failed.message

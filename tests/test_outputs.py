@@ -1,12 +1,13 @@
 """A study's outputs on disk (outputs.py), from the stand-in's power curve: no optimisation."""
 
 import json
+from pathlib import Path
 
 import pytest
 import yaml
 
 from awesopt.model.units import MWH
-from awesopt.outputs.awesio import awesio_document
+from awesopt.outputs.awesio import awesio_document, operational_constraints_document
 from awesopt.outputs.write import write_assessment
 
 from stubs import CONFIG, STUDY_SPEEDS, stub_study
@@ -18,7 +19,8 @@ def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
     written = write_assessment(study, out)
     assert {p.name for p in written if p.parent == out} == {
         "power_curve.csv", "families.csv", "summary.json", "power_curve.awesio.yml",
-        "assessment.png", "report.html", "config.toml", "manifest.json"}
+        "operational_constraints.awesio.yml", "assessment.png", "report.html", "config.toml",
+        "manifest.json"}
     # the cycle behind each point, found by its wind speed, and named in power_curve.csv
     cycles = {p.relative_to(out).as_posix() for p in written if p.parent != out}
     assert cycles == {f"cycles/w_{w:05.2f}/{n}" for w in STUDY_SPEEDS
@@ -109,3 +111,26 @@ def test_a_study_case_draws_only_the_cycles_its_report_shows(tmp_path):
     drawn = sorted(float(p.parent.name[2:]) for p in (tmp_path / "cycles").glob("*/path.png"))
     assert drawn == shown_speeds(study.power_curve) == [6.0, 10.0, 12.0]
     assert len(list((tmp_path / "cycles").glob("*/trajectory.csv"))) == len(STUDY_SPEEDS)
+
+
+def test_the_operational_constraints_are_the_envelope_in_awesios_schema(tmp_path):
+    jsonschema = pytest.importorskip("jsonschema")
+    study = stub_study()
+    write_assessment(study, tmp_path, figures=False)
+    doc = yaml.safe_load((tmp_path / "operational_constraints.awesio.yml").read_text())
+    schema = Path(__file__).parent / "data" / "operational_constraints_schema.yml"
+    jsonschema.validate(doc, yaml.safe_load(schema.read_text()))
+    env = study.configuration.system.envelope
+    assert doc["tether_constraints"]["max_tether_force"] == env.tension_max == 5000.0
+    assert doc["tether_constraints"]["tether_length"] == {"min": 1.0, "max": 700.0}
+    assert doc["cycle_constraints"]["reel_in_speed"] == {"max": 9.5}
+    assert doc["safety_constraints"]["min_ground_clearance"] == 100.0
+    pc = study.power_curve
+    assert doc["wind_envelope"] == {"cut_in_wind_speed": pc.cut_in,
+                                    "rated_wind_speed": pc.rated_wind_speed,
+                                    "cut_out_wind_speed": pc.cut_out}
+    # a curve without a verified point has no wind envelope: its NaNs are left out, not written
+    empty = operational_constraints_document(stub_study(fails=lambda w: True))
+    assert empty["wind_envelope"] == {}
+    jsonschema.validate(empty, yaml.safe_load(schema.read_text()))
+

@@ -130,7 +130,7 @@ def _model_info(args) -> None:
 
 def _cycle(args) -> None:
     from awesopt.cycle.serialization import save_cycle, summary_table
-    from awesopt.cycle.solver import solve_cycle
+    from awesopt.cycle.solver import DESCENT, solve_cycle
     from awesopt.model.feasibility import infeasibility
     from awesopt.ocp.guess import GUESSES
     from awesopt.outputs.write import remove_stale, write_provenance
@@ -144,7 +144,9 @@ def _cycle(args) -> None:
     print(f"solving the power-optimal cycle of {configuration.name} at w_ref = {args.wind:g} m/s "
           f"({configuration.numerics.intervals} intervals, degree {configuration.numerics.degree})"
           f", cold from {len(guesses)} guess{'es' if len(guesses) > 1 else ''}: "
-          + ", ".join(guesses), file=sys.stderr)
+          + ", ".join(guesses)
+          + (f"; and the {DESCENT[0]} at {DESCENT[1]:g} m/s continued down"
+             if not args.guess and args.wind < DESCENT[1] else ""), file=sys.stderr)
 
     def report(name, result):
         power = f"{result.average_power / 1e3:.2f} kW " if result.status != "failed" else ""

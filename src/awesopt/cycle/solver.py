@@ -254,9 +254,10 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     The OCP has several local optima (families of cycles that differ in strokes, pattern and
     tether range; up to 15 % apart in power on the AP2). Without a ``warm_start`` or a ``guess``
     this runs a cold start from each guess of the sweep's family search
-    (:data:`awesopt.ocp.guess.GUESSES`) and returns the best verified optimum, with the others in
-    ``result.others``. A sweep, which carries families across the wind speeds, can reach better
-    ones (on the AP2 at 4 m/s: docs/tuning.md).
+    (:data:`awesopt.ocp.guess.GUESSES`), and below :data:`DESCENT`'s wind speed also that
+    start's optimum continued down to this speed (:func:`descent`: at low wind the best family
+    comes down from above, as in a sweep), and returns the best verified optimum, with the
+    others in ``result.others``.
 
     Parameters
     ----------
@@ -271,7 +272,8 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     guess : str, optional
         One cold start from this guess of :data:`awesopt.ocp.guess.GUESSES` (no search).
     progress : callable, optional
-        ``progress(guess, result)`` after each cold start of the search.
+        ``progress(guess, result)`` after each start of the search (the descent's named as in
+        :func:`descent`).
 
     Returns
     -------
@@ -301,23 +303,30 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     solver = CycleSolver(system, numerics)
     if warm_start is not None:
         return solver.warm(wind_speed_reference, warm_start)
-    return best_start(solver, wind_speed_reference, [guess] if guess else list(GUESSES),
-                      progress)
+    if guess is not None:
+        return best_start(solver, wind_speed_reference, [guess], progress)
+    return best_start(solver, wind_speed_reference, list(GUESSES), progress, descend=True)
 
 
 def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[str],
-               progress=None) -> CycleResult:
+               progress=None, descend: bool = False) -> CycleResult:
     """Cold starts from ``guesses`` (names of :data:`awesopt.ocp.guess.GUESSES`) at one wind speed
-    [m/s], and the best of them (the sweep's rule: verified before converged before failed; a
-    later start replaces an earlier one with more power by more than :data:`BETTER`), named in
-    its ``guess``, with the others in its ``others``, the most powerful first. ``progress``:
-    called as ``progress(guess, result)`` after each start."""
+    [m/s], with ``descend`` the :func:`descent` too, and the best of them (the sweep's rule:
+    verified before converged before failed; a later start replaces an earlier one with more
+    power by more than :data:`BETTER`), named in its ``guess``, with the others in its
+    ``others``, the most powerful first. ``progress``: called as ``progress(guess, result)``
+    after each start."""
     tried = []
     for name in guesses:
         tried.append(dataclasses.replace(solver.cold(wind_speed_reference, GUESSES[name]),
                                          guess=name))
         if progress is not None:
             progress(name, tried[-1])
+    descended = descent(solver, wind_speed_reference) if descend else None
+    if descended is not None:
+        tried.append(descended)
+        if progress is not None:
+            progress(descended.guess, descended)
     best = tried[0]
     for result in tried[1:]:
         if _rank(result) > _rank(best) or (_rank(result) == _rank(best) == 2 and result.average_power
@@ -326,6 +335,44 @@ def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[s
     others = sorted((r for r in tried if r is not best), key=lambda r: (-_rank(r), -np.nan_to_num(
         r.average_power, nan=-np.inf)))
     return dataclasses.replace(best, others={r.guess: r for r in others})
+
+
+#: The start whose optimum the search continues down to a lower wind speed: a guess of
+#: :data:`awesopt.ocp.guess.GUESSES` and the speed of its cold start [m/s] (the sweep's start at
+#: its 7 m/s anchor, where the AP2 curve's family from 4 to 6 m/s comes from: docs/tuning.md).
+DESCENT = ("circle", 7.0)
+#: The descent's steps in wind speed [m/s] (the default grid's spacing).
+DESCENT_STEP = 0.5
+#: IPOPT iteration limit of each of the descent's warm steps (a continuation step's).
+DESCENT_ITERATIONS = 250
+
+
+def descent(solver: CycleSolver, wind_speed_reference: float) -> CycleResult | None:
+    """The cold optimum of :data:`DESCENT` at its wind speed, continued down to
+    ``wind_speed_reference`` [m/s] in warm steps of :data:`DESCENT_STEP` (None at or above that
+    speed). Its ``guess`` is ``"circle at 7 m/s, continued down"``, its steps and solve time
+    those of the whole route; it is failed where a step fails."""
+    name, start_speed = DESCENT
+    wind = float(wind_speed_reference)
+    if wind >= start_speed:
+        return None
+    result = solver.cold(start_speed, GUESSES[name])
+    steps, seconds = list(result.steps), result.solve_time
+    speeds = [s for s in np.arange(start_speed - DESCENT_STEP, wind, -DESCENT_STEP)
+              if s > wind + 1e-9] + [wind]
+    for speed in speeds:
+        if not result.verified:
+            break
+        result = solver.warm(float(speed), result, fallback=False,
+                             max_iterations=DESCENT_ITERATIONS)
+        steps += result.steps
+        seconds += result.solve_time
+    if result.wind_speed_reference != wind:        # the route broke off above it
+        result = dataclasses.replace(result, status="failed", message=(
+            f"the descent from {start_speed:g} m/s stopped at {result.wind_speed_reference:g} "
+            f"m/s: {result.message}"), checks=None)
+    return dataclasses.replace(result, guess=f"{name} at {start_speed:g} m/s, continued down",
+                               steps=steps, solve_time=seconds)
 
 
 #: A later start replaces an earlier one only with more power than this fraction (as a sweep's

@@ -1,6 +1,7 @@
-"""The power curve in awesIO's power-curve schema (``power_curve.awesio.yml``): the curve at the
-reference height, with the wind profile at the schema's altitudes and the cycle's operating
-figures per wind speed."""
+"""awesopt's results in awesIO's schemas: the power curve (``power_curve.awesio.yml``: the curve at
+the reference height, with the wind profile at the schema's altitudes and the cycle's operating
+figures per wind speed) and the operational constraints (``operational_constraints.awesio.yml``:
+the flight envelope the cycles kept, and the curve's wind envelope)."""
 
 from __future__ import annotations
 
@@ -83,3 +84,43 @@ def awesio_document(study: Assessment) -> dict:
 def write_awesio(study: Assessment, path: str | Path) -> Path:
     """Write :func:`awesio_document` as YAML."""
     return write_atomically(path, yaml.safe_dump(awesio_document(study), sort_keys=False))
+
+
+def operational_constraints_document(study: Assessment) -> dict:
+    """The envelope and the curve's wind envelope as an awesIO ``operational_constraints_schema.yml``
+    document (SI units; the schema's free-form ranges as ``{min, max}``)."""
+    env = study.configuration.system.envelope
+    pc = study.power_curve
+    wind = {"cut_in_wind_speed": pc.cut_in, "rated_wind_speed": pc.rated_wind_speed,
+            "cut_out_wind_speed": pc.cut_out}
+    return {
+        "metadata": {
+            "name": f"{study.configuration.name} operational constraints",
+            "description": study.configuration.description,
+            "note": ("The flight envelope every cycle of the power curve kept (awesopt's "
+                     "configuration, SI units: m, m/s, N, s) and the curve's cut-in, rated and "
+                     "cut-out wind speeds at the reference height "
+                     f"{study.configuration.system.site.reference_height:g} m."),
+            "awesIO_version": "0.1.0",
+            "schema": "operational_constraints_schema.yml",
+            "system_type": "pumping_ground_gen",
+        },
+        "wind_envelope": {k: float(v) for k, v in wind.items() if math.isfinite(v)},
+        "flight_envelope": {"altitude": {"min": env.altitude_min, "max": env.altitude_max}},
+        "tether_constraints": {
+            "max_tether_force": env.tension_max, "min_tether_force": env.tension_min,
+            "tether_length": {"min": env.tether_length_min, "max": env.tether_length_max},
+            "max_tether_speed": max(env.reel_speed_max, -env.reel_speed_min)},
+        "cycle_constraints": {"reel_out_speed": {"max": env.reel_speed_max},
+                              "reel_in_speed": {"max": -env.reel_speed_min},
+                              "min_cycle_time": env.period_min, "max_cycle_time": env.period_max},
+        "safety_constraints": {"min_ground_clearance": env.altitude_min},
+        "airspace_constraints": {"max_altitude_agl": env.altitude_max},
+    }
+
+
+def write_operational_constraints(study: Assessment, path: str | Path) -> Path:
+    """``operational_constraints.awesio.yml`` (:func:`operational_constraints_document`)."""
+    return write_atomically(path, yaml.safe_dump(operational_constraints_document(study),
+                                                 sort_keys=False))
+

@@ -26,12 +26,13 @@ from awesopt.energy.assessment import Assessment
 from awesopt.errors import AwesoptWarning
 from awesopt.files import write_atomically
 from awesopt.outputs import plots, report
-from awesopt.outputs.awesio import write_awesio
+from awesopt.outputs.awesio import write_awesio, write_operational_constraints
 
 #: Every file an awesopt command writes into its output folder (``points/`` aside): a run's
 #: outputs are one set, and those of an earlier run that this one does not write are removed
 #: (:func:`remove_stale`), so no figure of another configuration stays beside new tables.
-OUTPUT_FILES = ("power_curve.csv", "families.csv", "power_curve.awesio.yml", "summary.json",
+OUTPUT_FILES = ("power_curve.csv", "families.csv", "power_curve.awesio.yml",
+                "operational_constraints.awesio.yml", "summary.json",
                 "assessment.png", "report.html", "power_curve.png", "cycle.json",
                 "trajectory.csv", "path.png", "timeseries.png", "study.csv", "study_aep.png",
                 "study_power_curves.png", "study.html", "config.toml", "manifest.json")
@@ -136,6 +137,7 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True,
     curve = study.power_curve
     written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
                write_awesio(study, out / "power_curve.awesio.yml"),
+               write_operational_constraints(study, out / "operational_constraints.awesio.yml"),
                write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n"),
                *write_provenance(out, study.configuration)]
     cycles = write_cycles(curve, out, figures, study.configuration.system.envelope,

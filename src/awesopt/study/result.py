@@ -10,7 +10,7 @@ from pathlib import Path
 
 from awesopt import config as config_module
 from awesopt.energy.assessment import Assessment
-from awesopt.model.units import MWH
+from awesopt.model.units import MWH, column_name
 from awesopt.study.spec import Case, Study, slug
 
 
@@ -21,6 +21,12 @@ class CaseResult:
     case: Case
     assessment: Assessment
     seconds: float
+
+
+#: The curve's figures in the table (each column named with its unit: ``rated_power_W``).
+FIGURES = ("rated_power", "rated_wind_speed", "cut_in_wind_speed", "cut_out_wind_speed")
+#: The column of a case's wall time in its worker [s].
+RUN_TIME = "run_time_s"
 
 
 class StudyIncomplete(RuntimeError):
@@ -71,8 +77,7 @@ def _columns(study: Study) -> list[str]:
     labels = [_resource_label(r.name) for r in study.resources]
     return ["case", *study.fields,
             *(c for label in labels for c in (f"aep_{label}_MWh", f"capacity_factor_{label}")),
-            "rated_power_W", "rated_wind_speed_m_s", "cut_in_m_s", "cut_out_m_s",
-            "points_verified", "points_failed", "run_time_s", "error"]
+            *map(column_name, FIGURES), "points_verified", "points_failed", RUN_TIME, "error"]
 
 
 def _varied(study: Study, case: Case) -> dict:
@@ -88,11 +93,11 @@ def _row(study: Study, result: CaseResult) -> dict:
         row[f"aep_{label}_MWh"] = y.annual_energy / MWH
         row[f"capacity_factor_{label}"] = y.capacity_factor
     counts = pc.status_counts
-    row.update({"rated_power_W": pc.rated_power, "rated_wind_speed_m_s": pc.rated_wind_speed,
-                "cut_in_m_s": pc.cut_in, "cut_out_m_s": pc.cut_out,
-                "points_verified": counts["verified"],
+    figures = (pc.rated_power, pc.rated_wind_speed, pc.cut_in, pc.cut_out)
+    row.update({column_name(name): value for name, value in zip(FIGURES, figures)})
+    row.update({"points_verified": counts["verified"],
                 "points_failed": counts["failed"] + counts["unverified"],
-                "run_time_s": result.seconds, "error": result.assessment.problem or ""})
+                RUN_TIME: result.seconds, "error": result.assessment.problem or ""})
     return row
 
 
