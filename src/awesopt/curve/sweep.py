@@ -179,7 +179,8 @@ class Sweep:
             curve, rounds = self._phases()
         points = [self._labelled(curve[float(w)]) for w in self.speeds]
         numerics = self.configuration.numerics
-        return PowerCurve(points, cycles={w: o.cycle for w, o in curve.items() if o.cycle},
+        return PowerCurve(points, cycles={w: o.cycle for w, o in curve.items()
+                                          if o.cycle is not None},
                           meta=CurveMeta(Grid(numerics.intervals, numerics.degree),
                                          dict(self.timings), rounds, self.families(points)),
                           fingerprint=key)
