@@ -103,3 +103,34 @@ def test_the_curve_continues_one_family_where_a_lone_optimum_may_fall_short():
     continued = optimal_curve(AP2, [14.0, 14.5])[1]
     assert continued.average_power == pytest.approx(12251, rel=2e-3)
     assert continued.average_power >= optimal_cycle(AP2, 14.5).average_power
+
+
+def test_assess_with_the_quasi_steady_model_writes_a_labelled_curve_and_its_yield(tmp_path, capsys):
+    import json
+
+    from awesopt.cli import main
+
+    out = tmp_path / "qsm"
+    code = main(["assess", "--model", "quasi-steady", "--wind-speeds", "4", "6", "1",
+                 "--wind-class", "1A", "--out", str(out)])
+    printed = capsys.readouterr()
+    assert code == 0, printed.err
+    assert "not verified cycles" in printed.err and "quasi-steady: net power from 4 m/s" in printed.out
+    rows = list(csv.DictReader((out / "power_curve_quasi_steady.csv").open()))
+    assert [r["model"] for r in rows] == ["quasi-steady"] * 3
+    assert [r["status"] for r in rows] == ["estimated"] * 3
+    powers = [float(r["average_power_electrical_W"]) for r in rows]
+    assert powers == pytest.approx([c.average_power for c in optimal_curve(AP2, [4.0, 5.0, 6.0])])
+    summary = json.loads((out / "summary_quasi_steady.json").read_text())
+    assert summary["model"] == "quasi-steady" and "not verified" in summary["note"]
+    # no optimal-control output is written or claimed
+    assert not (out / "power_curve.csv").exists() and not (out / "points").exists()
+    # the same AEP from the written curve by the aep command (an independent route), which says
+    # what the curve is
+    code = main(["aep", "--power-curve", str(out / "power_curve_quasi_steady.csv"),
+                 "--wind-class", "1A"])
+    printed = capsys.readouterr()
+    assert "warning:" in printed.err and "a quasi-steady estimate" in printed.err
+    aep_line = [ln for ln in printed.out.splitlines() if ln.startswith("IEC class I")]
+    mwh = summary["wind_resources"][0]["annual_energy_MWh"]
+    assert code == 0 and f"{mwh:10.2f}" in aep_line[0]

@@ -330,6 +330,8 @@ def _assess(args) -> None:
     check_household_energy(args.household_kwh * KWH)
     speeds = _wind_speeds(args)
     out = _output_folder(args.out)
+    if args.model == "quasi-steady":
+        return _assess_quasi_steady(args, configuration, resources, speeds, out)
     print(f"assessing {configuration.name}: power curve, then AEP for "
           + "; ".join(r.name for r in resources), file=sys.stderr)
     display = progress_display(sys.stderr)
@@ -351,6 +353,29 @@ def _assess(args) -> None:
     _print_sweep(pc)
     _print_yields(study.yields)
     print(f"report: {Path(args.out) / 'report.html'}")
+
+
+def _assess_quasi_steady(args, configuration, resources, speeds, out) -> None:
+    """``awesopt assess --model quasi-steady``: the quasi-steady curve and its yields."""
+    import time
+
+    from awesopt.energy.quasi_steady import assess_quasi_steady
+    from awesopt.outputs.write import write_quasi_steady
+
+    start = time.perf_counter()
+    print(f"assessing {configuration.name} with the quasi-steady model (an estimate: massless "
+          "wing, no gravity, no transitions; not verified cycles)", file=sys.stderr)
+    result = assess_quasi_steady(configuration, resources, speeds, rated_power=args.rated_power,
+                                 household_energy=args.household_kwh * KWH)
+    paths = write_quasi_steady(result, out)
+    if result.problem:
+        raise SolveFailure(f"no energy yield: {result.problem}; see {paths[0]}")
+    w, p = result.curve()
+    best = max(range(len(p)), key=lambda i: p[i])
+    print(f"quasi-steady: net power from {w[p > 0][0]:g} m/s, maximum {p[best] / 1e3:.2f} kW at "
+          f"{w[best]:g} m/s, last cycle at {w[-1]:g} m/s ({time.perf_counter() - start:.1f} s)")
+    _print_yields(result.yields)
+    print("wrote " + ", ".join(str(p) for p in paths[:2]))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -407,6 +432,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_system_options(assess)
     _add_resource_options(assess, ["I", "II"])
     _add_sweep_options(assess, "awesopt-results")
+    assess.add_argument("--model", choices=("optimal-control", "quasi-steady"),
+                        default="optimal-control",
+                        help="optimal-control: verified 6-DOF optimal cycles (default, minutes); "
+                        "quasi-steady: a quasi-steady estimate in seconds (massless wing, not "
+                        "verified cycles; writes power_curve_quasi_steady.csv and "
+                        "summary_quasi_steady.json)")
     assess.set_defaults(func=_assess)
 
     study = sub.add_parser("study", help="a design, scaling or sensitivity study: a power curve "

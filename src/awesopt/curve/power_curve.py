@@ -354,7 +354,8 @@ def _declared_unit(name: str) -> str | None:
 def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Wind speeds [m/s] and power [W] from a CSV power curve.
 
-    Either awesopt's own ``power_curve.csv`` (verified rows only) or any curve, e.g. a wind
+    Either awesopt's own ``power_curve.csv`` (verified rows only; of a quasi-steady curve, its
+    estimated rows, with a warning that says so) or any curve, e.g. a wind
     turbine's, whose first two columns are the wind speed and the power, each naming its unit in
     the header: ``wind_m_s`` (or ``[m/s]``, ``_mps``) and ``power_W``, ``_kW`` or ``_MW`` (or
     ``[kW]``...). Lines starting with ``#`` are comments.
@@ -382,8 +383,14 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     own_w, own_p = column_name("wind_speed_reference"), column_name("average_power_electrical")
     if own_w in header and own_p in header and "status" in header:
         iw, ip, ist = header.index(own_w), header.index(own_p), header.index("status")
-        body = [(n, r) for n, r in rows if len(r) > ist and r[ist] == "verified"]
-        scale, what = 1.0, "verified row"
+        kept = "verified"
+        if "model" in header and any(r[header.index("model")] == "quasi-steady" for _, r in rows
+                                     if len(r) > header.index("model")):
+            kept = "estimated"                  # awesopt's power_curve_quasi_steady.csv
+            warnings.warn(f"{path}: a quasi-steady estimate (awesopt assess --model "
+                          "quasi-steady), not verified cycles", AwesoptWarning, stacklevel=2)
+        body = [(n, r) for n, r in rows if len(r) > ist and r[ist] == kept]
+        scale, what = 1.0, f"{kept} row"
     else:
         if len(header) < 2:
             raise DataError(f"{path}: expected two columns, wind speed [m/s] and power [W, kW or MW]")

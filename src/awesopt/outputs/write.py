@@ -6,6 +6,8 @@ study (``study.csv``, its figures, ``study.html``, each case's assessment)."""
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import platform
 import shlex
@@ -22,9 +24,11 @@ from awesopt.config import Configuration, dumps
 from awesopt.curve.power_curve import PowerCurve, cycle_folder
 from awesopt.curve.store import solver_identity
 from awesopt.cycle.serialization import save_cycle
-from awesopt.energy.assessment import Assessment
+from awesopt.energy.assessment import Assessment, resource_record
+from awesopt.energy.quasi_steady import MODEL, QuasiSteadyAssessment
 from awesopt.errors import AwesoptWarning
 from awesopt.files import write_atomically
+from awesopt.model.units import MWH, column_name
 from awesopt.outputs import plots, report
 from awesopt.outputs.awesio import write_awesio, write_operational_constraints
 
@@ -149,6 +153,36 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True,
     remove_stale(out, written)
     written += cycles
     return written
+
+
+# --------------------------------------------------------------------------------------------
+# The quasi-steady model
+# --------------------------------------------------------------------------------------------
+
+def write_quasi_steady(result: QuasiSteadyAssessment, out: str | Path) -> list[Path]:
+    """``power_curve_quasi_steady.csv`` (a row per wind speed, ``model`` first) and
+    ``summary_quasi_steady.json`` (the model named, its yields), with ``config.toml`` and
+    ``manifest.json``; the outputs of an optimal-control run in the same folder stay."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = result.rows()
+    table = io.StringIO(newline="")
+    writer = csv.DictWriter(table, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows({k: repr(v) if isinstance(v, float) else v for k, v in row.items()}
+                     for row in rows)
+    summary = {"model": MODEL, "note": ("quasi-steady estimate (massless wing in steady flight, "
+                                        "no gravity, no transitions): not verified cycles"),
+               "system": result.configuration.name, "problem": result.problem,
+               "wind_resources": [{**resource_record(y.resource),
+                                   "annual_energy_MWh": y.annual_energy / MWH,
+                                   "capacity_factor": y.capacity_factor,
+                                   column_name("rated_power"): y.rated_power}
+                                  for y in result.yields]}
+    return [write_atomically(out / "power_curve_quasi_steady.csv", table.getvalue()),
+            write_atomically(out / "summary_quasi_steady.json",
+                             json.dumps(summary, indent=2) + "\n"),
+            *write_provenance(out, result.configuration)]
 
 
 # --------------------------------------------------------------------------------------------
