@@ -351,6 +351,19 @@ def _declared_unit(name: str) -> str | None:
     return None
 
 
+def _kept_status(path: Path, header: list[str], rows: list) -> str:
+    """The status of the rows of awesopt's own curve file that make the curve: ``verified``, or
+    ``estimated`` for a quasi-steady curve (with a warning that says what it is)."""
+    if "model" not in header:
+        return "verified"
+    i = header.index("model")
+    if not any(len(r) > i and r[i] == "quasi-steady" for _, r in rows):
+        return "verified"
+    warnings.warn(f"{path}: a quasi-steady estimate (awesopt assess --model quasi-steady), not "
+                  "verified cycles", AwesoptWarning, stacklevel=3)
+    return "estimated"
+
+
 def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Wind speeds [m/s] and power [W] from a CSV power curve.
 
@@ -383,12 +396,7 @@ def read_power_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     own_w, own_p = column_name("wind_speed_reference"), column_name("average_power_electrical")
     if own_w in header and own_p in header and "status" in header:
         iw, ip, ist = header.index(own_w), header.index(own_p), header.index("status")
-        kept = "verified"
-        if "model" in header and any(r[header.index("model")] == "quasi-steady" for _, r in rows
-                                     if len(r) > header.index("model")):
-            kept = "estimated"                  # awesopt's power_curve_quasi_steady.csv
-            warnings.warn(f"{path}: a quasi-steady estimate (awesopt assess --model "
-                          "quasi-steady), not verified cycles", AwesoptWarning, stacklevel=2)
+        kept = _kept_status(path, header, rows)
         body = [(n, r) for n, r in rows if len(r) > ist and r[ist] == kept]
         scale, what = 1.0, f"{kept} row"
     else:
