@@ -1,1 +1,11 @@
-"""The power curve: the sweep over wind speeds, its store of solved points, and the curve."""
+"""The power curve.
+
+- :mod:`~awesopt.curve.policy`: ``SweepPolicy``, ``anchor_speeds``, ``placed_starts``;
+- :mod:`~awesopt.curve.sweep`: ``Sweep``, ``sweep``;
+- :mod:`~awesopt.curve.candidates`: ``Outcome``, ``best_of``, ``runners_up``;
+- :mod:`~awesopt.curve.execution`: ``Request``, ``solve_request``, ``SOLVERS``, the executors
+  (``InlineExecutor``, ``process_pool``, ``StoredOnly``);
+- :mod:`~awesopt.curve.store`: ``PointStore``, ``fingerprint``;
+- :mod:`~awesopt.curve.power_curve`: ``PowerCurve``, ``PowerCurvePoint``, ``Provenance``,
+  ``read_power_curve``, ``wind_speed_grid`` (light: no CasADi).
+"""

@@ -1,1 +1,11 @@
-"""One cycle: the solver at one wind speed, its result, verification and family."""
+"""One cycle at one wind speed.
+
+- :mod:`~awesopt.cycle.solver`: ``CycleSolver`` (``cold``, ``warm``), ``solve_cycle``,
+  ``best_start``, ``descent``, the ``Solver`` protocol;
+- :mod:`~awesopt.cycle.result`: ``CycleResult``, ``StepReport``, ``flight_angles``,
+  ``cycle_digest``, ``resample``;
+- :mod:`~awesopt.cycle.summary`: ``CycleSummary``, ``Grid`` (light: no CasADi);
+- :mod:`~awesopt.cycle.verification`: ``Verifier``, ``Checks``;
+- :mod:`~awesopt.cycle.families`: ``Features``, ``features``;
+- :mod:`~awesopt.cycle.serialization`: ``save_cycle``, ``load_cycle``, ``summary_table``.
+"""

@@ -1,1 +1,8 @@
-"""Energy: wind resources, annual energy production and the assessment of a system."""
+"""Energy.
+
+- :mod:`~awesopt.energy.wind_resource`: ``weibull``, ``iec_class``, measured distributions,
+  awesIO wind resources;
+- :mod:`~awesopt.energy.aep`: ``energy_yield``, ``EnergyYield``;
+- :mod:`~awesopt.energy.assessment`: ``assess``, ``Assessment`` (computes; writes nothing);
+- :mod:`~awesopt.energy.quasi_steady`: ``assess_quasi_steady``, its curve and yield.
+"""
