@@ -6,7 +6,7 @@ from awesopt import config as cfg
 from awesopt.config import ConfigError
 
 
-@pytest.mark.parametrize("name", ["ap2", "ap2-malz2019"])
+@pytest.mark.parametrize("name", ["ap2", "ap2-malz2019", "ap2-pc2017-fig8"])
 def test_presets_load_and_round_trip_losslessly(name, tmp_path):
     original = cfg.load_preset(name)
     path = tmp_path / "c.toml"
@@ -137,3 +137,17 @@ def test_override_sets_values_by_dotted_path_and_names_a_wrong_one():
         override(base, {"envelope": 1.0})
     with pytest.raises(ConfigError, match="tension_min"):
         override(base, {"envelope.tension_min": -1.0})               # validated like a file
+
+
+def test_the_fig8_variant_is_ap2_with_its_fitted_reference_height_and_says_so():
+    ap2, fig8 = cfg.to_dict(cfg.load_preset("ap2")), cfg.to_dict(cfg.load_preset("ap2-pc2017-fig8"))
+    changed = {(k, f) for k in ap2 if isinstance(ap2[k], dict)
+               for f in ap2[k] if ap2[k][f] != fig8[k][f]}
+    assert changed == {("site", "reference_height")}
+    assert fig8["site"]["reference_height"] == 43.9
+    # eq. 1 maps the fitted wind scale k = 0.757 to that height: ln(10 / h_r) / ln(h / h_r) = k
+    h_r = ap2["site"]["roughness_length"]
+    assert math.log(10.0 / h_r) / math.log(43.9 / h_r) == pytest.approx(0.757, abs=5e-4)
+    assert "fit" in fig8["description"] and "not a published parameter" in fig8["description"]
+    assert "not a published parameter set" in cfg.preset_text("ap2-pc2017-fig8")
+

@@ -231,3 +231,21 @@ def test_no_neighbour_improves_a_point_of_the_finished_curve(study, solver):
                 again = solver.warm(p.wind_speed_reference, cycles[SPEEDS[j]],
                                      fallback=False)
                 assert not again.verified or again.average_power <= p.power * (1 + 0.005)
+
+
+def test_the_wind_scale_of_a_curve_stretched_by_a_known_factor_is_found():
+    from awesopt.curve.power_curve import fit_wind_scale
+
+    # a curve with a cut-in, a cubic rise and a plateau; the reference is it at 1.3 times the wind
+    w = np.linspace(1.0, 25.0, 49)
+    def curve(v):
+        return np.clip(80.0 * (v - 2.0) ** 3, -500.0, 10e3)
+    w_ref = np.linspace(1.0, 12.0, 23)
+    fit = fit_wind_scale(w, curve(w), w_ref, curve(1.3 * w_ref), scale_range=(1.0, 1.8))
+    assert fit.scale == pytest.approx(1.3, abs=2e-3)        # PCHIP of a 0.5 m/s grid
+    assert fit.max_abs < 0.01 * 10e3
+    assert fit.wind_speeds.min() >= 1.0 and fit.wind_speeds.max() * 1.8 <= 25.0
+    # the same curve is its own reference at k = 1, to the grid's interpolation error
+    assert fit_wind_scale(w, curve(w), w, curve(w), (0.9, 1.1)).scale == pytest.approx(1.0, abs=1e-6)
+    with pytest.raises(ValueError, match="reference points stay within"):
+        fit_wind_scale(w, curve(w), [20.0, 24.0], [1.0, 2.0], (1.0, 1.8))

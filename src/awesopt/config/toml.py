@@ -113,8 +113,9 @@ def parse(text: str, source: str) -> dict:
 
 
 def load_preset(name: str) -> Configuration:
-    """Load a preset shipped with awesopt (see :func:`preset_names`)."""
-    return _document(parse(preset_text(name), f"preset {name}"))
+    """Load a preset shipped with awesopt (see :func:`preset_names`); a preset may start from
+    another with ``preset = "NAME"``, as a configuration file may (:func:`loads`)."""
+    return loads(preset_text(name), f"preset {name}")
 
 
 def loads(text: str, source: str = "<string>") -> Configuration:
