@@ -12,6 +12,7 @@ from awesopt.config import replace
 from awesopt.cycle.families import features
 from awesopt.cycle.result import resample
 from awesopt.cycle.solver import CycleSolver
+from awesopt.cycle.summary import Grid
 from awesopt.model import aerodynamics, atmosphere
 from awesopt.ocp.collocation import RadauCollocation
 
@@ -152,7 +153,7 @@ def test_a_finer_grid_warm_starts_from_a_coarser_optimum(solver, cycle10):
     fine = solver.refined(45)
     assert fine is solver.refined(45) and solver.refined(30) is solver
     result = fine.warm(10.0, cycle10, fallback=False)
-    assert result.verified and result.numerics == {"intervals": 45, "degree": 4}
+    assert result.verified and result.grid == Grid(45, 4)
     assert [s.name for s in result.steps] == ["power"]
     assert result.iterations < cycle10.iterations
     assert features(result).same_family(features(cycle10))

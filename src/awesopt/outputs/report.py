@@ -166,7 +166,7 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
 {datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}.</p>{notice}
 <h2>Summary</h2>
 <table><tr><th>quantity</th><th>value</th></tr>
-<tr><td>net cut-in wind speed (10 m)</td><td>{_fmt(pc.cut_in)} m/s</td></tr>
+<tr><td>net cut-in wind speed (at {cfg.system.site.reference_height:g} m)</td><td>{_fmt(pc.cut_in)} m/s</td></tr>
 <tr><td>power at 10 m/s</td><td>{_fmt(s['power_at_10_m_s_W'] / 1e3)} kW</td></tr>
 <tr><td>rated power (curve maximum)</td><td>{_fmt(pc.rated_power / 1e3)} kW at {_fmt(pc.rated_wind_speed, 1)} m/s</td></tr>
 <tr><td>cut-out wind speed (last verified point)</td><td>{_fmt(pc.cut_out, 1)} m/s{gaps}</td></tr>
