@@ -93,23 +93,32 @@ def closure_margin(p: Phase, elevation: float) -> float:
     (relative to w). With the airspeed bound it gives back the envelope's proved wind limit
     (:func:`awesopt.model.feasibility.highest_feasible_wind_speed`): reeling in,
     v_a >= w(h_min)."""
-    radial = p.airspeed / math.sqrt(1.0 + p.lift_to_drag**2)
-    return (p.lift_to_drag * radial - p.wind_speed * math.sin(elevation)) / p.wind_speed
+    return float(_closure(p.airspeed, p.lift_to_drag, p.wind_speed, elevation))
+
+
+def _closure(airspeed, lift_to_drag, wind_speed, elevation):
+    """:func:`closure_margin` of floats or arrays."""
+    radial = airspeed / np.sqrt(1.0 + lift_to_drag**2)
+    return (lift_to_drag * radial - wind_speed * np.sin(elevation)) / wind_speed
+
+
+def _phase_margins(env, tension, airspeed, lift_to_drag, wind_speed, elevation) -> list:
+    """A phase's margins to the tension and airspeed bounds and to closing its path, relative
+    (>= 0 where they hold), for floats or arrays."""
+    return [1.0 - tension / env.tension_max, (tension - env.tension_min) / env.tension_max,
+            1.0 - airspeed / env.airspeed_max, airspeed / env.airspeed_min - 1.0,
+            _closure(airspeed, lift_to_drag, wind_speed, elevation)]
 
 
 def _margins(system: System, wind: float, x) -> np.ndarray:
-    """Each bound's margin, relative to the bound (>= 0 when it holds): the envelope's, and
-    that each phase can close its path (:func:`closure_margin`)."""
+    """Each bound's margin, relative to the bound (>= 0 when it holds): the altitude's, and each
+    phase's (:func:`_phase_margins`)."""
     env = system.envelope
-    out, back = _phases(system, wind, x)
     altitude = x[3] * math.sin(x[2])
     margins = [altitude / env.altitude_min - 1.0, 1.0 - altitude / env.altitude_max]
-    for p in (out, back):
-        margins += [1.0 - p.tension / env.tension_max,
-                    (p.tension - env.tension_min) / env.tension_max,
-                    1.0 - p.airspeed / env.airspeed_max, p.airspeed / env.airspeed_min - 1.0,
-                    closure_margin(p, x[2])]
-    return np.array(margins)
+    for p in _phases(system, wind, x):
+        margins += _phase_margins(env, p.tension, p.airspeed, p.lift_to_drag, p.wind_speed, x[2])
+    return np.array(margins, dtype=float)
 
 
 def optimal_cycle(system: System, wind_speed_reference: float,
@@ -238,13 +247,9 @@ def _grid_optima(system: System, wind: float, lower, upper) -> list[np.ndarray]:
     energy, time = [], []
     for sign, reel in ((1.0, speed), (-1.0, back_speed + 0.0 * speed)):
         flight = steady_flight(system, wind, alpha, elevation, length, sign * reel)
-        margin = np.minimum.reduce([
-            1.0 - flight["tension"] / env.tension_max,
-            (flight["tension"] - env.tension_min) / env.tension_max,
-            1.0 - flight["airspeed"] / env.airspeed_max,
-            flight["airspeed"] / env.airspeed_min - 1.0,
-            (flight["lift_to_drag"] * flight["airspeed"] / np.sqrt(1 + flight["lift_to_drag"]**2)
-             - flight["wind_speed"] * np.sin(elevation)) / flight["wind_speed"]])
+        margin = np.minimum.reduce(_phase_margins(
+            env, flight["tension"], flight["airspeed"], flight["lift_to_drag"],
+            flight["wind_speed"], elevation))
         feasible = margin >= 0.0
         energy.append(np.where(feasible, flight["power_electrical"] / reel, np.nan))  # J/m
         time.append(1.0 / reel)                                                        # s/m
