@@ -97,6 +97,41 @@ def test_an_interrupted_ipopt_solve_is_raised_not_taken_for_a_failed_step(solver
     assert time.perf_counter() - start < 3.0             # measured: 1.02 s
 
 
+def test_a_keyboard_interrupt_in_ipopts_own_callback_is_raised_not_taken_for_the_limit(
+        solver, monkeypatch):
+    # under Python's own handler the KeyboardInterrupt can land in the iteration callback's
+    # Python code; CasADi then reports User_Requested_Stop, and the homotopy took that for a
+    # step stopped at its iteration limit and returned a failed cycle (seen in CI, 2026-12-16)
+    from awesopt.ocp.solver import IterationLimit
+    plain = IterationLimit.eval
+
+    def interrupted_at_the_fifth(self, arg):
+        if self.count == 4:
+            self.count += 1
+            raise KeyboardInterrupt
+        return plain(self, arg)
+
+    monkeypatch.setattr(IterationLimit, "eval", interrupted_at_the_fifth)
+    with pytest.raises(KeyboardInterrupt):
+        solver.cold(10.0)
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_a_solvers_build_stops_at_once(solver):
+    # CasADi's nlpsol holds the main thread for 3 s (30 intervals; 8 s on the default grid);
+    # a Ctrl-C in it once waited for the build, then for the next solve's build too
+    from awesopt.ocp.solver import IpoptSolver
+    with runtime.interrupts_raise():
+        timer = _interrupt_after(0.3)
+        start = time.perf_counter()
+        with pytest.raises(runtime.Interrupted):
+            IpoptSolver(solver.ocp._nlp, solver.numerics)
+        stopped = time.perf_counter() - start
+        timer.join()
+    assert stopped < 1.0, stopped                           # measured: 0.30 s (the build: 2.8 s)
+    assert runtime.abandoned()                              # the build goes on in its helper
+
+
 class _nothing:
     def __enter__(self):
         return self
@@ -135,6 +170,8 @@ def test_an_interrupted_sweep_stores_nothing_of_the_interrupted_solve_and_resume
         with pytest.raises(runtime.Interrupted):
             sweep(CONFIG, SPEEDS, store=folder, solver=stub, policy=SweepPolicy(anchors=(10,)))
         assert len(_records(folder)) == at - 1            # each finished solve, not the stopped one
+        assert len(stub.calls) == at - 1                  # and no solve started after it (the
+        # one-process executor once held the interrupt in its future and went on to the next)
         again = sweep(CONFIG, SPEEDS, store=folder, solver=FamilySolver(), policy=SweepPolicy(anchors=(10,)))
         assert [(p.status, p.power, p.source) for p in again.points] == \
             [(p.status, p.power, p.source) for p in reference.points]

@@ -19,7 +19,7 @@ from awesopt import __version__
 from awesopt import config as cfg
 from awesopt.errors import AwesoptWarning, InputError
 from awesopt.model.units import KWH, MWH
-from awesopt.runtime import Interrupted, interrupts_raise, limit_blas_threads
+from awesopt.runtime import Interrupted, abandoned, interrupts_raise, limit_blas_threads
 
 #: Processes of a sweep: its two passes at once where there are two cores.
 DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
@@ -492,12 +492,8 @@ _default_show_warning = warnings.showwarning
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``awesopt`` command."""
     limit_blas_threads()
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    with warnings.catch_warnings():
-        warnings.showwarning = _show_warning
-        warnings.simplefilter("always", AwesoptWarning)
-        return _run(args)
+    # from the first step: a Ctrl-C while the parser's imports load is one line too
+    return _run(lambda: build_parser().parse_args(argv))
 
 
 #: What to do about a file-system error, by errno (the message names the path and the error).
@@ -518,10 +514,14 @@ def _file_system_message(exc: OSError) -> str:
     return f"{where}: {exc.strerror or exc}; {advice}"
 
 
-def _run(args) -> int:
-    """Run a parsed command; map each kind of failure to its exit status and one line."""
+def _run(parse) -> int:
+    """Parse the command line (``parse()``) and run its command; map each kind of failure to
+    its exit status and one line."""
     try:
-        with interrupts_raise():
+        with interrupts_raise(), warnings.catch_warnings():
+            args = parse()
+            warnings.showwarning = _show_warning
+            warnings.simplefilter("always", AwesoptWarning)
             args.func(args)
     except (InputError, UsageError) as exc:
         print(f"awesopt: error: {exc}", file=sys.stderr)
@@ -537,5 +537,19 @@ def _run(args) -> int:
         return 2
     return 0
 
+
+def entry() -> None:
+    """The ``awesopt`` command: :func:`main`, then the process's exit with its status. After an
+    interrupt during a solver's build, which goes on in a helper thread, the process leaves at
+    once (``os._exit``, its output flushed) instead of waiting seconds for the build or
+    tearing the interpreter down under it."""
+    status = main()
+    if abandoned():
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    sys.exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

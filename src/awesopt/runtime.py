@@ -6,6 +6,7 @@ library itself changes nothing in the process at import.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import os
 import signal
@@ -114,6 +115,62 @@ def interrupts_raise(signals=(signal.SIGINT, signal.SIGTERM)):
         for s, handler in previous.items():
             signal.signal(s, handler)
         _received.clear()
+
+
+def interruptible(build, /, *args, **kwargs):
+    """``build(*args, **kwargs)``, run in a helper thread while the main thread waits for it in
+    short waits that a signal interrupts: for a long call into C++ that holds no Python state
+    and releases the GIL, such as CasADi's ``nlpsol`` (3 to 8 s), during which the main thread
+    could not otherwise run a signal handler. Under :func:`interrupts_raise`, Ctrl-C then stops
+    the command at once, not at the end of the call (the helper, a daemon thread, is abandoned:
+    :func:`abandoned`). Outside the main thread the call runs in place.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return build(*args, **kwargs)
+    outcome: dict = {}
+    done = threading.Event()
+
+    def target():
+        try:
+            outcome["value"] = build(*args, **kwargs)
+        except BaseException as exc:                    # handed to the waiting thread
+            outcome["error"] = exc
+        finally:
+            done.set()
+
+    threading.Thread(target=target, name=f"awesopt-{getattr(build, '__name__', 'build')}",
+                     daemon=True).start()
+    # an Event, not Thread.join: a join that a signal interrupts marks the running thread as
+    # stopped (CPython 3.11), and the interpreter's exit would then tear down under it
+    try:
+        while not done.wait(0.05):
+            pass
+    except BaseException:
+        _abandon(done)
+        raise
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["value"]
+
+
+#: The "finished" events of :func:`interruptible` helpers whose caller was interrupted.
+_abandoned: list[threading.Event] = []
+
+
+def _abandon(done: threading.Event) -> None:
+    """Remember an abandoned helper; the first time, make the interpreter's exit wait for such
+    helpers: a thread still inside CasADi while the interpreter tears down aborts the process
+    (seen: SIGABRT, "pure virtual method called"). The command line leaves at once instead
+    (:func:`abandoned`)."""
+    if not _abandoned:
+        atexit.register(lambda: [d.wait() for d in _abandoned])
+    _abandoned.append(done)
+
+
+def abandoned() -> bool:
+    """Whether an interrupted :func:`interruptible` call still runs in its helper thread: a
+    command line that ends then should leave with ``os._exit`` (its output flushed)."""
+    return not all(d.is_set() for d in _abandoned)
 
 
 def ignore_interrupts() -> None:

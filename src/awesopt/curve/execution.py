@@ -89,13 +89,25 @@ def solve_request(configuration: Configuration, request: Request) -> CycleResult
 
 
 class InlineExecutor(futures.Executor):
-    """Runs each submitted call at once, in this process (the one-worker executor)."""
+    """Runs each submitted call at once, in this process (the one-worker executor).
+
+    An interrupt (Ctrl-C, SIGTERM) is delivered through its call's future, so that the solves
+    finished before it are still read and stored; every later submission then fails at once with
+    it, without starting (once, the next solve's build of several seconds ran first)."""
+
+    def __init__(self):
+        self._interrupt: KeyboardInterrupt | None = None
 
     def submit(self, fn, /, *args, **kwargs):
         future: futures.Future = futures.Future()
+        if self._interrupt is not None:
+            future.set_exception(self._interrupt)
+            return future
         try:
             future.set_result(fn(*args, **kwargs))
         except BaseException as exc:                     # delivered through the future
+            if isinstance(exc, KeyboardInterrupt):
+                self._interrupt = exc
             future.set_exception(exc)
         return future
 

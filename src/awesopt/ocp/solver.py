@@ -10,14 +10,16 @@ import casadi as ca
 import numpy as np
 
 from awesopt.config import Numerics
-from awesopt.runtime import Interrupted, interrupted, interrupts_deferred
+from awesopt.runtime import Interrupted, interrupted, interrupts_deferred, interruptible
 
 
 class IterationLimit(ca.Callback):
     """IPOPT's iteration callback that stops a solve after :attr:`limit` iterations (None: no
     limit beyond the solver's ``max_iter``). IPOPT's own ``max_iter`` is fixed when the solver
     is built (about 8 s for the default grid); this limit can change from one solve to the next.
-    A stopped solve returns the status ``User_Requested_Stop``."""
+    A stopped solve returns the status ``User_Requested_Stop``; :attr:`stopped` says that this
+    callback asked for it, so that a stop it did not ask for (an exception in the callback, which
+    CasADi reports as that same status) is never taken for the limit."""
 
     def __init__(self, n_variables: int, n_constraints: int):
         ca.Callback.__init__(self)
@@ -25,6 +27,7 @@ class IterationLimit(ca.Callback):
                        "g": (n_constraints, 1), "lam_g": (n_constraints, 1)}
         self.limit: int | None = None
         self.count = 0
+        self.stopped = False
         self.construct("iteration_limit", {})
 
     def get_n_in(self):
@@ -46,7 +49,12 @@ class IterationLimit(ca.Callback):
     def eval(self, arg):
         self.count += 1                       # called at iteration 0 too
         stop = interrupted() is not None or (self.limit is not None and self.count > self.limit)
+        self.stopped |= stop
         return [1 if stop else 0]
+
+    def reset(self, limit: int | None) -> None:
+        """Before a solve: its iteration limit, the count and the stop forgotten."""
+        self.limit, self.count, self.stopped = limit, 0, False
 
 
 @dataclass(frozen=True)
@@ -104,7 +112,8 @@ class IpoptSolver:
         self.limit = IterationLimit(nlp["x"].numel(), nlp["g"].numel())
         self.options = ipopt_options(numerics, extra)
         self.options["iteration_callback"] = self.limit
-        self.solver = ca.nlpsol("periodic_ocp", "ipopt", nlp, self.options)
+        # CasADi's build holds no Python state and releases the GIL: Ctrl-C during it stops at once
+        self.solver = interruptible(ca.nlpsol, "periodic_ocp", "ipopt", nlp, self.options)
         self._warm_solver = None
 
     def solve(self, args: dict, multipliers=None, max_iterations: int | None = None) -> Solution:
@@ -124,23 +133,27 @@ class IpoptSolver:
         solver = self.solver
         if multipliers is not None:
             if self._warm_solver is None:
-                self._warm_solver = ca.nlpsol("periodic_ocp_warm", "ipopt", self.nlp,
-                                              {**self.options, **WARM_START_OPTIONS})
+                self._warm_solver = interruptible(ca.nlpsol, "periodic_ocp_warm", "ipopt",
+                                                  self.nlp, {**self.options, **WARM_START_OPTIONS})
             solver = self._warm_solver
             args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
-        self.limit.limit, self.limit.count = max_iterations, 0
+        self.limit.reset(max_iterations)
         try:
             with interrupts_deferred():
                 sol = solver(**args)
         finally:
             self.limit.limit = None
         stats = solver.stats()
-        # an interrupt stopped the solve (its callback, or, where no handler defers it, CasADi
-        # catching the KeyboardInterrupt: this status): it did not fail, nothing of it is kept
+        # an interrupt stopped the solve: it did not fail, and nothing of it is kept. Under
+        # interrupts_raise the callback stopped it; under Python's own handler, CasADi caught the
+        # KeyboardInterrupt, in a function evaluation (NonIpopt_Exception_Thrown) or in the
+        # callback itself (a User_Requested_Stop that the callback did not ask for)
         stop = interrupted()
         if stop is not None:
             raise stop
-        if stats["return_status"] == "NonIpopt_Exception_Thrown":
+        status = stats["return_status"]
+        if status == "NonIpopt_Exception_Thrown" or (status == "User_Requested_Stop"
+                                                     and not self.limit.stopped):
             raise Interrupted()
         return Solution(w=np.asarray(sol["x"]).ravel(), f=float(sol["f"]),
                         g=np.asarray(sol["g"]).ravel(), lam_x=np.asarray(sol["lam_x"]).ravel(),
