@@ -167,25 +167,83 @@ def _variables(cycle: QuasiSteadyCycle) -> np.ndarray:
                      cycle.tether_length, cycle.reel_out.reel_speed, -cycle.reel_in.reel_speed])
 
 
+def _evaluate(system: System, wind: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cycle's power [W] and its bounds' margins (as :func:`_margins`) at each column of
+    ``x`` (the six variables by rows), in one vectorised evaluation of both phases."""
+    env = system.envelope
+    alpha_out, alpha_in, elevation, length, v_out, v_in = x
+    out = steady_flight(system, wind, alpha_out, elevation, length, v_out)
+    back = steady_flight(system, wind, alpha_in, elevation, length, -v_in)
+    power = ((out["power_electrical"] / v_out + back["power_electrical"] / v_in)
+             / (1.0 / v_out + 1.0 / v_in))
+    altitude = length * np.sin(elevation)
+    margins = [altitude / env.altitude_min - 1.0, 1.0 - altitude / env.altitude_max]
+    for f in (out, back):
+        margins += _phase_margins(env, f["tension"], f["airspeed"], f["lift_to_drag"],
+                                  f["wind_speed"], elevation)
+    return power, np.array(margins)
+
+
+#: Forward-difference step of the polish's derivatives, in its variables scaled to [0, 1].
+DIFFERENCE_STEP = 1.5e-8
+
+
+class _Scaled:
+    """The polish's objective and constraints in variables scaled to [0, 1], with their
+    forward-difference derivatives: the point and its six neighbours in one vectorised
+    evaluation, kept for the objective, the constraints and both derivatives at that point
+    (SLSQP asks for all four; evaluating each phase alone cost 0.14 s a polish, 90 % of a
+    curve)."""
+
+    def __init__(self, system: System, wind: float, lower, upper):
+        self.system, self.wind, self.lower, self.scale = system, wind, lower, upper - lower
+        self.norm = system.envelope.tension_max * float(atmosphere.wind_speed(
+            system.site, system.envelope.altitude_min, wind))
+        self._at = None
+
+    def unscaled(self, y):
+        return self.lower + self.scale * np.clip(y, 0.0, 1.0)
+
+    def _update(self, y):
+        if self._at is not None and np.array_equal(y, self._at):
+            return
+        # a step away from the bound that y is at (its neighbour stays within [0, 1])
+        step = np.where(y + DIFFERENCE_STEP <= 1.0, DIFFERENCE_STEP, -DIFFERENCE_STEP)
+        points = y[:, None] + np.hstack([np.zeros((len(y), 1)), np.diag(step)])
+        power, margins = _evaluate(self.system, self.wind, self.unscaled(points.T).T)
+        objective = -power / self.norm
+        self._at = np.array(y, copy=True)
+        self.f, self.df = objective[0], (objective[1:] - objective[0]) / step
+        self.c, self.dc = margins[:, 0], (margins[:, 1:] - margins[:, :1]) / step
+
+    def objective(self, y):
+        self._update(y)
+        return self.f
+
+    def gradient(self, y):
+        self._update(y)
+        return self.df
+
+    def constraints(self, y):
+        self._update(y)
+        return self.c
+
+    def jacobian(self, y):
+        self._update(y)
+        return self.dc
+
+
 def _polish(system: System, wind: float, start, lower, upper) -> np.ndarray | None:
     """SLSQP from ``start``: its optimum, or the start where that left the envelope or lost
     power; None where neither is within the envelope."""
-    env = system.envelope
-    scale = upper - lower
+    scaled = _Scaled(system, wind, lower, upper)
     start = np.clip(start, lower, upper)
-    at_floor = float(atmosphere.wind_speed(system.site, env.altitude_min, wind))
-
-    def unscaled(y):
-        return lower + scale * np.clip(y, 0.0, 1.0)
-
-    def objective(y):
-        return -cycle_power(*_phases(system, wind, unscaled(y))) / (env.tension_max * at_floor)
-
-    result = minimize(objective, (start - lower) / scale, method="SLSQP",
-                      bounds=[(0.0, 1.0)] * len(start), options={"maxiter": 200, "ftol": 1e-12},
-                      constraints=[{"type": "ineq",
-                                    "fun": lambda y: _margins(system, wind, unscaled(y))}])
-    candidates = [x for x in (unscaled(result.x), start)
+    result = minimize(scaled.objective, (start - lower) / scaled.scale, jac=scaled.gradient,
+                      method="SLSQP", bounds=[(0.0, 1.0)] * len(start),
+                      options={"maxiter": 200, "ftol": 1e-12},
+                      constraints=[{"type": "ineq", "fun": scaled.constraints,
+                                    "jac": scaled.jacobian}])
+    candidates = [x for x in (scaled.unscaled(result.x), start)
                   if _margins(system, wind, x).min() >= -FEASIBILITY_TOLERANCE]
     return max(candidates, key=lambda x: cycle_power(*_phases(system, wind, x)), default=None)
 
