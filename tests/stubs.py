@@ -30,6 +30,7 @@ class FamilySolver:
 
     numerics = Numerics()
     system = CONFIG.system
+    ipopt_options = None
 
     def __init__(self, factor=lambda f, w: 1.0, cold=lambda g, w: "A", fails=lambda w: False,
                  max_step=10.0, log=None, jump_beyond=None, unverified=lambda w: False,

@@ -243,6 +243,10 @@ def test_below_the_descents_speed_the_search_continues_its_start_down_and_keeps_
     assert best.guess == "circle at 7 m/s, continued down"
     assert best.average_power == pytest.approx(1.1 * 5200)
     assert list(best.others) == ["lemniscate", "circle"]
+    # in two worker processes (the descent, the longest, first): the same answer and others
+    both = best_start(stub, 5.2, ["lemniscate", "circle"], descend=True, workers=2)
+    assert (both.guess, both.average_power, list(both.others)) == \
+        (best.guess, best.average_power, list(best.others))
     # a route that breaks off above the speed is a failed candidate, never the answer
     broken = FamilySolver(fails=lambda w: w == 6.0)
     failed = descent(broken, 5.0)

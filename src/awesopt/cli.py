@@ -152,7 +152,8 @@ def _cycle(args) -> None:
         power = f"{result.average_power / 1e3:.2f} kW " if result.status != "failed" else ""
         print(f"  {name:<12} {power}{result.status} ({result.solve_time:.0f} s)", file=sys.stderr)
 
-    result = solve_cycle(configuration, args.wind, guess=args.guess, progress=report)
+    result = solve_cycle(configuration, args.wind, guess=args.guess, progress=report,
+                         workers=args.workers)
     print(summary_table(result))
     paths = list(save_cycle(result, out))
     if not args.no_plots:
@@ -378,9 +379,26 @@ def _assess_quasi_steady(args, configuration, resources, speeds, out) -> None:
     print("wrote " + ", ".join(str(p) for p in paths[:2]))
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _add_cycle_command(sub) -> None:
     from awesopt.ocp.guess import GUESSES
 
+    cycle = sub.add_parser("cycle", help="the power-optimal pumping cycle at one wind speed")
+    _add_system_options(cycle)
+    cycle.add_argument("--wind", type=_wind, required=True, metavar="W",
+                       help="wind speed at the reference height [m/s]")
+    cycle.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    cycle.add_argument("--guess", choices=list(GUESSES), metavar="NAME",
+                       help="one cold start from this guess (" + ", ".join(GUESSES) + "); by "
+                            "default all of them, and the best verified optimum is kept")
+    _add_numerics_options(cycle)
+    cycle.add_argument("--workers", type=_at_least_one, default=DEFAULT_WORKERS, metavar="N",
+                       help="processes of the search's starts, the same result for any number "
+                            f"(default {DEFAULT_WORKERS})")
+    cycle.add_argument("--no-plots", action="store_true", help="skip the figures")
+    cycle.set_defaults(func=_cycle)
+
+
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="awesopt",
         description="Viability assessment of rigid-wing pumping-mode airborne wind energy systems.")
@@ -402,17 +420,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_system_options(info)
     info.set_defaults(func=_model_info)
 
-    cycle = sub.add_parser("cycle", help="the power-optimal pumping cycle at one wind speed")
-    _add_system_options(cycle)
-    cycle.add_argument("--wind", type=_wind, required=True, metavar="W",
-                       help="wind speed at the reference height [m/s]")
-    cycle.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    cycle.add_argument("--guess", choices=list(GUESSES), metavar="NAME",
-                       help="one cold start from this guess (" + ", ".join(GUESSES) + "); by "
-                            "default all of them, and the best verified optimum is kept")
-    _add_numerics_options(cycle)
-    cycle.add_argument("--no-plots", action="store_true", help="skip the figures")
-    cycle.set_defaults(func=_cycle)
+    _add_cycle_command(sub)
 
     curve = sub.add_parser("power-curve", help="the power curve alone (resumable sweep)")
     _add_system_options(curve)

@@ -1,16 +1,21 @@
 """What a process that runs awesopt's solvers should set, and when: its entry points (the CLI,
 the benchmarks, the test suite) call :func:`limit_blas_threads` before the first solver is built,
-and the CLI turns SIGINT and SIGTERM into :class:`Interrupted` (:func:`interrupts_raise`). The
-library itself changes nothing in the process at import.
+and the CLI turns SIGINT and SIGTERM into :class:`Interrupted` (:func:`interrupts_raise`); a
+long build runs where a signal can reach it (:func:`interruptible`); solves spread over worker
+processes that die with their parent (:func:`process_pool`). The library itself changes nothing
+in the process at import.
 """
 
 from __future__ import annotations
 
 import atexit
+import concurrent.futures as futures
 import contextlib
+import multiprocessing
 import os
 import signal
 import threading
+import time
 import warnings
 
 from awesopt.errors import AwesoptWarning
@@ -176,6 +181,47 @@ def abandoned() -> bool:
 def ignore_interrupts() -> None:
     """In a worker process of a sweep: SIGINT and SIGTERM ignored. A Ctrl-C reaches the whole
     process group; the sweep's process alone decides, and it kills its workers at once
-    (:func:`awesopt.curve.sweep.process_pool`), so a worker never reports a half-done solve."""
+    (:func:`process_pool`), so a worker never reports a half-done solve."""
     for s in (signal.SIGINT, signal.SIGTERM):
         signal.signal(s, signal.SIG_IGN)
+
+
+def _start_worker() -> None:
+    """In a worker: leave interrupts to the sweep's process (:func:`ignore_interrupts`), and
+    exit as soon as that process is gone (killed, even with -9), instead of solving on for
+    nobody."""
+    ignore_interrupts()
+    parent = multiprocessing.parent_process()
+
+    def watch():
+        while parent is None or parent.is_alive():
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+class _Pool(futures.ProcessPoolExecutor):
+    """A process pool whose workers die with the block that uses it when that block ends on an
+    exception (an interrupt above all): their half-done solves are of no use, and waiting for
+    them took minutes."""
+
+    def __exit__(self, kind, value, traceback):
+        if kind is None:
+            return super().__exit__(kind, value, traceback)
+        processes = list((self._processes or {}).values())   # the executor's own table
+        self.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.kill()
+        for process in processes:
+            process.join()
+        return False
+
+
+def process_pool(workers: int) -> futures.Executor:
+    """A pool of ``workers`` processes, forked where the platform can (each inherits the built
+    problem), spawned elsewhere (each builds its own). Used as a context manager, it waits for
+    its workers on a normal exit and kills them on an exception."""
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    return _Pool(max_workers=workers, mp_context=context, initializer=_start_worker)

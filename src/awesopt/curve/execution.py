@@ -1,23 +1,18 @@
 """Where a sweep's solves run: one solve as a picklable request, the function a worker runs
-for it, this process's solver cache, and the executors (in this process, a pool of processes
-that die with the sweep, or none at all: a curve rebuilt from its store)."""
+for it, this process's solver cache, and the executors (in this process, or none at all: a curve
+rebuilt from its store; a pool of processes is :func:`awesopt.runtime.process_pool`)."""
 
 from __future__ import annotations
 
 import concurrent.futures as futures
 import contextlib
 import hashlib
-import multiprocessing
-import os
-import threading
-import time
 from dataclasses import dataclass
 
 from awesopt.config import Configuration, dumps
 from awesopt.cycle.result import CycleResult
 from awesopt.cycle.solver import CycleSolver
 from awesopt.ocp.guess import GUESSES
-from awesopt.runtime import ignore_interrupts
 
 
 @dataclass(frozen=True)
@@ -129,42 +124,3 @@ class StoredOnly(futures.Executor):
         return future
 
 
-def _start_worker() -> None:
-    """In a worker: leave interrupts to the sweep's process (:func:`ignore_interrupts`), and
-    exit as soon as that process is gone (killed, even with -9), instead of solving on for
-    nobody."""
-    ignore_interrupts()
-    parent = multiprocessing.parent_process()
-
-    def watch():
-        while parent is None or parent.is_alive():
-            time.sleep(0.5)
-        os._exit(1)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
-class _Pool(futures.ProcessPoolExecutor):
-    """A process pool whose workers die with the block that uses it when that block ends on an
-    exception (an interrupt above all): their half-done solves are of no use, and waiting for
-    them took minutes."""
-
-    def __exit__(self, kind, value, traceback):
-        if kind is None:
-            return super().__exit__(kind, value, traceback)
-        processes = list((self._processes or {}).values())   # the executor's own table
-        self.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            process.kill()
-        for process in processes:
-            process.join()
-        return False
-
-
-def process_pool(workers: int) -> futures.Executor:
-    """A pool of ``workers`` processes, forked where the platform can (each inherits the built
-    problem), spawned elsewhere (each builds its own). Used as a context manager, it waits for
-    its workers on a normal exit and kills them on an exception."""
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    return _Pool(max_workers=workers, mp_context=context, initializer=_start_worker)

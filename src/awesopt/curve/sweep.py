@@ -64,7 +64,7 @@ from awesopt.curve.candidates import (
     runners_up,
     without_cycle,
 )
-from awesopt.curve.execution import SOLVERS, InlineExecutor, Request, process_pool, solve_request
+from awesopt.curve.execution import SOLVERS, InlineExecutor, Request, solve_request
 from awesopt.curve.policy import SweepPolicy, anchor_speeds, placed_starts
 from awesopt.curve.power_curve import (
     Alternative,
@@ -84,6 +84,7 @@ from awesopt.cycle.solver import CycleSolver
 from awesopt.cycle.summary import Grid
 from awesopt.model.feasibility import infeasibility
 from awesopt.ocp.guess import GUESSES
+from awesopt.runtime import process_pool
 
 __all__ = ["Sweep", "SweepPolicy", "anchor_speeds", "sweep"]
 

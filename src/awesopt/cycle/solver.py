@@ -3,6 +3,7 @@ the public solve function that searches the families of optima."""
 
 from __future__ import annotations
 
+import concurrent.futures as futures
 import dataclasses
 import time
 from typing import Protocol
@@ -19,7 +20,7 @@ from awesopt.ocp import homotopy
 from awesopt.ocp.guess import GUESSES
 from awesopt.ocp.solver import Solution
 from awesopt.ocp.transcription import TRACKED_STATES, Parameters, PeriodicOCP
-from awesopt.runtime import warn_if_blas_threads_unset
+from awesopt.runtime import process_pool, warn_if_blas_threads_unset
 
 
 class Solver(Protocol):
@@ -62,7 +63,7 @@ class CycleSolver:
         self._outputs_on_grid = self.model.output.map(points)
         self.verifier = verification.Verifier(self.model)
         self.build_time = time.perf_counter() - start
-        self._ipopt_options = ipopt_options
+        self.ipopt_options = ipopt_options
         self._grids: dict[int, CycleSolver] = {}
 
     def refined(self, intervals: int) -> CycleSolver:
@@ -73,7 +74,7 @@ class CycleSolver:
             return self
         if intervals not in self._grids:
             numerics = dataclasses.replace(self.numerics, intervals=int(intervals))
-            self._grids[intervals] = CycleSolver(self.system, numerics, self._ipopt_options)
+            self._grids[intervals] = CycleSolver(self.system, numerics, self.ipopt_options)
         return self._grids[intervals]
 
     # ------------------------------------------------------------------------------------------
@@ -248,7 +249,7 @@ class CycleSolver:
 
 def solve_cycle(system: System | Configuration, wind_speed_reference: float,
                 numerics: Numerics | None = None, warm_start: CycleResult | None = None,
-                guess: str | None = None, progress=None) -> CycleResult:
+                guess: str | None = None, progress=None, workers: int = 1) -> CycleResult:
     """Solve the power-optimal pumping cycle of ``system`` at one wind speed.
 
     The OCP has several local optima (families of cycles that differ in strokes, pattern and
@@ -274,6 +275,8 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     progress : callable, optional
         ``progress(guess, result)`` after each start of the search (the descent's named as in
         :func:`descent`).
+    workers : int
+        Worker processes of the search's starts (1: this process); the result is the same.
 
     Returns
     -------
@@ -305,28 +308,30 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
         return solver.warm(wind_speed_reference, warm_start)
     if guess is not None:
         return best_start(solver, wind_speed_reference, [guess], progress)
-    return best_start(solver, wind_speed_reference, list(GUESSES), progress, descend=True)
+    return best_start(solver, wind_speed_reference, list(GUESSES), progress, descend=True,
+                      workers=workers)
 
 
 def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[str],
-               progress=None, descend: bool = False) -> CycleResult:
+               progress=None, descend: bool = False, workers: int = 1) -> CycleResult:
     """Cold starts from ``guesses`` (names of :data:`awesopt.ocp.guess.GUESSES`) at one wind speed
     [m/s], with ``descend`` the :func:`descent` too, and the best of them (the sweep's rule:
     verified before converged before failed; a later start replaces an earlier one with more
     power by more than :data:`BETTER`), named in its ``guess``, with the others in its
     ``others``, the most powerful first. ``progress``: called as ``progress(guess, result)``
-    after each start."""
-    tried = []
-    for name in guesses:
-        tried.append(dataclasses.replace(solver.cold(wind_speed_reference, GUESSES[name]),
-                                         guess=name))
-        if progress is not None:
-            progress(name, tried[-1])
-    descended = descent(solver, wind_speed_reference) if descend else None
-    if descended is not None:
-        tried.append(descended)
-        if progress is not None:
-            progress(descended.guess, descended)
+    after each start. ``workers`` > 1: the starts run at once in that many worker processes
+    (:func:`awesopt.runtime.process_pool`), the longest (the descent) first; the result is
+    the same as in one process."""
+    wind = float(wind_speed_reference)
+    routes = list(guesses) + ([None] if descend and wind < DESCENT[1] else [])
+    if workers > 1 and len(routes) > 1:
+        tried = _routes_in_processes(solver, wind, routes, workers, progress)
+    else:
+        tried = []
+        for route in routes:
+            tried.append(_route(solver, wind, route))
+            if progress is not None:
+                progress(tried[-1].guess, tried[-1])
     best = tried[0]
     for result in tried[1:]:
         if _rank(result) > _rank(best) or (_rank(result) == _rank(best) == 2 and result.average_power
@@ -335,6 +340,47 @@ def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[s
     others = sorted((r for r in tried if r is not best), key=lambda r: (-_rank(r), -np.nan_to_num(
         r.average_power, nan=-np.inf)))
     return dataclasses.replace(best, others={r.guess: r for r in others})
+
+
+def _route(solver: CycleSolver, wind: float, route: str | None) -> CycleResult:
+    """One start of :func:`best_start`: a cold start from the guess named ``route``, or (None)
+    the :func:`descent`."""
+    if route is None:
+        return descent(solver, wind)
+    return dataclasses.replace(solver.cold(wind, GUESSES[route]), guess=route)
+
+
+#: The solver that :func:`best_start` lends its forked workers (they inherit it, built).
+_LENT: list[CycleSolver] = []
+
+
+def _route_in_worker(system: System, numerics: Numerics, options: dict | None, wind: float,
+                     route: str | None) -> CycleResult:
+    """:func:`_route` in a worker process: with the solver it inherited, or, where workers are
+    spawned, one it builds once."""
+    if not _LENT:
+        _LENT.append(CycleSolver(system, numerics, options))
+    return _route(_LENT[0], wind, route)
+
+
+def _routes_in_processes(solver: CycleSolver, wind: float, routes: list, workers: int,
+                         progress) -> list[CycleResult]:
+    """The routes' results, in their order, solved at once in worker processes."""
+    _LENT[:] = [solver]
+    try:
+        with process_pool(min(workers, len(routes))) as pool:
+            longest_first = sorted(range(len(routes)), key=lambda k: routes[k] is not None)
+            pending = {pool.submit(_route_in_worker, solver.system, solver.numerics,
+                                   solver.ipopt_options, wind, routes[k]): k
+                       for k in longest_first}
+            results: list = [None] * len(routes)
+            for future in futures.as_completed(pending):
+                result = results[pending[future]] = future.result()
+                if progress is not None:
+                    progress(result.guess, result)
+    finally:
+        _LENT.clear()
+    return results
 
 
 #: The start whose optimum the search continues down to a lower wind speed: a guess of
