@@ -192,7 +192,14 @@ def test_a_worker_killed_mid_study_and_the_study_completes_with_identical_result
                                                                                   tmp_path):
     from distributed import LocalCluster
 
-    result, _ = small
+    result, out = small
+    # the small study's search points kept, its warm starts solved again: both cases run (one on
+    # each worker) and the first new point kills a busy worker; a third of the whole study's time
+    shutil.copytree(out / "points", tmp_path / "points")
+    for warm in (tmp_path / "points").glob("*/warm-*"):
+        shutil.rmtree(warm)
+    kept = len(list((tmp_path / "points").glob("*/*/w_*/point.json")))
+    assert kept >= 4                                # each case's search at 10 m/s
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=":0") as cluster:
         pids = [w.process.pid for w in cluster.workers.values()]
@@ -200,7 +207,7 @@ def test_a_worker_killed_mid_study_and_the_study_completes_with_identical_result
 
         def kill_after_the_first_saved_point():     # however long the first point takes
             while not finished.is_set():
-                if list((tmp_path / "points").glob("*/*/w_*/point.json")):
+                if len(list((tmp_path / "points").glob("*/*/w_*/point.json"))) > kept:
                     os.kill(pids[0], signal.SIGKILL)
                     killed.append(pids[0])
                     return
