@@ -214,8 +214,18 @@ def _stored_cycles(store_root: Path, curve: PowerCurve):
 
 @slow
 def test_two_workers_give_the_same_curve_as_one_after_an_interruption(study, tmp_path):
-    # the study's curve: one worker, interrupted after two points and resumed
-    curve = sweep(CONFIG, SPEEDS, store=tmp_path / "points", workers=2)
+    # the study's curve: one worker, interrupted after two points and resumed; two workers from
+    # its search's points (the same cold starts), their two passes and consistency at once
+    import shutil
+
+    shutil.copytree(study["out"] / "points", tmp_path / "points")
+    for warm in (tmp_path / "points").glob("*/warm-*"):
+        shutil.rmtree(warm)
+    assert len(list((tmp_path / "points").glob("*/search-*/w_*/point.json"))) == 2
+    steps = []
+    curve = sweep(CONFIG, SPEEDS, store=tmp_path / "points", workers=2, progress=steps.append)
+    assert {s.resumed for s in steps if s.phase == "search"} == {True}
+    assert not any(s.resumed for s in steps if s.phase == "continuation")
     first = study["result"].power_curve
     assert [(p.status, p.power) for p in curve.points] == [(p.status, p.power) for p in first.points]
 
