@@ -266,3 +266,25 @@ def test_the_table_figures_and_report_of_each_kind_of_study(text, tmp_path, monk
         assert list(table["span_factor"]) == [1.0, 0.8, 1.25]
     html = (tmp_path / "study.html").read_text()
     assert all(c.name in html for c in spec.cases)
+
+
+def test_the_gap_studies_vary_what_they_say_and_their_fitted_case_is_the_variant_preset():
+    # examples/study-wind.toml and study-tether.toml (issue 21): each case differs from ap2 in
+    # its one varied field only, and the 43.9 m case is the ap2-pc2017-fig8 preset's system
+    from awesopt.config import to_dict, value_at
+
+    base = {k: v for k, v in to_dict(load_preset("ap2")).items() if isinstance(v, dict)}
+    for name, fields in (("study-wind", {"site.reference_height", "site.roughness_length",
+                                          "site.wind_profile"}),
+                         ("study-tether", {"tether.drag_coefficient"})):
+        study = study_module.load(ROOT / "examples" / f"{name}.toml")
+        assert set(study.fields) == fields and study.wind_speeds is not None
+        for case in study.cases:
+            system = to_dict(case.configuration)
+            changed = {f"{section}.{k}" for section in base for k in base[section]
+                       if system[section][k] != base[section][k]}
+            assert changed == set(case.values), case.name
+    wind = study_module.load(ROOT / "examples" / "study-wind.toml")
+    fitted = [c for c in wind.cases if c.values == {"site.reference_height": 43.9}]
+    assert fitted[0].configuration.system == load_preset("ap2-pc2017-fig8").system
+    assert value_at(load_preset("ap2"), "site.reference_height") == 10.0
