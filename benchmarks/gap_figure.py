@@ -22,11 +22,20 @@ BELOW_RATED = (2.5, 9.0)
 
 
 def cases(folders) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Each case's verified curve, by its folder name (cases/<name>/power_curve.csv)."""
+    """Each case's verified curve (cases/<NN-key>/power_curve.csv), as ``study/case name``: the
+    name from row NN of the study's study.csv where it is written, else the folder's key."""
     found = {}
     for folder in folders:
+        table = Path(folder) / "study.csv"
+        names = []
+        if table.exists():
+            with table.open(newline="") as f:
+                names = [row["case"] for row in csv.DictReader(f)]
         for path in sorted(Path(folder).glob("cases/*/power_curve.csv")):
-            found[f"{Path(folder).name}/{path.parent.name}"] = read_power_curve(path)
+            key = path.parent.name
+            index = int(key.split("-", 1)[0])
+            name = names[index] if index < len(names) else key
+            found[f"{Path(folder).name}/{name}"] = read_power_curve(path)
     return found
 
 
@@ -59,22 +68,27 @@ def main():
         mean, largest, signed = against_fig8(cw, cp, fig_w, fig_p, 3.0, 9.0)
         whole, worst, _ = against_fig8(cw, cp, fig_w, fig_p, 3.0, 20.0)
         print(f"{name:48s} {mean:9.0f} {largest:8.0f} {signed:+8.0f} {whole:9.0f} {worst:8.0f}")
-    fig = Figure(figsize=(7.5, 4.6))
-    ax = fig.subplots()
-    ax.plot(fig_w, fig_p / 1e3, "--", color="0.3", lw=2, label="PC2017 Fig. 8 (digitized)")
-    ax.plot(w, p / 1e3, "-", color="k", label="ap2 (eq. 1, h_ref 10 m), solved")
-    ax.plot(w / fit.scale, p / 1e3, "-", color="tab:blue", alpha=0.6,
-            label=f"ap2 on Fig. 8's axis: P(k w), k = {fit.scale:.3f}")
-    markers = iter("osD^v<>")
-    for name, (cw, cp) in solved.items():
-        if name.endswith("00-base"):
-            continue
-        ax.plot(cw, cp / 1e3, next(markers, "o"), ms=5, mfc="none", label=name.split("/", 1)[1])
-    ax.set_xlabel("wind speed at the reference height (10 m) [m/s]")
-    ax.set_ylabel("average electrical power [kW]")
-    ax.set_xlim(0, 25)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower right")
+    folders = [Path(f).name for f in args.study] or [""]
+    fig = Figure(figsize=(7.5, 3.6 * len(folders)))
+    axes = np.atleast_1d(fig.subplots(len(folders), 1))
+    for ax, folder in zip(axes, folders):
+        ax.plot(fig_w, fig_p / 1e3, "--", color="0.3", lw=2, label="PC2017 Fig. 8 (digitized)")
+        ax.plot(w, p / 1e3, "-", color="k", label="ap2 (eq. 1, wind measured at 10 m), solved")
+        ax.plot(w / fit.scale, p / 1e3, "-", color="tab:blue", alpha=0.5, lw=3,
+                label=f"ap2 on Fig. 8's axis: P(k w), k = {fit.scale:.3f}")
+        markers = iter("osD^v<>")
+        for name, (cw, cp) in solved.items():
+            study, case = name.split("/", 1)
+            if study != folder or case in ("base", "00-base"):
+                continue
+            ax.plot(cw, cp / 1e3, "-" + next(markers, "o"), ms=5, mfc="none", lw=0.8,
+                    label=f"{case} (solved)")
+        ax.set_title(folder or "ap2")
+        ax.set_xlabel("wind speed at the reference height (10 m) [m/s]")
+        ax.set_ylabel("average electrical power [kW]")
+        ax.set_xlim(0, 25)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     fig.savefig(args.out, dpi=110)
     print(f"wrote {args.out}")
