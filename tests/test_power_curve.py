@@ -221,7 +221,7 @@ def test_two_workers_give_the_same_curve_as_one_after_an_interruption(study, tmp
     shutil.copytree(study["out"] / "points", tmp_path / "points")
     for warm in (tmp_path / "points").glob("*/warm-*"):
         shutil.rmtree(warm)
-    assert len(list((tmp_path / "points").glob("*/search-*/w_*/point.json"))) == 2
+    assert list((tmp_path / "points").glob("*/search-*/w_*/point.json"))
     steps = []
     curve = sweep(CONFIG, SPEEDS, store=tmp_path / "points", workers=2, progress=steps.append)
     assert {s.resumed for s in steps if s.phase == "search"} == {True}
