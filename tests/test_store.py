@@ -250,4 +250,4 @@ def test_a_sweep_stopped_by_ctrl_c_and_term_at_random_moments_resumes_to_the_sam
     for s in stops:
         assert s["status"] == 128 + getattr(signal, f"SIG{s['signal']}"), s
         assert s["last_line"] == bench.INTERRUPTED and not s["traceback"], s
-        assert s["seconds"] < 3.0, s    # measured: 0.01 s in a build, 0.4 to 0.5 s in a solve
+        assert s["seconds"] < 3.0, s    # measured: 0.01 to 0.12 s in a build, 0.38 to 0.54 s in a solve

@@ -73,9 +73,13 @@ class QuasiSteadyCycle:
 
 def cycle_power(reel_out: Phase, reel_in: Phase) -> float:
     """The average electrical power of two phases over the same stroke [W] (module notes)."""
-    out, back = reel_out.reel_speed, -reel_in.reel_speed
-    return ((reel_out.power_electrical / out + reel_in.power_electrical / back)
-            / (1.0 / out + 1.0 / back))
+    return _stroke_average(reel_out.power_electrical, reel_out.reel_speed,
+                           reel_in.power_electrical, -reel_in.reel_speed)
+
+
+def _stroke_average(power_out, speed_out, power_in, speed_in):
+    """P = (P_out / v_out + P_in / |v_in|) / (1 / v_out + 1 / |v_in|), of floats or arrays."""
+    return (power_out / speed_out + power_in / speed_in) / (1.0 / speed_out + 1.0 / speed_in)
 
 
 def _phases(system: System, wind: float, x) -> tuple[Phase, Phase]:
@@ -110,15 +114,26 @@ def _phase_margins(env, tension, airspeed, lift_to_drag, wind_speed, elevation) 
             _closure(airspeed, lift_to_drag, wind_speed, elevation)]
 
 
-def _margins(system: System, wind: float, x) -> np.ndarray:
-    """Each bound's margin, relative to the bound (>= 0 when it holds): the altitude's, and each
-    phase's (:func:`_phase_margins`)."""
+def _evaluate(system: System, wind: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cycle's power [W] and each bound's margin, relative to the bound (>= 0 when it
+    holds: the altitude's, and each phase's, :func:`_phase_margins`), at each column of ``x``
+    (the six variables by rows), in one vectorised evaluation of both phases."""
     env = system.envelope
-    altitude = x[3] * math.sin(x[2])
+    alpha_out, alpha_in, elevation, length, v_out, v_in = x
+    out = steady_flight(system, wind, alpha_out, elevation, length, v_out)
+    back = steady_flight(system, wind, alpha_in, elevation, length, -v_in)
+    power = _stroke_average(out["power_electrical"], v_out, back["power_electrical"], v_in)
+    altitude = length * np.sin(elevation)
     margins = [altitude / env.altitude_min - 1.0, 1.0 - altitude / env.altitude_max]
-    for p in _phases(system, wind, x):
-        margins += _phase_margins(env, p.tension, p.airspeed, p.lift_to_drag, p.wind_speed, x[2])
-    return np.array(margins, dtype=float)
+    for f in (out, back):
+        margins += _phase_margins(env, f["tension"], f["airspeed"], f["lift_to_drag"],
+                                  f["wind_speed"], elevation)
+    return power, np.array(margins)
+
+
+def _margins(system: System, wind: float, x) -> np.ndarray:
+    """Each bound's margin at one point ``x`` of the six variables (:func:`_evaluate`)."""
+    return _evaluate(system, wind, np.asarray(x, dtype=float)[:, None])[1][:, 0]
 
 
 def optimal_cycle(system: System, wind_speed_reference: float,
@@ -167,23 +182,6 @@ def _variables(cycle: QuasiSteadyCycle) -> np.ndarray:
                      cycle.tether_length, cycle.reel_out.reel_speed, -cycle.reel_in.reel_speed])
 
 
-def _evaluate(system: System, wind: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The cycle's power [W] and its bounds' margins (as :func:`_margins`) at each column of
-    ``x`` (the six variables by rows), in one vectorised evaluation of both phases."""
-    env = system.envelope
-    alpha_out, alpha_in, elevation, length, v_out, v_in = x
-    out = steady_flight(system, wind, alpha_out, elevation, length, v_out)
-    back = steady_flight(system, wind, alpha_in, elevation, length, -v_in)
-    power = ((out["power_electrical"] / v_out + back["power_electrical"] / v_in)
-             / (1.0 / v_out + 1.0 / v_in))
-    altitude = length * np.sin(elevation)
-    margins = [altitude / env.altitude_min - 1.0, 1.0 - altitude / env.altitude_max]
-    for f in (out, back):
-        margins += _phase_margins(env, f["tension"], f["airspeed"], f["lift_to_drag"],
-                                  f["wind_speed"], elevation)
-    return power, np.array(margins)
-
-
 #: Forward-difference step of the polish's derivatives, in its variables scaled to [0, 1].
 DIFFERENCE_STEP = 1.5e-8
 
@@ -199,38 +197,35 @@ class _Scaled:
         self.system, self.wind, self.lower, self.scale = system, wind, lower, upper - lower
         self.norm = system.envelope.tension_max * float(atmosphere.wind_speed(
             system.site, system.envelope.altitude_min, wind))
-        self._at = None
+        self._at, self._values = None, None
 
     def unscaled(self, y):
         return self.lower + self.scale * np.clip(y, 0.0, 1.0)
 
-    def _update(self, y):
-        if self._at is not None and np.array_equal(y, self._at):
-            return
-        # a step away from the bound that y is at (its neighbour stays within [0, 1])
-        step = np.where(y + DIFFERENCE_STEP <= 1.0, DIFFERENCE_STEP, -DIFFERENCE_STEP)
-        points = y[:, None] + np.hstack([np.zeros((len(y), 1)), np.diag(step)])
-        power, margins = _evaluate(self.system, self.wind, self.unscaled(points.T).T)
-        objective = -power / self.norm
-        self._at = np.array(y, copy=True)
-        self.f, self.df = objective[0], (objective[1:] - objective[0]) / step
-        self.c, self.dc = margins[:, 0], (margins[:, 1:] - margins[:, :1]) / step
+    def _evaluated(self, y):
+        """(objective, gradient, constraints, their Jacobian) at ``y``, computed once."""
+        if self._at is None or not np.array_equal(y, self._at):
+            # a step away from the bound that y is at (its neighbour stays within [0, 1])
+            step = np.where(y + DIFFERENCE_STEP <= 1.0, DIFFERENCE_STEP, -DIFFERENCE_STEP)
+            points = y[:, None] + np.hstack([np.zeros((len(y), 1)), np.diag(step)])
+            power, margins = _evaluate(self.system, self.wind, self.unscaled(points.T).T)
+            f = -power / self.norm
+            self._at = np.array(y, copy=True)
+            self._values = (f[0], (f[1:] - f[0]) / step, margins[:, 0],
+                            (margins[:, 1:] - margins[:, :1]) / step)
+        return self._values
 
     def objective(self, y):
-        self._update(y)
-        return self.f
+        return self._evaluated(y)[0]
 
     def gradient(self, y):
-        self._update(y)
-        return self.df
+        return self._evaluated(y)[1]
 
     def constraints(self, y):
-        self._update(y)
-        return self.c
+        return self._evaluated(y)[2]
 
     def jacobian(self, y):
-        self._update(y)
-        return self.dc
+        return self._evaluated(y)[3]
 
 
 def _polish(system: System, wind: float, start, lower, upper) -> np.ndarray | None:
