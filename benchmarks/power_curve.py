@@ -1,11 +1,15 @@
-"""Benchmark of the default AP2 power curve (49 wind speeds, 1 to 25 m/s) from an empty store:
-seconds per phase, the curve's figures and AEP, and (with --runs 2) a second run from another
-empty store to show that the curve is the same.
+"""Benchmark of the AP2 power curve as ``awesopt assess`` makes it by default (the adaptive grid:
+1 to 25 m/s by 1 and the infill's midpoints for IEC classes I and II) from an empty store:
+seconds per phase, the curve's figures and AEP, the largest difference from the reference curve
+at the speeds both have, and (with --runs 2) a second run from another empty store to show that
+the curve is the same.
 
 Run: python benchmarks/power_curve.py [--workers 2] [--runs 2] [--intervals 40] [--out DIR]
-                                    [--record] [--csv FILE]
-Goal (issue: a power curve in under 3 minutes): <= 180 s on the 2-core machines. Baseline: the
-v0.2.0 sweep, 1181 s on this machine (README), 66.07 MWh in IEC class 1A.
+                                    [--exact-grid] [--record] [--csv FILE]
+--exact-grid solves the 0.5 m/s grid (49 speeds), the default before 0.5.0.
+Goal (issue 22): <= 300 s on the 2-core machines, AEP class I within 0.3 % of 66.25 MWh, every
+verified point within 0.5 % of the reference curve. Baseline: the last record before the
+adaptive grid, 1819.8 s (0.3.0, 0.5 m/s grid, 2 workers, 2026-12-16).
 
 With --record, the last run is kept in benchmarks/records/: power_curve.json (its time, phases,
 machine, versions and AEP; the README's run time is checked against it by tests/test_readme.py)
@@ -13,6 +17,7 @@ and power_curve_<preset>.csv (the curve itself, a reference for later changes).
 """
 
 import argparse
+import csv
 import json
 import os
 import sys
@@ -24,7 +29,7 @@ from awesopt import load_preset
 from awesopt.config import replace
 from awesopt.curve.sweep import sweep
 from awesopt.energy import wind_resource
-from awesopt.energy.aep import energy_yield
+from awesopt.energy.aep import energy_yield, relative_interval_errors
 from awesopt.model.units import MWH
 from awesopt.outputs.progress import TextProgress
 from awesopt.outputs.write import manifest
@@ -32,19 +37,35 @@ from awesopt.runtime import limit_blas_threads
 
 RECORDS = Path(__file__).parent / "records"
 
-#: The v0.2.0 sweep on this machine (README): seconds and AEP in class 1A [MWh].
-BASELINE_S = 1181.0
-BASELINE_AEP_1A = 66.07
+#: The record before the adaptive grid (0.3.0, 0.5 m/s grid, 2 workers): seconds, and its AEP
+#: in class I as 0.5.0 reads it (the shape-preserving cubic) [MWh].
+BASELINE_S = 1819.8
+BASELINE_AEP_1A = 66.28
+#: The reference curve for the point-by-point comparison (tests/data/README.md).
+REFERENCE = Path(__file__).parents[1] / "tests" / "data" / "ap2_power_curve_half_m_s.csv"
 
 
-def one_run(config, out, workers, quiet):
+def one_run(config, out, workers, quiet, exact):
+    classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
     t = time.perf_counter()
     curve = sweep(config, store=out, workers=workers,
-                  progress=None if quiet else TextProgress(sys.stdout))
+                  progress=None if quiet else TextProgress(sys.stdout),
+                  interval_errors=None if exact else relative_interval_errors(classes))
     total = time.perf_counter() - t
     w, p = curve.verified_curve()
-    aep = energy_yield(w, p, wind_resource.iec_class("I")).annual_energy / MWH
+    aep = energy_yield(w, p, classes[0]).annual_energy / MWH
     return curve, total, aep
+
+
+def largest_difference(curve) -> tuple[float, float]:
+    """The largest relative difference of a verified point from the reference curve at the
+    speeds both verified [-], and its wind speed [m/s]."""
+    with REFERENCE.open(newline="") as fh:
+        reference = {float(r["wind_speed_reference_m_s"]): float(r["average_power_electrical_W"])
+                     for r in csv.DictReader(fh) if r["status"] == "verified"}
+    shared = [(abs(p.power / reference[p.wind_speed_reference] - 1), p.wind_speed_reference)
+              for p in curve.points if p.verified and p.wind_speed_reference in reference]
+    return max(shared)
 
 
 def main():
@@ -55,6 +76,7 @@ def main():
     parser.add_argument("--runs", type=int, default=2)
     parser.add_argument("--intervals", type=int, default=None)
     parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--exact-grid", action="store_true", help="the 0.5 m/s grid, no infill")
     parser.add_argument("--record", action="store_true", help="keep the last run in "
                         "benchmarks/records/")
     parser.add_argument("--csv", default=None, help="write the last run's curve to this CSV "
@@ -66,13 +88,18 @@ def main():
     root = Path(args.out or tempfile.mkdtemp(prefix="awesopt-bench-"))
     curves = []
     for run in range(args.runs):
-        curve, total, aep = one_run(config, root / f"run{run + 1}", args.workers, args.quiet)
+        curve, total, aep = one_run(config, root / f"run{run + 1}", args.workers, args.quiet,
+                                    args.exact_grid)
         curves.append(curve)
         phases = ", ".join(f"{k} {v:.0f} s" for k, v in curve.meta.phases_s.items())
         print(f"run {run + 1}: {total:.0f} s with {args.workers} worker(s) ({phases}); "
-              f"ratio to the v0.2.0 sweep's {BASELINE_S:.0f} s: {BASELINE_S / total:.2f}x; "
-              f"{curve.status_counts}; consistency rounds {curve.meta.consistency_rounds}")
-        print(f"  AEP class 1A {aep:.2f} MWh (v0.2.0: {BASELINE_AEP_1A}); cut-in "
+              f"ratio to the baseline's {BASELINE_S:.0f} s: {BASELINE_S / total:.2f}x; "
+              f"{len(curve.points)} speeds {curve.status_counts}; consistency rounds "
+              f"{curve.meta.consistency_rounds}")
+        difference, where = largest_difference(curve)
+        print(f"  largest difference from the reference curve: {100 * difference:.2f} % at "
+              f"{where:g} m/s")
+        print(f"  AEP class 1A {aep:.2f} MWh (baseline: {BASELINE_AEP_1A}); cut-in "
               f"{curve.cut_in:.2f} m/s, maximum {curve.rated_power / 1e3:.2f} kW at "
               f"{curve.peak_wind_speed:.1f} m/s (99 % from {curve.rated_wind_speed:.1f} m/s), "
               f"cut-out {curve.cut_out:.1f} m/s", flush=True)
@@ -99,6 +126,7 @@ def record(config, args, curve, total, aep) -> None:
     (RECORDS / "power_curve.json").write_text(json.dumps({
         "benchmark": "benchmarks/power_curve.py", "preset": args.preset,
         "intervals": numerics.intervals, "degree": numerics.degree, "workers": args.workers,
+        "grid": "0.5 m/s" if args.exact_grid else "adaptive", "speeds": len(curve.points),
         "cores": os.cpu_count(), "seconds": round(total, 1),
         "phases_s": {k: round(v, 1) for k, v in curve.meta.phases_s.items()},
         "points": curve.status_counts, "aep_class_I_MWh": round(aep, 3),

@@ -1,16 +1,26 @@
 """AEP, capacity factor and households: closed forms and the paper's Table I (Fig. 8 curve)."""
 
+import csv
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import integrate
+from scipy.interpolate import PchipInterpolator
 
 from awesopt.energy import aep
 from awesopt.energy import wind_resource as wr
 from awesopt.model.units import KWH, MWH
 
 DATA = Path(__file__).parent / "data" / "fig8_power_curve_digitized.csv"
+HALF = Path(__file__).parent / "data" / "ap2_power_curve_half_m_s.csv"
+
+
+def recorded_curve():
+    """The verified points of the ap2 curve on the 0.5 m/s grid (tests/data/README.md) [m/s], [W]."""
+    rows = [r for r in csv.DictReader(HALF.open()) if r["status"] == "verified"]
+    return (np.array([float(r["wind_speed_reference_m_s"]) for r in rows]),
+            np.array([float(r["average_power_electrical_W"]) for r in rows]))
 
 
 def fig8():
@@ -44,12 +54,46 @@ def test_constant_power_gives_8760_hours_times_power_over_the_curve_range():
     assert aep.annual_energy(w, p, wr.rayleigh(8.0)) == pytest.approx(8760 * 3600 * 5e3, rel=1e-9)
 
 
-def test_exact_integral_matches_quadrature_of_the_interpolated_curve():
+@pytest.mark.parametrize("resource", [wr.weibull(2.2, 9.5),
+                                      wr.histogram_of(np.linspace(0.3, 23.0, 400) ** 1.1 % 24, "h")])
+def test_exact_integral_matches_quadrature_of_the_interpolated_curve(resource):
     w, p = fig8()
-    r = wr.weibull(2.2, 9.5)
-    f = lambda x: np.interp(x, w, p) * r.pdf(x)
-    expected = sum(integrate.quad(f, a, b)[0] for a, b in zip(w[:-1], w[1:]))
-    assert aep.mean_power(w, p, r) == pytest.approx(expected, rel=1e-9)
+    cubic = PchipInterpolator(w, p)
+    readings = {"pchip": cubic, "linear": lambda x: np.interp(x, w, p)}
+    for kind, curve in readings.items():
+        f = lambda x: curve(x) * resource.pdf(x)
+        expected = sum(integrate.quad(f, a, b, limit=200)[0] for a, b in zip(w[:-1], w[1:]))
+        assert aep.mean_power(w, p, resource, kind) == pytest.approx(expected, rel=1e-7), kind
+
+
+def test_a_straight_curve_reads_the_same_both_ways_and_has_no_interpolation_error():
+    w = np.array([3.0, 5.0, 9.0, 14.0])
+    p = 400.0 * w - 900.0
+    r = wr.rayleigh(8.0)
+    assert aep.mean_power(w, p, r) == pytest.approx(aep.mean_power(w, p, r, "linear"), rel=1e-12)
+    assert np.max(aep.interpolation_errors(w, p, r)) < 1e-9 * aep.annual_energy(w, p, r)
+
+
+def test_the_interpolation_error_is_the_gap_between_the_two_readings_segment_by_segment():
+    w, p = fig8()
+    r = wr.rayleigh(10.0)
+    errors = aep.interpolation_errors(w, p, r)
+    assert errors.shape == (w.size - 1,) and np.all(errors >= 0)
+    gap = abs(aep.annual_energy(w, p, r) - aep.annual_energy(w, p, r, "linear"))
+    assert gap <= errors.sum() + 1.0
+    assert aep.energy_yield(w, p, r).interpolation_error == pytest.approx(errors.sum())
+
+
+def test_a_1_m_s_grid_read_by_the_cubic_keeps_the_recorded_curves_aep():
+    # the recorded ap2 curve (0.5 m/s): its 1 m/s points read by the shape-preserving cubic give
+    # the AEP within 0.03 %; read linearly, 0.14 % low (issue 22's measurement)
+    w, p = recorded_curve()
+    coarse = np.isclose(w % 1.0, 0.0)
+    r = wr.iec_class("I")
+    full = aep.annual_energy(w, p, r)
+    assert aep.annual_energy(w[coarse], p[coarse], r) == pytest.approx(full, rel=3e-4)
+    assert aep.annual_energy(w[coarse], p[coarse], r, "linear") / full - 1 == pytest.approx(
+        -0.0016, abs=0.0004)
 
 
 def test_nothing_counts_beyond_cut_out_and_negative_power_counts():
@@ -72,14 +116,15 @@ def test_bin_method_agrees_within_the_bin_error():
     assert bins == pytest.approx(exact, rel=0.005)
     # and the bin method converges to the exact value when the same curve is sampled finer
     fine = np.linspace(w[0], w[-1], 2000)
-    assert aep.annual_energy_bins(fine, np.interp(fine, w, p), r) == pytest.approx(exact, rel=1e-5)
+    assert aep.annual_energy_bins(fine, PchipInterpolator(w, p)(fine), r) == pytest.approx(exact, rel=1e-5)
 
 
 def test_energy_per_bin_matches_a_quadrature_of_each_bin():
     w, p = fig8()
     r = wr.rayleigh(10.0)
     bins = aep.energy_per_bin(w, p, r)
-    expected = [8760 * 3600 * integrate.quad(lambda x: np.interp(x, w, p) * r.pdf(x), a, b)[0]
+    cubic = PchipInterpolator(w, p)
+    expected = [8760 * 3600 * integrate.quad(lambda x: cubic(x) * r.pdf(x), a, b)[0]
                 for a, b in zip(w[:-1], w[1:])]
     np.testing.assert_allclose(bins, expected, rtol=1e-7, atol=1e3)
 

@@ -234,3 +234,70 @@ def test_speeds_above_the_envelope_are_classified_without_a_solve():
     assert {w for w, _ in stub.calls} <= {20, 21}
     assert math.isnan(by_speed(curve)[23].power)
     assert np.isfinite(by_speed(curve)[21].power)
+
+
+# ---- the infill (an adaptive grid) -------------------------------------------------------------
+
+def knee(f, w):
+    """A curve 1000 w [W] up to 11 m/s, flat at 11 kW above: a knee at 11 m/s."""
+    return min(1.0, 11.0 / w)
+
+
+def test_the_infill_solves_midpoints_where_the_curve_bends_from_both_neighbours(tmp_path):
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import annual_energy, relative_interval_errors
+
+    errors = relative_interval_errors([wr.rayleigh(8.0)])
+    stub = FamilySolver(factor=knee, log=tmp_path / "calls.txt")
+    coarse = [4, 6, 8, 10, 12, 14, 16, 18]
+    curve = sweep(CONFIG, coarse, policy=SweepPolicy(anchors=(10,)), solver=stub,
+                  interval_errors=errors, store=tmp_path / "points")
+    points = by_speed(curve)
+    added = sorted(set(points) - set(coarse))
+    # the straight parts need nothing; the knee's intervals are halved down to 0.5 m/s
+    assert added == [9.0, 10.5, 11.0]
+    assert all(type(w) is float for w in points)
+    for w in added:
+        assert points[w].provenance.phase == "infill" and points[w].verified
+        assert points[w].power == pytest.approx(1000 * w * knee("A", w))
+    # each midpoint is warm-started from both its neighbours
+    warm = [w for w, tag in stub.calls if not tag.startswith("cold")]
+    assert warm.count(11.0) == 2 and warm.count(10.5) == 2 and warm.count(9.0) == 2
+    assert curve.meta.adaptive and curve.meta.asked == tuple(float(w) for w in coarse)
+    assert "infill" in curve.meta.phases_s
+    # what is left is within the tolerance: the estimates of the intervals longer than the
+    # finest step sum to less than it, and the AEP is that of the fine grid to 0.05 %
+    w, p = curve.verified_curve()
+    long = np.diff(w) > 0.5 + 1e-9
+    assert np.sum(errors(w, p)[long]) < SweepPolicy().grid_tolerance
+    fine = np.arange(4.0, 18.0 + 1e-9, 0.25)
+    r = wr.rayleigh(8.0)
+    assert annual_energy(w, p, r) == pytest.approx(
+        annual_energy(fine, [1000 * v * knee("A", v) for v in fine], r), rel=5e-4)
+    # a rerun with the store makes the same decisions and solves nothing
+    (tmp_path / "calls.txt").write_text("")
+    again = sweep(CONFIG, coarse, policy=SweepPolicy(anchors=(10,)), solver=stub,
+                  interval_errors=errors, store=tmp_path / "points")
+    assert (tmp_path / "calls.txt").read_text() == ""
+    assert [(p.wind_speed_reference, p.power) for p in again.points] == \
+        [(p.wind_speed_reference, p.power) for p in curve.points]
+
+
+def test_without_an_error_estimate_the_grid_is_solved_exactly():
+    stub = FamilySolver(factor=knee)
+    curve = sweep(CONFIG, [8, 10, 12, 14], policy=SweepPolicy(anchors=(10,)), solver=stub)
+    assert [p.wind_speed_reference for p in curve.points] == [8, 10, 12, 14]
+    assert not curve.meta.adaptive and "infill" not in curve.meta.phases_s
+
+
+def test_an_infill_midpoint_that_fails_stays_a_failed_point_and_the_aep_reads_across_it():
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import relative_interval_errors
+
+    stub = FamilySolver(factor=knee, fails=lambda w: w == 11.0)
+    curve = sweep(CONFIG, [8, 10, 12, 14], policy=SweepPolicy(anchors=(10,)), solver=stub,
+                  interval_errors=relative_interval_errors([wr.rayleigh(8.0)]))
+    points = by_speed(curve)
+    assert points[11.0].status == "failed" and points[11.0].provenance.phase == "infill"
+    assert 11.0 in curve.gaps
+    assert 11.0 not in curve.verified_curve()[0]

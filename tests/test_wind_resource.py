@@ -27,6 +27,11 @@ def test_density_integrates_to_one_and_partial_mean_is_exact():
     assert integrate.quad(r.pdf, 0, np.inf)[0] == pytest.approx(1.0, abs=1e-9)
     assert r.partial_mean(3.0, 12.0) == pytest.approx(integrate.quad(lambda w: w * r.pdf(w), 3, 12)[0], rel=1e-9)
     assert r.partial_mean(0.0, np.inf) == pytest.approx(r.mean)
+    # E[w^2] = A^2 Gamma(1 + 2/k); and each moment on an interval by quadrature
+    assert r.partial_moment(0.0, np.inf, 2) == pytest.approx(81.0 * math.gamma(1 + 2 / 1.8))
+    for n in range(4):
+        expected = integrate.quad(lambda w: w ** n * r.pdf(w), 3, 12)[0]
+        assert r.partial_moment(3.0, 12.0, n) == pytest.approx(expected, rel=1e-9)
 
 
 @pytest.mark.parametrize("name, mean", [("I", 10.0), ("II", 8.5), ("III", 7.5), ("1A", 10.0),
@@ -106,6 +111,9 @@ def test_a_histogram_resource_integrates_in_closed_form():
     assert h.cdf([0.0, 1.0, 2.0, 6.0, 7.0]) == pytest.approx([0, 1 / 6, 1 / 3, 1, 1])
     by_quadrature = integrate.quad(lambda w: w * h.pdf(w), 0.5, 4.0, points=[1.0, 3.0])[0]
     assert h.partial_mean(0.5, 4.0) == pytest.approx(by_quadrature, rel=1e-10)
+    # third moment by hand: bins' densities 1/6, 1/6, 1/6 on [0.5, 1], [1, 3], [3, 4]
+    by_hand = (1 / 6) * ((1 - 0.5 ** 4) + (81 - 1) + (256 - 81)) / 4
+    assert h.partial_moment(0.5, 4.0, 3) == pytest.approx(by_hand, rel=1e-12)
     assert h.mean == pytest.approx((0.5 * 1 + 2.0 * 2 + 4.5 * 3) / 6)
 
 
@@ -120,12 +128,16 @@ def test_a_fine_histogram_of_a_weibull_gives_the_weibulls_aep():
 
 
 def test_a_time_series_used_as_measured_gives_the_mean_of_its_powers():
+    from scipy.interpolate import PchipInterpolator
+
     from awesopt.energy.aep import HOURS_PER_YEAR, annual_energy
 
     samples = np.random.default_rng(7).weibull(2.0, 20000) * 9.0
     measured = wr.histogram_of(samples, "series")
     w, p = np.array([3.0, 10.0, 20.0]), np.array([0.0, 10e3, 10e3])
-    direct = HOURS_PER_YEAR * 3600.0 * np.mean(np.interp(samples, w, p, left=0.0, right=0.0))
+    inside = (samples >= w[0]) & (samples <= w[-1])
+    powers = np.where(inside, PchipInterpolator(w, p)(np.clip(samples, w[0], w[-1])), 0.0)
+    direct = HOURS_PER_YEAR * 3600.0 * np.mean(powers)
     assert annual_energy(w, p, measured) == pytest.approx(direct, rel=2e-3)
 
 

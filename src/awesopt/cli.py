@@ -23,6 +23,9 @@ from awesopt.runtime import Interrupted, abandoned, interrupts_raise, limit_blas
 
 #: Processes of a sweep: its two passes at once where there are two cores.
 DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
+#: The wind classes an assessment uses by default, and an adaptive power curve refines for
+#: (the reference paper's Table I: IEC classes I and II).
+DEFAULT_CLASSES = ("I", "II")
 
 
 class UsageError(Exception):
@@ -239,7 +242,9 @@ def _wind_speeds(args):
 
 def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
     parser.add_argument("--wind-speeds", nargs=3, type=float, metavar=("START", "STOP", "STEP"),
-                        help="reference wind speeds of the power curve [m/s] (default 1 25 0.5)")
+                        help="reference wind speeds of the power curve [m/s], solved exactly "
+                             "(default: adaptive, 1 to 25 by 1 and the midpoints, down to 0.5 "
+                             "m/s apart, where the AEP's interpolation needs them)")
     parser.add_argument("--out", default=out_default, required=out_default is None, metavar="DIR",
                         help="output folder" + (f" (default {out_default})" if out_default else ""))
     parser.add_argument("--workers", type=_at_least_one, default=DEFAULT_WORKERS,
@@ -270,10 +275,11 @@ def _print_sweep(curve) -> None:
 
 
 def _print_yields(yields) -> None:
-    print(f"{'wind resource':<52} {'AEP [MWh]':>10} {'bins [MWh]':>10} {'c_f [%]':>8} "
-          f"{'P_max [kW]':>10} {'households':>10}")
+    print(f"{'wind resource':<52} {'AEP [MWh]':>10} {'+-interp.':>9} {'bins [MWh]':>10} "
+          f"{'c_f [%]':>8} {'P_max [kW]':>10} {'households':>10}")
     for y in yields:
-        print(f"{y.resource.name:<52} {y.annual_energy / MWH:10.2f} {y.annual_energy_bins / MWH:10.2f} "
+        print(f"{y.resource.name:<52} {y.annual_energy / MWH:10.2f} "
+              f"{y.interpolation_error / MWH:9.2f} {y.annual_energy_bins / MWH:10.2f} "
               f"{100 * y.capacity_factor:8.1f} {y.rated_power / 1e3:10.2f} {int(y.households):10d}")
 
 
@@ -286,9 +292,16 @@ def _power_curve(args) -> None:
     speeds = _wind_speeds(args)
     out = _output_folder(args.out)
     display = progress_display(sys.stderr)
+    errors = None
+    if speeds is None:                      # adaptive, for the resources assess uses by default
+        from awesopt.energy.aep import relative_interval_errors
+        from awesopt.energy.wind_resource import iec_class
+
+        site = configuration.system.site
+        errors = relative_interval_errors([iec_class(c, site=site) for c in DEFAULT_CLASSES])
     try:
         curve = sweep(configuration, speeds, store=out / "points", progress=display,
-                      workers=args.workers)
+                      workers=args.workers, interval_errors=errors)
     finally:
         display.close()
     written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
@@ -327,7 +340,7 @@ def _assess(args) -> None:
     from awesopt.outputs.write import write_assessment
 
     configuration = _numerics_configuration(args)
-    resources = _resources(args, configuration.system.site, ["I", "II"])
+    resources = _resources(args, configuration.system.site, DEFAULT_CLASSES)
     check_household_energy(args.household_kwh * KWH)
     speeds = _wind_speeds(args)
     out = _output_folder(args.out)

@@ -50,6 +50,16 @@ class SweepPolicy:
         improve nothing measurable.
     refinement : float
         The refinement's grid has this many times the configuration's intervals (rounded up).
+    grid_tolerance : float
+        The infill (with an error estimate, :class:`awesopt.curve.sweep.Sweep`) solves the
+        midpoint of each interval of the curve whose estimated share of the AEP's interpolation
+        error exceeds this fraction of the AEP times the interval's share of the curve's span;
+        so the estimates sum to at most this [-].
+    finest_step : float
+        ... but not of an interval this short or shorter [m/s]: the infill's midpoints lie on
+        the grid of this step from the coarse grid's points.
+    infill_rounds : int
+        At most this many rounds of midpoints.
     """
 
     anchors: tuple[float, ...] = (10.0, 4.0, 16.0, 7.0)
@@ -67,6 +77,9 @@ class SweepPolicy:
     max_rounds: int = 4
     consistency_iterations: int = 150
     refinement: float = 1.5
+    grid_tolerance: float = 1e-3
+    finest_step: float = 0.5
+    infill_rounds: int = 3
 
     def __post_init__(self):
         object.__setattr__(self, "anchors", tuple(float(a) for a in self.anchors))

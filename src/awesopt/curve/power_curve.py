@@ -25,7 +25,7 @@ from awesopt.model.units import column_name
 WIND_SPEED_DECIMALS = 2
 
 #: Phases of a sweep that can produce a point (:class:`Provenance`).
-PHASES = ("search", "continuation", "consistency", "refinement", "envelope", "skipped")
+PHASES = ("search", "continuation", "consistency", "infill", "refinement", "envelope", "skipped")
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,8 @@ class Provenance:
     phase : str
         One of :data:`PHASES`: the family search (a cold start at an anchor), the continuation
         (a warm start from the neighbour of a pass), the consistency pass (a warm start from the
-        neighbour of the finished curve), the refinement (a solve on a finer grid, for a point
+        neighbour of the finished curve), the infill (a midpoint the AEP's interpolation needed,
+        warm-started from both neighbours), the refinement (a solve on a finer grid, for a point
         the default grid could not verify), the envelope bound (infeasible, no solve) or skipped
         (not attempted).
     start : str
@@ -189,6 +190,8 @@ class CurveMeta:
     phases_s: dict[str, float]         #: seconds per phase of the sweep
     consistency_rounds: int            #: rounds the consistency phase ran
     families: list[FamilyRow]          #: the search's optima
+    asked: tuple[float, ...] = ()      #: the grid the sweep was given [m/s]
+    adaptive: bool = False             #: whether the infill added midpoints where needed
 
 
 @dataclass
@@ -479,6 +482,12 @@ def grid_from_range(start: float, stop: float, step: float) -> np.ndarray:
 def default_wind_speeds() -> np.ndarray:
     """1 to 25 m/s in steps of 0.5 m/s (49 speeds)."""
     return wind_speed_grid(np.arange(1.0, 25.0 + 1e-9, 0.5))
+
+
+def coarse_wind_speeds() -> np.ndarray:
+    """1 to 25 m/s in steps of 1 m/s (25 speeds): the grid an adaptive sweep starts from, its
+    infill adding midpoints where the curve bends (:class:`awesopt.curve.sweep.Sweep`)."""
+    return wind_speed_grid(np.arange(1.0, 25.0 + 1e-9, 1.0))
 
 
 def wind_speed_grid(speeds) -> np.ndarray:

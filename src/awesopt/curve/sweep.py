@@ -3,7 +3,7 @@ make the curve a fixed point of warm starts from its neighbours.
 
 The periodic OCP is non-convex: at one wind speed, optima of different stroke, period or pattern
 differ by up to 15 % in power (measured on the AP2), and a chain of warm starts keeps to the
-family it started in. The sweep therefore runs in four named phases (:meth:`Sweep.run`),
+family it started in. The sweep therefore runs in five named phases (:meth:`Sweep.run`),
 whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curve.policy.SweepPolicy`:
 
 1. **search**: cold starts from a few generated guesses at anchor wind speeds (low, middle and
@@ -25,7 +25,13 @@ whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curv
    Rounds repeat until one changes nothing (at most ``max_rounds``): then no neighbour's
    optimum improves any point, the curve is a fixed point. A consistency warm start is not
    subdivided and stops after ``consistency_iterations``.
-4. **refinement**: the feasible points still without a verified cycle are solved again on a
+4. **infill** (an adaptive grid: only with an error estimate, ``interval_errors``): the curve
+   is read between its points by a shape-preserving cubic for the AEP; where that reading could
+   be off by more than ``grid_tolerance`` of the AEP (pro rata of the interval's length), the
+   interval's midpoint is solved, warm-started from both neighbours, in rounds, down to
+   intervals of ``finest_step`` (:meth:`Sweep.infill`). A coarse grid plus the infill keeps the
+   AEP of the fine grid with about two thirds of its points (docs/tuning.md).
+5. **refinement**: the feasible points still without a verified cycle are solved again on a
    grid of ``refinement`` times the intervals, from their own optimum and from the verified
    neighbour below (:meth:`Sweep.refinement`).
 
@@ -51,7 +57,9 @@ import math
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Generator
+from typing import Callable, Generator
+
+import numpy as np
 
 from awesopt.config import Configuration
 from awesopt.curve.candidates import (
@@ -76,6 +84,7 @@ from awesopt.curve.power_curve import (
     Provenance,
     SweepProgress,
     default_wind_speeds,
+    coarse_wind_speeds,
     wind_speed_grid,
 )
 from awesopt.curve.store import PointStore, fingerprint
@@ -86,7 +95,13 @@ from awesopt.model.feasibility import infeasibility
 from awesopt.ocp.guess import GUESSES
 from awesopt.runtime import process_pool
 
-__all__ = ["Sweep", "SweepPolicy", "anchor_speeds", "sweep"]
+__all__ = ["IntervalErrors", "Sweep", "SweepPolicy", "anchor_speeds", "sweep"]
+
+#: An error estimate for the infill: ``errors(w, p)`` of a curve's verified points (wind speeds
+#: [m/s] and powers [W], increasing) -> each interval's estimated interpolation error as a
+#: fraction of the AEP [-] (:func:`awesopt.energy.aep.relative_interval_errors` makes one for
+#: given wind resources).
+IntervalErrors = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 @dataclass
@@ -125,11 +140,18 @@ class Sweep:
         A solver already built for this configuration (reused, and inherited by the workers).
     progress : callable, optional
         ``progress(step)`` after each step (:class:`~awesopt.curve.power_curve.SweepProgress`).
+    interval_errors : callable, optional
+        With it, the infill phase adds midpoints to ``speeds`` where this estimate asks
+        (:data:`IntervalErrors`); without, the sweep solves ``speeds`` exactly.
 
     Attributes
     ----------
+    asked : numpy.ndarray
+        The grid given [m/s] (part of the store key).
+    speeds : numpy.ndarray
+        The curve's speeds [m/s]: the grid given and, after :meth:`run`, the infill's.
     feasible : list of float
-        The speeds of the grid where a cycle may exist [m/s].
+        The speeds of :attr:`speeds` where a cycle may exist [m/s].
     anchors : list of float
         Anchor speeds of the search on the grid [m/s].
     starts : list of (str, float)
@@ -141,11 +163,13 @@ class Sweep:
     def __init__(self, configuration: Configuration, speeds, policy: SweepPolicy = SweepPolicy(),
                  store: str | Path | None = None, executor: futures.Executor | None = None,
                  workers: int = 1, solver: CycleSolver | None = None,
-                 progress: ProgressCallback | None = None):
+                 progress: ProgressCallback | None = None,
+                 interval_errors: IntervalErrors | None = None):
         if not (isinstance(workers, int) and workers >= 1):
             raise ValueError(f"workers = {workers!r}: must be an integer >= 1")
         self.configuration, self.policy = configuration, policy
-        self.speeds = wind_speed_grid(speeds)
+        self.asked = self.speeds = wind_speed_grid(speeds)
+        self.interval_errors = interval_errors
         self.system = configuration.system
         self.feasible = [float(w) for w in self.speeds if infeasibility(self.system, w) is None]
         self.anchors = sorted(anchor_speeds(self.feasible, policy).values())
@@ -166,7 +190,7 @@ class Sweep:
     @property
     def plan(self) -> dict:
         """What, beyond the configuration, decides the curve (part of the store key)."""
-        return {"wind_speeds": self.speeds.tolist(), "starts": [list(s) for s in self.starts],
+        return {"wind_speeds": self.asked.tolist(), "starts": [list(s) for s in self.starts],
                 "guesses": {g: GUESSES[g] for g, _ in self.starts}, "policy": asdict(self.policy)}
 
     # ---- the phases --------------------------------------------------------------------------
@@ -183,7 +207,9 @@ class Sweep:
         return PowerCurve(points, cycles={w: o.cycle for w, o in curve.items()
                                           if o.cycle is not None},
                           meta=CurveMeta(Grid(numerics.intervals, numerics.degree),
-                                         dict(self.timings), rounds, self.families(points)),
+                                         dict(self.timings), rounds, self.families(points),
+                                         tuple(self.asked.tolist()),
+                                         self.interval_errors is not None),
                           fingerprint=key)
 
     def _open(self, stack: contextlib.ExitStack, key: str) -> None:
@@ -210,6 +236,10 @@ class Sweep:
         t = time.perf_counter()
         curve, rounds = self.consistency(curve)
         self.timings["consistency"] = time.perf_counter() - t
+        if self.interval_errors is not None:
+            t = time.perf_counter()
+            curve = self.infill(curve)
+            self.timings["infill"] = time.perf_counter() - t
         t = time.perf_counter()
         curve = self.refinement(curve)
         self.timings["refinement"] = time.perf_counter() - t
@@ -280,12 +310,54 @@ class Sweep:
                 return curve, number
         return curve, self.policy.max_rounds
 
+    def infill(self, curve: dict[float, Outcome]) -> dict[float, Outcome]:
+        """Phase 4: midpoints where reading the curve between its points could cost more than
+        the policy's ``grid_tolerance`` of the AEP, in rounds (at most ``infill_rounds``)
+        until no interval asks for one (:meth:`midpoints`). Each midpoint's candidates are the
+        warm starts from its two neighbours (continuation steps, subdivided where they fail);
+        the better is the point. The midpoints join :attr:`speeds`."""
+        for _ in range(self.policy.infill_rounds):
+            midpoints = self.midpoints(curve)
+            if not midpoints:
+                break
+            self._tally.begin("infill", len(midpoints))
+            passes = self._drive({"infill": self._infill_pass(midpoints, curve)})
+            curve.update(passes["infill"])
+            self.speeds = wind_speed_grid(sorted(curve))
+            self.feasible = sorted(self.feasible + [w for w, _, _ in midpoints])
+        return curve
+
+    def midpoints(self, curve: dict[float, Outcome]) -> list[tuple[float, Outcome, Outcome]]:
+        """The infill's next midpoints (:func:`intervals_to_fill` on the verified points of
+        ``curve``) that are feasible and not solved yet: (midpoint [m/s], the point below, the
+        point above), in increasing wind."""
+        verified = sorted((w, o) for w, o in curve.items() if o.verified)
+        w = np.array([v for v, _ in verified])
+        p = np.array([o.point.power for _, o in verified])
+        chosen = []
+        for i in intervals_to_fill(w, p, self.interval_errors, self.policy):
+            mid = round(float(0.5 * (w[i] + w[i + 1])), 2)
+            if mid not in curve and infeasibility(self.system, mid) is None:
+                chosen.append((mid, verified[i][1], verified[i + 1][1]))
+        return chosen
+
+    def _infill_pass(self, midpoints, curve):
+        """The infill's solves (a generator of requests, see :meth:`_drive`), all at once."""
+        solved = yield from _together([self._warm(o, mid, "infill")
+                                       for mid, below, above in midpoints for o in (below, above)])
+        results = {}
+        for k, (mid, _, _) in enumerate(midpoints):
+            best = results[mid] = self._best(solved[2 * k: 2 * k + 2])
+            self._report(best, best.point.status, all(o.resumed for o in solved[2 * k: 2 * k + 2]))
+        return results
+
     @property
     def refined_intervals(self) -> int:
         """Intervals of the refinement's grid (``refinement`` times the configuration's)."""
         return math.ceil(self.policy.refinement * self.configuration.numerics.intervals)
+
     def refinement(self, curve: dict[float, Outcome]) -> dict[float, Outcome]:
-        """Phase 4: the feasible points the default grid did not verify, solved again on a grid
+        """Phase 5: the feasible points the default grid did not verify, solved again on a grid
         of :attr:`refined_intervals`, in one pass up in wind.
 
         At each such speed the candidates are the point's own optimum (when it converged: its
@@ -382,7 +454,7 @@ class Sweep:
     def _warm(self, start: Outcome, w: float, phase: str, intervals: int = 0):
         """The warm solve at ``w`` from ``start``'s cycle: from the memo when that exact start
         was solved at ``w`` (on the same grid) before, in any phase or run. In the continuation
-        a step stops after ``continuation_iterations`` and a failed one is subdivided
+        and the infill a step stops after ``continuation_iterations`` and a failed one is subdivided
         (:meth:`_step`); in the other phases not, and a consistency warm start stops after
         ``consistency_iterations``. ``intervals``: another grid."""
         digest = cycle_digest(start.cycle)
@@ -393,10 +465,11 @@ class Sweep:
         outcome = self._load(section, w)
         if outcome is None:
             cost = Cost()
-            limit = {"continuation": self.policy.continuation_iterations,
-                     "consistency": self.policy.consistency_iterations}.get(phase)
+            stepping = phase in ("continuation", "infill")     # subdivided where it fails
+            limit = (self.policy.continuation_iterations if stepping else
+                     {"consistency": self.policy.consistency_iterations}.get(phase))
             result, via = yield from self._step(
-                start.cycle, w, cost, depth=0 if phase == "continuation" else self.policy.max_halvings,
+                start.cycle, w, cost, depth=0 if stepping else self.policy.max_halvings,
                 request=Request(w, intervals=intervals, max_iterations=limit))
             outcome = outcome_of(w, result, Provenance(
                 phase, "warm", start.point.wind_speed_reference, digest, via,
@@ -527,6 +600,23 @@ class Sweep:
                                         outcome.point, word, resumed))
 
 
+def intervals_to_fill(wind_speeds, power, interval_errors: IntervalErrors,
+                      policy: SweepPolicy = SweepPolicy()) -> list[int]:
+    """The infill's rule: the indices i of the intervals [w_i, w_i+1] of a curve (verified
+    points, increasing wind [m/s], power [W]) whose estimated error exceeds the policy's
+    ``grid_tolerance`` times their share of the span, and that are longer than its
+    ``finest_step``. Where no interval is chosen, the estimates of the intervals that could
+    still be halved sum to at most ``grid_tolerance``."""
+    w, p = np.asarray(wind_speeds, dtype=float), np.asarray(power, dtype=float)
+    if w.size < 3:
+        return []
+    errors = np.asarray(interval_errors(w, p), dtype=float)
+    h = np.diff(w)
+    allowed = policy.grid_tolerance * h / (w[-1] - w[0])
+    return [int(i) for i in np.flatnonzero((errors > allowed)
+                                           & (h > policy.finest_step + 1e-9))]
+
+
 def _together(steps: list[Generator]):
     """Drive several solve generators (each yielding one request at a time) in lock-step: yield
     the list of their pending requests, send each its result; return their return values in
@@ -553,7 +643,8 @@ def _together(steps: list[Generator]):
 def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
           policy: SweepPolicy = SweepPolicy(), progress: ProgressCallback | None = None,
           solver: CycleSolver | None = None, workers: int = 1,
-          executor: futures.Executor | None = None) -> PowerCurve:
+          executor: futures.Executor | None = None,
+          interval_errors: IntervalErrors | None = None) -> PowerCurve:
     """The power curve of ``configuration`` over ``wind_speeds`` [m/s].
 
     Parameters
@@ -561,7 +652,8 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     configuration : Configuration
         System and numerics.
     wind_speeds : array, optional
-        Reference-height wind speeds [m/s] (default :func:`default_wind_speeds`).
+        Reference-height wind speeds [m/s] (default :func:`default_wind_speeds`, or with
+        ``interval_errors`` :func:`coarse_wind_speeds`).
     store : path, optional
         Folder for the solved points (resumable); none: kept in memory only.
     policy : SweepPolicy, optional
@@ -577,6 +669,10 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         Processes that solve: 1 (in this process) or more (a pool).
     executor : concurrent.futures.Executor, optional
         Run the solves there instead (e.g. a Dask client's executor); ``workers`` is then unused.
+    interval_errors : callable, optional
+        An error estimate of the AEP's interpolation (:data:`IntervalErrors`): the infill then
+        adds midpoints to the grid where it asks (an adaptive grid); without it, exactly the
+        grid given is solved.
 
     Returns
     -------
@@ -584,6 +680,8 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         With ``meta.families`` (the search's optima), ``meta.phases_s`` (seconds per phase) and
         each point's provenance and family.
     """
-    speeds = default_wind_speeds() if wind_speeds is None else wind_speeds
-    return Sweep(configuration, speeds, policy, store=store, executor=executor, workers=workers,
-                 solver=solver, progress=progress).run()
+    if wind_speeds is None:
+        wind_speeds = default_wind_speeds() if interval_errors is None else coarse_wind_speeds()
+    return Sweep(configuration, wind_speeds, policy, store=store, executor=executor,
+                 workers=workers, solver=solver, progress=progress,
+                 interval_errors=interval_errors).run()

@@ -8,6 +8,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import PchipInterpolator
 
 from awesopt.energy.wind_resource import WindResource
 from awesopt.errors import AwesoptWarning, InputError
@@ -38,17 +39,43 @@ def _curve(wind_speeds, power):
     return w, p
 
 
-def _segment_means(wind_speeds, power, resource: WindResource):
-    """integral of P(w) f(w) dw over each segment of the piecewise-linear curve [W]."""
+#: How the AEP reads a power curve between its points: ``"pchip"``, the shape-preserving cubic
+#: of Fritsch and Carlson (SciPy's ``PchipInterpolator``: monotone where the points are, no
+#: overshoot at the knee or at cut-out), or ``"linear"``. On the recorded AP2 curve a 1 m/s grid
+#: read with the cubic is within 0.03 % of the 0.5 m/s grid's AEP, read linearly 0.14 % below it
+#: (docs/tuning.md).
+INTERPOLATIONS = ("pchip", "linear")
+
+
+def segment_polynomials(wind_speeds, power, interpolation: str = "pchip") -> np.ndarray:
+    """The curve on each segment as a cubic in (w - w_i): coefficients, highest power first, of
+    shape (4, n - 1) [W/(m/s)^3, W/(m/s)^2, W/(m/s), W]."""
     w, p = _curve(wind_speeds, power)
-    b = np.diff(p) / np.diff(w)
-    a = p[:-1] - b * w[:-1]
-    prob = resource.cdf(w[1:]) - resource.cdf(w[:-1])
-    return a * prob + b * resource.partial_mean(w[:-1], w[1:])
+    if interpolation == "pchip":
+        return PchipInterpolator(w, p).c
+    if interpolation == "linear":
+        zero = np.zeros(w.size - 1)
+        return np.vstack([zero, zero, np.diff(p) / np.diff(w), p[:-1]])
+    raise ValueError(f"interpolation {interpolation!r}: expected one of {INTERPOLATIONS}")
 
 
-def mean_power(wind_speeds, power, resource: WindResource) -> float:
-    """Expected power integral of P(w) f(w) dw [W], exact for the piecewise-linear curve.
+def _segment_means(wind_speeds, power, resource: WindResource, interpolation: str = "pchip"):
+    """integral of P(w) f(w) dw over each segment of the interpolated curve [W], exact: with
+    P = sum_m c_m (w - w_i)^m, each (w - w_i)^m is expanded in the resource's partial moments
+    integral of w^j f dw (closed form for both kinds of resource)."""
+    coefficients = segment_polynomials(wind_speeds, power, interpolation)
+    w = np.asarray(wind_speeds, dtype=float)
+    lower, upper = w[:-1], w[1:]
+    moments = [resource.partial_moment(lower, upper, j) for j in range(4)]
+    total = np.zeros(lower.size)
+    for m in range(4):
+        about_lower = sum(math.comb(m, j) * (-lower) ** (m - j) * moments[j] for j in range(m + 1))
+        total += coefficients[3 - m] * about_lower
+    return total
+
+
+def mean_power(wind_speeds, power, resource: WindResource, interpolation: str = "pchip") -> float:
+    """Expected power integral of P(w) f(w) dw [W], exact for the interpolated curve.
 
     Parameters
     ----------
@@ -56,22 +83,52 @@ def mean_power(wind_speeds, power, resource: WindResource) -> float:
         Increasing wind speeds at the reference height [m/s].
     power : array
         Average electrical power at those speeds [W]; negative values count.
-    resource : WindResource
-        Weibull distribution of the reference-height wind.
+    resource : WindResource or HistogramResource
+        Distribution of the reference-height wind.
+    interpolation : {"pchip", "linear"}
+        How the curve is read between its points (:data:`INTERPOLATIONS`).
 
     Notes
     -----
     Outside [w_0, w_n] the power is zero (parked below the first point, nothing beyond the last,
-    i.e. beyond cut-out). On each segment P(w) = a + b w, and
-    integral (a + b w) f dw = a [F] + b A Gamma(1 + 1/k) [P(1 + 1/k, (w/A)^k)]
-    with P the regularised lower incomplete gamma function.
+    i.e. beyond cut-out). On each segment the curve is a polynomial, and for a Weibull resource
+    integral w^j f dw = A^j Gamma(1 + j/k) [P(1 + j/k, (w/A)^k)], with P the regularised lower
+    incomplete gamma function.
     """
-    return float(np.sum(_segment_means(wind_speeds, power, resource)))
+    return float(np.sum(_segment_means(wind_speeds, power, resource, interpolation)))
 
 
-def annual_energy(wind_speeds, power, resource: WindResource) -> float:
+def annual_energy(wind_speeds, power, resource: WindResource, interpolation: str = "pchip") -> float:
     """AEP = 8760 h * integral of P(w) f(w) dw [J] (see :func:`mean_power`)."""
-    return HOURS_PER_YEAR * 3600.0 * mean_power(wind_speeds, power, resource)
+    return HOURS_PER_YEAR * 3600.0 * mean_power(wind_speeds, power, resource, interpolation)
+
+
+def interpolation_errors(wind_speeds, power, resource: WindResource) -> np.ndarray:
+    """An estimate of each segment's error in the AEP from reading the curve between its points
+    [J]: the AEP of the segment read linearly minus read by the cubic, in absolute value. The
+    difference of the two readings is an estimate of the linear reading's error, and so (the
+    cubic being the closer) an overestimate of the cubic's: measured on the recorded AP2 curve
+    on a 1 m/s grid refined by this estimate, 0.11 % estimated against 0.005 % actual."""
+    segments = [_segment_means(wind_speeds, power, resource, kind) for kind in INTERPOLATIONS]
+    return HOURS_PER_YEAR * 3600.0 * np.abs(segments[0] - segments[1])
+
+
+def relative_interval_errors(resources):
+    """The sweep's error estimate for an adaptive grid (:data:`awesopt.curve.sweep.IntervalErrors`):
+    ``errors(w, p)`` -> each interval's :func:`interpolation_errors` as a fraction of the AEP,
+    the largest over ``resources`` [-] (zero for a resource without a positive AEP: nothing to
+    refine for)."""
+    resources = tuple(resources)
+
+    def errors(wind_speeds, power):
+        shares = []
+        for resource in resources:
+            total = abs(annual_energy(wind_speeds, power, resource))
+            segments = interpolation_errors(wind_speeds, power, resource)
+            shares.append(segments / total if total > 0 else np.zeros(segments.shape))
+        return np.max(shares, axis=0)
+
+    return errors
 
 
 def annual_energy_bins(wind_speeds, power, resource: WindResource) -> float:
@@ -83,7 +140,8 @@ def annual_energy_bins(wind_speeds, power, resource: WindResource) -> float:
 
 
 def energy_per_bin(wind_speeds, power, resource: WindResource):
-    """Annual energy of each segment of the curve [J] (for Fig. 8-style bar charts), exact."""
+    """Annual energy of each segment of the curve [J] (for Fig. 8-style bar charts), exact for
+    the shape-preserving reading (:func:`annual_energy`)."""
     return HOURS_PER_YEAR * 3600.0 * _segment_means(wind_speeds, power, resource)
 
 
@@ -102,9 +160,12 @@ class EnergyYield:
     ----------
     resource : WindResource
     annual_energy : float
-        Exact integral [J].
+        Exact integral of the shape-preserving curve [J].
     annual_energy_bins : float
         IEC 61400-12-1 bin method on the curve's points [J].
+    interpolation_error : float
+        Estimated error of ``annual_energy`` from reading the curve between its points
+        (:func:`interpolation_errors`, summed) [J].
     rated_power : float
         P_max used in the capacity factor [W].
     capacity_factor : float
@@ -118,6 +179,7 @@ class EnergyYield:
     resource: WindResource
     annual_energy: float
     annual_energy_bins: float
+    interpolation_error: float
     rated_power: float
     capacity_factor: float
     households: float
@@ -130,7 +192,8 @@ class EnergyYield:
 
     def __str__(self) -> str:
         return (f"{self.resource.name}: AEP {self.annual_energy_MWh:.2f} MWh (bin method "
-                f"{self.annual_energy_bins / MWH:.2f}), capacity factor "
+                f"{self.annual_energy_bins / MWH:.2f}; interpolation within "
+                f"{self.interpolation_error / MWH:.2f}), capacity factor "
                 f"{100 * self.capacity_factor:.1f} % of {self.rated_power / 1e3:.2f} kW, "
                 f"{self.households:.1f} households of {self.household_energy / KWH:g} kWh")
 
@@ -166,6 +229,8 @@ def energy_yield(wind_speeds, power, resource: WindResource, rated_power: float 
                       "rating", AwesoptWarning, stacklevel=2)
     aep = annual_energy(w, p, resource)
     return EnergyYield(resource=resource, annual_energy=aep,
-                       annual_energy_bins=annual_energy_bins(w, p, resource), rated_power=rated,
+                       annual_energy_bins=annual_energy_bins(w, p, resource),
+                       interpolation_error=float(np.sum(interpolation_errors(w, p, resource))),
+                       rated_power=rated,
                        capacity_factor=capacity_factor(aep, rated), households=aep / household_energy,
                        household_energy=household_energy)

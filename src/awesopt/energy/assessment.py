@@ -14,7 +14,13 @@ from awesopt import __version__
 from awesopt.config import Configuration
 from awesopt.curve.power_curve import PowerCurve, ProgressCallback
 from awesopt.curve.sweep import sweep
-from awesopt.energy.aep import HOUSEHOLD_ENERGY, EnergyYield, check_household_energy, energy_yield
+from awesopt.energy.aep import (
+    HOUSEHOLD_ENERGY,
+    EnergyYield,
+    check_household_energy,
+    energy_yield,
+    relative_interval_errors,
+)
 from awesopt.energy.wind_resource import HistogramResource, WindResource
 from awesopt.errors import DataError, read_user_text
 from awesopt.model.units import KWH, MWH, column_name
@@ -63,10 +69,13 @@ class Assessment:
             rows = read_user_text(folder / "power_curve.csv", "the power curve", DataError,
                                   "power curve").splitlines()[1:]
             speeds = [float(row.split(",", 1)[0]) for row in rows]
+            grid = summary.get("wind_speed_grid", {})
+            adaptive = bool(grid.get("adaptive", False))
+            speeds = grid.get(column_name("asked_wind_speeds"), speeds) if adaptive else speeds
             resources = [resource_from_record(r) for r in summary["wind_resources"]]
             first = summary["wind_resources"][0] if summary["wind_resources"] else {}
             return assess(configuration, resources, store=folder / "points", wind_speeds=speeds,
-                          rated_power=first.get(column_name("rated_power")),
+                          adaptive=adaptive, rated_power=first.get(column_name("rated_power")),
                           household_energy=first.get("household_energy_kWh", HOUSEHOLD_ENERGY / KWH) * KWH,
                           executor=StoredOnly())
         except (KeyError, TypeError, ValueError) as exc:
@@ -89,6 +98,9 @@ class Assessment:
             "power_at_10_m_s_W": _power_at(pc, 10.0),
             "points": pc.status_counts,
             "numerics": asdict(pc.meta.grid) if pc.meta else {},
+            "wind_speed_grid": {"adaptive": pc.meta.adaptive,
+                                column_name("asked_wind_speeds"): list(pc.meta.asked)
+                                } if pc.meta else {},
             "sweep_phases_s": pc.meta.phases_s if pc.meta else {},
             "consistency_rounds": pc.meta.consistency_rounds if pc.meta else None,
             "families": [row.as_record() for row in pc.meta.families] if pc.meta else [],
@@ -98,6 +110,8 @@ class Assessment:
                 column_name("annual_energy"): y.annual_energy,
                 "annual_energy_MWh": y.annual_energy / MWH,
                 "annual_energy_bin_method_MWh": y.annual_energy_bins / MWH,
+                column_name("interpolation_error"): y.interpolation_error,
+                "interpolation_error_MWh": y.interpolation_error / MWH,
                 column_name("rated_power"): y.rated_power,
                 "capacity_factor": y.capacity_factor,
                 "households": y.households,
@@ -156,7 +170,7 @@ def assess(configuration: Configuration, resources: list[WindResource],
            store: str | Path | None = None, wind_speeds=None,
            progress: ProgressCallback | None = None, rated_power=None,
            household_energy: float = HOUSEHOLD_ENERGY, workers: int = 1,
-           executor=None) -> Assessment:
+           executor=None, adaptive: bool | None = None) -> Assessment:
     """Run the whole study: the power curve, then the energy yield for each resource.
 
     Parameters
@@ -168,7 +182,9 @@ def assess(configuration: Configuration, resources: list[WindResource],
     store : path, optional
         Folder of the sweep's solved points (a rerun resumes; see :mod:`awesopt.curve.store`).
     wind_speeds : array, optional
-        Reference wind speeds of the power curve [m/s] (default 1 to 25 by 0.5).
+        Reference wind speeds of the power curve [m/s] (default: an adaptive grid, 1 to 25 by
+        1 and the midpoints the AEP's interpolation needs for ``resources``, down to 0.5 m/s;
+        see :meth:`awesopt.curve.sweep.Sweep.infill`).
     progress : callable, optional
         Progress callback of :func:`awesopt.curve.sweep.sweep`.
     rated_power : float, optional
@@ -180,6 +196,9 @@ def assess(configuration: Configuration, resources: list[WindResource],
     executor : concurrent.futures.Executor, optional
         Where the sweep's solves run (see :func:`awesopt.curve.sweep.sweep`); ``workers`` is then
         unused.
+    adaptive : bool, optional
+        Add midpoints to the grid where the AEP needs them (default: only when ``wind_speeds``
+        is not given; given, exactly that grid is solved).
 
     Returns
     -------
@@ -188,8 +207,10 @@ def assess(configuration: Configuration, resources: list[WindResource],
         :func:`awesopt.outputs.write.write_assessment` writes it to disk.
     """
     check_household_energy(household_energy)
+    adaptive = wind_speeds is None if adaptive is None else adaptive
     curve = sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers,
-                  executor=executor)
+                  executor=executor,
+                  interval_errors=relative_interval_errors(resources) if adaptive else None)
     problem = _too_few_points(curve)
     yields = [] if problem else yields_of(curve, resources, rated_power, household_energy)
     return Assessment(configuration, curve, yields, problem)

@@ -73,8 +73,14 @@ class WindResource:
 
     def partial_mean(self, lower, upper):
         """integral of w f(w) dw from ``lower`` to ``upper`` [m/s] (closed form)."""
-        a = 1.0 + 1.0 / self.shape
-        return self.scale * math.gamma(a) * (
+        return self.partial_moment(lower, upper, 1)
+
+    def partial_moment(self, lower, upper, order: int):
+        """integral of w^n f(w) dw from ``lower`` to ``upper`` [m^n/s^n], n = ``order`` >= 0:
+        A^n Gamma(1 + n/k) [P(1 + n/k, (w/A)^k)] with P the regularised lower incomplete gamma
+        function (closed form)."""
+        a = 1.0 + order / self.shape
+        return self.scale ** order * math.gamma(a) * (
             special.gammainc(a, (np.asarray(upper) / self.scale) ** self.shape)
             - special.gammainc(a, (np.asarray(lower) / self.scale) ** self.shape))
 
@@ -270,17 +276,23 @@ class HistogramResource:
         return np.interp(wind_speed, e, np.concatenate([[0.0], np.cumsum(self.probabilities)]))
 
     def partial_mean(self, lower, upper):
-        """integral of w f(w) dw from ``lower`` to ``upper`` [m/s] (closed form: within a bin
-        of density d, d (w^2 - e^2) / 2)."""
-        return self._first_moment(upper) - self._first_moment(lower)
+        """integral of w f(w) dw from ``lower`` to ``upper`` [m/s] (closed form)."""
+        return self.partial_moment(lower, upper, 1)
 
-    def _first_moment(self, wind_speed):
+    def partial_moment(self, lower, upper, order: int):
+        """integral of w^n f(w) dw from ``lower`` to ``upper`` [m^n/s^n], n = ``order`` >= 0
+        (closed form: within a bin of density d, d (w^(n+1) - e^(n+1)) / (n + 1))."""
+        return self._moment(upper, order) - self._moment(lower, order)
+
+    def _moment(self, wind_speed, order: int):
+        """integral of w^n f(w) dw from 0 to ``wind_speed``."""
         e, p = np.asarray(self.edges), np.asarray(self.probabilities)
         density = p / np.diff(e)
-        at_edges = np.concatenate([[0.0], np.cumsum(density * (e[1:] ** 2 - e[:-1] ** 2) / 2)])
+        n = order + 1
+        at_edges = np.concatenate([[0.0], np.cumsum(density * (e[1:] ** n - e[:-1] ** n) / n)])
         w = np.clip(np.asarray(wind_speed, dtype=float), e[0], e[-1])
         i = np.clip(np.searchsorted(e, w, side="right") - 1, 0, p.size - 1)
-        return at_edges[i] + density[i] * (w ** 2 - e[i] ** 2) / 2
+        return at_edges[i] + density[i] * (w ** n - e[i] ** n) / n
 
 
 def histogram_of(samples, name: str, width: float = SAMPLE_BIN_WIDTH) -> HistogramResource:

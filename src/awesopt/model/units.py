@@ -45,6 +45,10 @@ QUANTITIES: dict[str, Quantity] = {
     "interpolated_gaps": Quantity("m/s", "wind speeds inside the curve without a verified point"),
     "mean_wind_speed": Quantity("m/s", "mean wind speed of a wind resource"),
     "annual_energy": Quantity("J", "annual energy production"),
+    "interpolation_error": Quantity("J", "estimated error of the AEP from reading the power "
+                                    "curve between its points"),
+    "asked_wind_speeds": Quantity("m/s", "the grid a sweep was given (an adaptive one adds "
+                                  "midpoints to it)"),
     "weibull_scale": Quantity("m/s", "Weibull scale parameter A"),
     "bin_edges": Quantity("m/s", "edges of the wind-speed bins of a histogram"),
     # derived angles of a trajectory (awesopt.cycle.result.flight_angles)

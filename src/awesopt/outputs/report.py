@@ -101,6 +101,15 @@ def _cycles_section(curve, folder: Path | None) -> str:
     return "".join(parts)
 
 
+def _grid_line(s: dict) -> str:
+    """What the report says of the curve's grid: adaptive (the infill) or as given."""
+    grid = s.get("wind_speed_grid", {})
+    if grid.get("adaptive"):
+        return ("The wind speeds are an adaptive grid: 1 m/s apart, with midpoints (to 0.5 m/s) "
+                "where that estimate asked for them (the points whose source says infill).")
+    return "The wind speeds are the grid given."
+
+
 def _assumptions(cfg, s: dict, household: float) -> str:
     """The report's list of what the numbers assume: model, profile, ground station, envelope,
     AEP ("s": the assessment's summary)."""
@@ -118,8 +127,10 @@ when motoring).</li>
 {env.tension_max:g} N, reel speed {env.reel_speed_min:g} to {env.reel_speed_max:g} m/s, tether
 {env.tether_length_min:g} to {env.tether_length_max:g} m, altitude from {env.altitude_min:g} m,
 period {env.period_min:g} to {env.period_max:g} s.</li>
-<li>AEP = 8760 h &times; &int; P(w) f(w) dw, exact for the piecewise-linear curve through the verified
-points; negative power counts; zero below the first point and beyond the last (cut-out). Capacity
+<li>AEP = 8760 h &times; &int; P(w) f(w) dw, exact for the shape-preserving cubic (PCHIP) through the
+verified points; negative power counts; zero below the first point and beyond the last (cut-out).
+Its interpolation error is estimated as the gap, interval by interval, between that reading and
+the linear one. {_grid_line(s)} Capacity
 factor c<sub>f</sub> = AEP / (8760 h P<sub>max</sub>); households at
 {household / KWH:g} kWh per year.</li></ul>"""
 
@@ -138,6 +149,7 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
     image = base64.b64encode(Path(figure).read_bytes()).decode()
     rows = "".join(
         f"<tr><td>{html.escape(y.resource.name)}</td><td>{_fmt(y.annual_energy / MWH, 1)}</td>"
+        f"<td>&plusmn;{_fmt(y.interpolation_error / MWH, 2)}</td>"
         f"<td>{_fmt(y.annual_energy_bins / MWH, 1)}</td><td>{_fmt(100 * y.capacity_factor, 1)}</td>"
         f"<td>{_fmt(y.rated_power / 1e3)}</td><td>{int(y.households)}</td></tr>" for y in study.yields)
     points = "".join(
@@ -171,7 +183,8 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
 <tr><td>rated power (curve maximum)</td><td>{_fmt(pc.rated_power / 1e3)} kW at {_fmt(pc.rated_wind_speed, 1)} m/s</td></tr>
 <tr><td>cut-out wind speed (last verified point)</td><td>{_fmt(pc.cut_out, 1)} m/s{gaps}</td></tr>
 <tr><td>power-curve points</td><td>{counts}</td></tr></table>
-<table><tr><th>wind resource</th><th>AEP [MWh]</th><th>AEP, IEC bin method [MWh]</th>
+<table><tr><th>wind resource</th><th>AEP [MWh]</th><th>interpolation error [MWh]</th>
+<th>AEP, IEC bin method [MWh]</th>
 <th>capacity factor [%]</th><th>P_max [kW]</th><th>households</th></tr>{rows}</table>
 <img alt="power curve, wind densities and energy per bin" style="max-width:100%"
  src="data:image/png;base64,{image}">
