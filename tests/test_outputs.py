@@ -91,6 +91,37 @@ def test_a_finished_assessment_is_read_back_from_its_folder_solving_nothing(tmp_
                                            f"{study.yields[0].annual_energy_MWh:.2f} MWh")
 
 
+def test_an_adaptive_assessment_is_read_back_with_its_infill_and_says_so(tmp_path):
+    from awesopt.curve.sweep import sweep
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import relative_interval_errors
+    from awesopt.energy.assessment import Assessment, yields_of
+    from awesopt.outputs.report import write_report
+
+    from stubs import FamilySolver
+
+    resources = [wr.iec_class("I"), wr.iec_class("II")]
+    knee = lambda f, w: min(1.0, 11.0 / w)  # noqa: E731
+    curve = sweep(CONFIG, [4, 6, 8, 10, 12, 14], store=tmp_path / "points",
+                  solver=FamilySolver(factor=knee),
+                  interval_errors=relative_interval_errors(resources))
+    assert len(curve.points) > 6                           # the infill added midpoints
+    study = Assessment(CONFIG, curve, yields_of(curve, resources))
+    write_assessment(study, tmp_path, figures=False)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["wind_speed_grid"] == {"adaptive": True,
+                                          "asked_wind_speeds_m_s": [4.0, 6.0, 8.0, 10.0, 12.0, 14.0]}
+    first = summary["wind_resources"][0]
+    assert first["interpolation_error_J"] == pytest.approx(study.yields[0].interpolation_error)
+    assert 0 < first["interpolation_error_MWh"] < 0.01 * first["annual_energy_MWh"]
+    (tmp_path / "f.png").write_bytes(b"")
+    page = write_report(study, tmp_path / "r.html", tmp_path / "f.png").read_text()
+    assert "adaptive grid" in page and "interpolation error [MWh]" in page
+    again = Assessment.load(tmp_path)                      # the same decisions, solving nothing
+    assert again.power_curve.to_frame().equals(curve.to_frame())
+    assert [y.annual_energy for y in again.yields] == [y.annual_energy for y in study.yields]
+
+
 def test_the_curve_and_a_cycle_as_dataframes_with_units(tmp_path):
     study = stub_study()
     frame = study.power_curve.to_frame()

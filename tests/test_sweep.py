@@ -260,9 +260,10 @@ def test_the_infill_solves_midpoints_where_the_curve_bends_from_both_neighbours(
     for w in added:
         assert points[w].provenance.phase == "infill" and points[w].verified
         assert points[w].power == pytest.approx(1000 * w * knee("A", w))
-    # each midpoint is warm-started from both its neighbours
+    # one family: each midpoint is warm-started once, from the neighbour of more power
     warm = [w for w, tag in stub.calls if not tag.startswith("cold")]
-    assert warm.count(11.0) == 2 and warm.count(10.5) == 2 and warm.count(9.0) == 2
+    assert warm.count(11.0) == warm.count(10.5) == warm.count(9.0) == 1
+    assert [points[w].provenance.origin for w in added] == [10.0, 11.0, 12.0]
     assert curve.meta.adaptive and curve.meta.asked == tuple(float(w) for w in coarse)
     assert "infill" in curve.meta.phases_s
     # what is left is within the tolerance: the estimates of the intervals longer than the
@@ -283,6 +284,23 @@ def test_the_infill_solves_midpoints_where_the_curve_bends_from_both_neighbours(
         [(p.wind_speed_reference, p.power) for p in curve.points]
 
 
+def test_an_infill_midpoint_between_two_families_starts_from_both():
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import relative_interval_errors
+
+    # B (the stroke guess at 10 m/s) is 1 % better from 11 m/s: 10 and 12 m/s are of two
+    # families, and the midpoint 11 m/s is solved from both; B's step wins
+    factor = lambda f, w: knee(f, w) * b_better_from(11, 0.01)(f, w)  # noqa: E731
+    stub = FamilySolver(factor=factor, cold=lambda g, w: "B" if g == "circle" else "A")
+    curve = sweep(CONFIG, [8, 10, 12, 14], policy=SweepPolicy(anchors=(10,)), solver=stub,
+                  interval_errors=relative_interval_errors([wr.rayleigh(8.0)]))
+    points = by_speed(curve)
+    assert points[10].provenance.family != points[12].provenance.family
+    assert sorted(tag for w, tag in stub.calls if w == 11.0) == ["A", "B"]
+    assert points[11.0].provenance.family == points[12].provenance.family
+    assert points[11.0].power == pytest.approx(1000 * 11 * 1.01)
+
+
 def test_without_an_error_estimate_the_grid_is_solved_exactly():
     stub = FamilySolver(factor=knee)
     curve = sweep(CONFIG, [8, 10, 12, 14], policy=SweepPolicy(anchors=(10,)), solver=stub)
@@ -298,6 +316,9 @@ def test_an_infill_midpoint_that_fails_stays_a_failed_point_and_the_aep_reads_ac
     curve = sweep(CONFIG, [8, 10, 12, 14], policy=SweepPolicy(anchors=(10,)), solver=stub,
                   interval_errors=relative_interval_errors([wr.rayleigh(8.0)]))
     points = by_speed(curve)
+    # the start of more power (12 m/s) failed, so the other (10 m/s) was tried too: three
+    # solves at 11 m/s from each (the step, and its retries after two halvings)
+    assert [w for w, tag in stub.calls if tag == "A"].count(11.0) == 2 * 3
     assert points[11.0].status == "failed" and points[11.0].provenance.phase == "infill"
     assert 11.0 in curve.gaps
     assert 11.0 not in curve.verified_curve()[0]

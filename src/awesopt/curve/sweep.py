@@ -28,7 +28,7 @@ whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curv
 4. **infill** (an adaptive grid: only with an error estimate, ``interval_errors``): the curve
    is read between its points by a shape-preserving cubic for the AEP; where that reading could
    be off by more than ``grid_tolerance`` of the AEP (pro rata of the interval's length), the
-   interval's midpoint is solved, warm-started from both neighbours, in rounds, down to
+   interval's midpoint is solved, warm-started from its neighbours, in rounds, down to
    intervals of ``finest_step`` (:meth:`Sweep.infill`). A coarse grid plus the infill keeps the
    AEP of the fine grid with about two thirds of its points (docs/tuning.md).
 5. **refinement**: the feasible points still without a verified cycle are solved again on a
@@ -313,9 +313,11 @@ class Sweep:
     def infill(self, curve: dict[float, Outcome]) -> dict[float, Outcome]:
         """Phase 4: midpoints where reading the curve between its points could cost more than
         the policy's ``grid_tolerance`` of the AEP, in rounds (at most ``infill_rounds``)
-        until no interval asks for one (:meth:`midpoints`). Each midpoint's candidates are the
-        warm starts from its two neighbours (continuation steps, subdivided where they fail);
-        the better is the point. The midpoints join :attr:`speeds`."""
+        until no interval asks for one (:meth:`midpoints`). Each midpoint's candidates are
+        warm starts from its neighbours (continuation steps, subdivided where they fail: from
+        both where they are of two families, else from the one of more power, and from the
+        other only where that fails); the best is the point. The midpoints join
+        :attr:`speeds`."""
         for _ in range(self.policy.infill_rounds):
             midpoints = self.midpoints(curve)
             if not midpoints:
@@ -342,13 +344,28 @@ class Sweep:
         return chosen
 
     def _infill_pass(self, midpoints, curve):
-        """The infill's solves (a generator of requests, see :meth:`_drive`), all at once."""
+        """The infill's solves (a generator of requests, see :meth:`_drive`), all midpoints at
+        once: each from its neighbours when they are of two families, otherwise from the
+        neighbour of more power and, only where that fails, then from the other."""
+        firsts = [_infill_starts(below, above) for _, below, above in midpoints]
         solved = yield from _together([self._warm(o, mid, "infill")
-                                       for mid, below, above in midpoints for o in (below, above)])
+                                       for (mid, _, _), starts in zip(midpoints, firsts)
+                                       for o in starts])
+        outcomes, k = [], 0
+        for starts in firsts:
+            outcomes.append(solved[k: k + len(starts)])
+            k += len(starts)
+        retry = [i for i, (o, starts) in enumerate(zip(outcomes, firsts))
+                 if len(starts) == 1 and not o[0].verified]
+        seconds = yield from _together(
+            [self._warm(midpoints[i][1] if firsts[i][0] is midpoints[i][2] else midpoints[i][2],
+                        midpoints[i][0], "infill") for i in retry])
+        for i, outcome in zip(retry, seconds):
+            outcomes[i] = [*outcomes[i], outcome]
         results = {}
-        for k, (mid, _, _) in enumerate(midpoints):
-            best = results[mid] = self._best(solved[2 * k: 2 * k + 2])
-            self._report(best, best.point.status, all(o.resumed for o in solved[2 * k: 2 * k + 2]))
+        for (mid, _, _), tried in zip(midpoints, outcomes):
+            best = results[mid] = self._best(tried)
+            self._report(best, best.point.status, all(o.resumed for o in tried))
         return results
 
     @property
@@ -598,6 +615,15 @@ class Sweep:
         if self.progress is not None:
             self.progress(SweepProgress(t.phase, t.done, t.total, t.finished, t.planned,
                                         outcome.point, word, resumed))
+
+
+def _infill_starts(below: Outcome, above: Outcome) -> list[Outcome]:
+    """An infill midpoint's first warm starts: both neighbours when their families differ;
+    otherwise the one of more power (where the curve rises, the upper), whose step measured
+    as good as the better of both at a quarter of their cost (docs/tuning.md)."""
+    if below.point.provenance.family != above.point.provenance.family:
+        return [below, above]
+    return [above if above.point.power >= below.point.power else below]
 
 
 def intervals_to_fill(wind_speeds, power, interval_errors: IntervalErrors,

@@ -1,0 +1,118 @@
+"""IPOPT settings for warm steps, measured over every continuation step a solved curve made
+(issue 22, lever 3): each step of the curve's point store is solved again from its own start,
+with the sweep's iteration limit, under each setting; totals of iterations, solver seconds and
+failures, and the largest power difference from the stored step.
+
+The store is a sweep's ``points`` folder (``awesopt assess --out DIR`` writes ``DIR/points``;
+``benchmarks/power_curve.py --out DIR`` writes ``DIR/run1``); only its plain steps are replayed
+(no subdivided ones, no steps on a refined grid). Iterations are deterministic; seconds depend
+on the machine's load: compare within one run.
+
+Run: python benchmarks/warm_steps.py STORE [--preset ap2] [--settings baseline mu5 ...]
+                                           [--workers 2] [--limit N]
+"""
+
+import argparse
+import concurrent.futures as futures
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from awesopt import load_preset
+from awesopt.curve.policy import SweepPolicy
+from awesopt.curve.power_curve import PowerCurvePoint
+from awesopt.curve.store import PointStore
+from awesopt.cycle.result import cycle_digest
+from awesopt.cycle.solver import CycleSolver
+from awesopt.runtime import limit_blas_threads
+
+#: name -> IPOPT options over the sweep's (no prefix); "baseline" is what the sweep uses
+SETTINGS = {
+    "baseline": {},
+    "mu5": {"mu_init": 1e-5},
+    "mu6": {"mu_init": 1e-6},
+    "mu5-push6": {"mu_init": 1e-5, "bound_push": 1e-6, "bound_frac": 1e-6},
+    "mu6-push6": {"mu_init": 1e-6, "bound_push": 1e-6, "bound_frac": 1e-6},
+}
+
+
+def stored(folder: Path):
+    """Every record of the store: (section, wind) -> (point, cycle)."""
+    roots = [p.parent for p in folder.glob("*/inputs.json")]
+    if len(roots) != 1:
+        sys.exit(f"{folder}: expected one store (a folder with inputs.json), found {len(roots)}")
+    store = PointStore(folder, roots[0].name, PowerCurvePoint)
+    records = {}
+    for record in sorted(roots[0].glob("*/w_*/point.json")):
+        section, wind = record.parent.parent.name, json.loads(record.read_text())["point"][
+            "wind_speed_reference"]
+        loaded = store.load(wind, section)
+        if loaded is not None:
+            records[(section, wind)] = loaded
+    return records
+
+
+def plain_steps(records):
+    """The continuation's plain steps: (start cycle, target wind, stored point)."""
+    by_digest = {cycle_digest(c): c for _, c in records.values() if c is not None}
+    steps = []
+    for (section, wind), (point, _) in sorted(records.items(), key=lambda kv: kv[0][1]):
+        prov = point.provenance
+        if (section.startswith("warm-from-") and prov.phase == "continuation" and not prov.via
+                and not prov.intervals and prov.origin_cycle in by_digest):
+            steps.append((by_digest[prov.origin_cycle], wind, point))
+    return steps
+
+
+_SOLVER = {}
+
+
+def _replay(preset, setting, start, wind, limit):
+    key = (preset, setting)
+    if key not in _SOLVER:
+        _SOLVER.clear()
+        _SOLVER[key] = CycleSolver(load_preset(preset), ipopt_options=SETTINGS[setting] or None)
+    t = time.perf_counter()
+    result = _SOLVER[key].warm(wind, start, fallback=False, max_iterations=limit)
+    return (result.status, result.iterations, time.perf_counter() - t, result.average_power)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("store")
+    parser.add_argument("--preset", default="ap2")
+    parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--limit", type=int, default=None, help="replay the first N steps only")
+    args = parser.parse_args()
+    steps = plain_steps(stored(Path(args.store)))[:args.limit]
+    limit = SweepPolicy().continuation_iterations
+    print(f"{len(steps)} plain continuation steps from {args.store}; iteration limit {limit}")
+    print(f"{'setting':<10} {'iterations':>10} {'seconds':>8} {'failed':>6} {'largest dP':>10} "
+          f"{'ratio':>6}")
+    baseline = None
+    for setting in args.settings:
+        with futures.ProcessPoolExecutor(args.workers, initializer=limit_blas_threads) as pool:
+            jobs = [pool.submit(_replay, args.preset, setting, start, wind, limit)
+                    for start, wind, _ in steps]
+            rows = [job.result() for job in jobs]
+        iterations = sum(r[1] for r in rows)
+        seconds = sum(r[2] for r in rows)
+        failed = sum(r[0] != "verified" for r in rows)
+        dp = max((abs(r[3] / p.power - 1) for r, (_, _, p) in zip(rows, steps)
+                  if r[0] == "verified" and p.verified), default=float("nan"))
+        baseline = baseline or iterations
+        print(f"{setting:<10} {iterations:10d} {seconds:8.0f} {failed:6d} {100 * dp:9.3f}% "
+              f"{iterations / baseline:6.2f}", flush=True)
+        for (start, wind, p), r in zip(steps, rows):
+            print(f"    {start.wind_speed_reference:5.2f} -> {wind:5.2f}  {r[0]:<10} {r[1]:4d} it "
+                  f"{r[2]:6.1f} s  {r[3] / 1e3:7.3f} kW (stored {p.power / 1e3:7.3f}, "
+                  f"{p.iterations} it)")
+
+
+if __name__ == "__main__":
+    limit_blas_threads()
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    main()
