@@ -239,8 +239,8 @@ def test_speeds_above_the_envelope_are_classified_without_a_solve():
 # ---- the infill (an adaptive grid) -------------------------------------------------------------
 
 def knee(f, w):
-    """A curve 1000 w [W] up to 11 m/s, flat at 11 kW above: a knee at 11 m/s."""
-    return min(1.0, 11.0 / w)
+    """A curve 1000 w [W] up to 11.25 m/s, flat at 11.25 kW above: a knee between points."""
+    return min(1.0, 11.25 / w)
 
 
 def test_the_infill_solves_midpoints_where_the_curve_bends_from_both_neighbours(tmp_path):
@@ -255,15 +255,15 @@ def test_the_infill_solves_midpoints_where_the_curve_bends_from_both_neighbours(
     points = by_speed(curve)
     added = sorted(set(points) - set(coarse))
     # the straight parts need nothing; the knee's intervals are halved down to 0.5 m/s
-    assert added == [9.0, 10.5, 11.0]
+    assert added == [9.0, 10.5, 11.0, 11.5]
     assert all(type(w) is float for w in points)
     for w in added:
         assert points[w].provenance.phase == "infill" and points[w].verified
         assert points[w].power == pytest.approx(1000 * w * knee("A", w))
     # one family: each midpoint is warm-started once, from the neighbour of more power
     warm = [w for w, tag in stub.calls if not tag.startswith("cold")]
-    assert warm.count(11.0) == warm.count(10.5) == warm.count(9.0) == 1
-    assert [points[w].provenance.origin for w in added] == [10.0, 11.0, 12.0]
+    assert warm.count(11.0) == warm.count(10.5) == warm.count(9.0) == warm.count(11.5) == 1
+    assert [points[w].provenance.origin for w in added] == [10.0, 11.0, 12.0, 12.0]
     assert curve.meta.adaptive and curve.meta.asked == tuple(float(w) for w in coarse)
     assert "infill" in curve.meta.phases_s
     # what is left is within the tolerance: the estimates of the intervals longer than the
@@ -271,10 +271,13 @@ def test_the_infill_solves_midpoints_where_the_curve_bends_from_both_neighbours(
     w, p = curve.verified_curve()
     long = np.diff(w) > 0.5 + 1e-9
     assert np.sum(errors(w, p)[long]) < SweepPolicy().grid_tolerance
-    fine = np.arange(4.0, 18.0 + 1e-9, 0.25)
+    # and the estimate is not below the error made: the kink between points is seen (two
+    # cubics would agree there and miss it: measured 0.007 % estimated for 0.17 % made)
+    fine = np.arange(4.0, 18.0 + 1e-9, 0.01)
     r = wr.rayleigh(8.0)
-    assert annual_energy(w, p, r) == pytest.approx(
-        annual_energy(fine, [1000 * v * knee("A", v) for v in fine], r), rel=5e-4)
+    truth = annual_energy(fine, [1000 * v * knee("A", v) for v in fine], r)
+    assert abs(annual_energy(w, p, r) / truth - 1) < min(np.sum(errors(w, p)),
+                                                         SweepPolicy().grid_tolerance)
     # a rerun with the store makes the same decisions and solves nothing
     (tmp_path / "calls.txt").write_text("")
     again = sweep(CONFIG, coarse, policy=SweepPolicy(anchors=(10,)), solver=stub,
