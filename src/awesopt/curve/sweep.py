@@ -29,8 +29,8 @@ whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curv
    is read between its points by a shape-preserving cubic for the AEP; where that reading could
    be off by more than ``grid_tolerance`` of the AEP (pro rata of the interval's length), the
    interval's midpoint is solved, warm-started from its neighbours, in rounds, down to
-   intervals of ``finest_step`` (:meth:`Sweep.infill`). A coarse grid plus the infill keeps the
-   AEP of the fine grid with about two thirds of its points (docs/tuning.md).
+   intervals of ``finest_step`` (:meth:`Sweep.infill`). On the AP2, 1 m/s and the infill keep
+   the AEP of the 0.5 m/s grid to 0.01 % with four fifths of its points (docs/tuning.md).
 5. **refinement**: the feasible points still without a verified cycle are solved again on a
    grid of ``refinement`` times the intervals, from their own optimum and from the verified
    neighbour below (:meth:`Sweep.refinement`).
@@ -83,8 +83,8 @@ from awesopt.curve.power_curve import (
     ProgressCallback,
     Provenance,
     SweepProgress,
-    default_wind_speeds,
     coarse_wind_speeds,
+    default_wind_speeds,
     wind_speed_grid,
 )
 from awesopt.curve.store import PointStore, fingerprint
@@ -357,10 +357,11 @@ class Sweep:
             k += len(starts)
         retry = [i for i, (o, starts) in enumerate(zip(outcomes, firsts))
                  if len(starts) == 1 and not o[0].verified]
-        seconds = yield from _together(
-            [self._warm(midpoints[i][1] if firsts[i][0] is midpoints[i][2] else midpoints[i][2],
-                        midpoints[i][0], "infill") for i in retry])
-        for i, outcome in zip(retry, seconds):
+        others = [below if firsts[i][0] is above else above
+                  for i in retry for _, below, above in [midpoints[i]]]
+        second = yield from _together([self._warm(o, midpoints[i][0], "infill")
+                                       for i, o in zip(retry, others)])
+        for i, outcome in zip(retry, second):
             outcomes[i] = [*outcomes[i], outcome]
         results = {}
         for (mid, _, _), tried in zip(midpoints, outcomes):
@@ -471,8 +472,8 @@ class Sweep:
     def _warm(self, start: Outcome, w: float, phase: str, intervals: int = 0):
         """The warm solve at ``w`` from ``start``'s cycle: from the memo when that exact start
         was solved at ``w`` (on the same grid) before, in any phase or run. In the continuation
-        and the infill a step stops after ``continuation_iterations`` and a failed one is subdivided
-        (:meth:`_step`); in the other phases not, and a consistency warm start stops after
+        and the infill a step stops after ``continuation_iterations`` and a failed one is
+        subdivided (:meth:`_step`); in the other phases not, and a consistency warm start stops after
         ``consistency_iterations``. ``intervals``: another grid."""
         digest = cycle_digest(start.cycle)
         key = (w, digest, intervals)
@@ -620,7 +621,7 @@ class Sweep:
 def _infill_starts(below: Outcome, above: Outcome) -> list[Outcome]:
     """An infill midpoint's first warm starts: both neighbours when their families differ;
     otherwise the one of more power (where the curve rises, the upper), whose step measured
-    as good as the better of both at a quarter of their cost (docs/tuning.md)."""
+    within 0.03 % of the better of both at about a third of their cost (docs/tuning.md)."""
     if below.point.provenance.family != above.point.provenance.family:
         return [below, above]
     return [above if above.point.power >= below.point.power else below]
