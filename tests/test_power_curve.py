@@ -259,3 +259,17 @@ def test_the_wind_scale_of_a_curve_stretched_by_a_known_factor_is_found():
     assert fit_wind_scale(w, curve(w), w, curve(w), (0.9, 1.1)).scale == pytest.approx(1.0, abs=1e-6)
     with pytest.raises(ValueError, match="reference points stay within"):
         fit_wind_scale(w, curve(w), [20.0, 24.0], [1.0, 2.0], (1.0, 1.8))
+
+
+@slow
+def test_each_verified_point_has_its_quasi_steady_ratio_in_the_summary_and_the_report(study):
+    # the quasi-steady model's power beside each point: on the AP2 the optimal-control curve
+    # lies at 0.80 to 0.86 of it from 7 m/s (tests/test_qsm.py, 40 x 4; here 30 x 4)
+    result = study["result"]
+    ratio = result.quasi_steady_ratio()
+    assert sorted(ratio) == [9.5, 10.0, 10.5]
+    assert all(0.7 <= r <= 0.9 for r in ratio.values()), ratio
+    summary = json.loads((study["out"] / "summary.json").read_text())
+    assert [row["ratio"] for row in summary["quasi_steady_ratio"]] == list(ratio.values())
+    page = (study["out"] / "report.html").read_text()
+    assert "P / quasi-steady" in page and f"<td>{ratio[10.0]:.2f}</td>" in page

@@ -365,6 +365,11 @@ def _assess(args) -> None:
           + (f" (interpolated across {', '.join(f'{w:g}' for w in pc.gaps)} m/s: not verified)"
              if pc.gaps else ""))
     _print_sweep(pc)
+    ratio = study.quasi_steady_ratio()
+    if ratio:
+        low, high = min(ratio, key=ratio.get), max(ratio, key=ratio.get)
+        print(f"power over the quasi-steady model's: {ratio[low]:.2f} (at {low:g} m/s) to "
+              f"{ratio[high]:.2f} (at {high:g} m/s), each point's in the report")
     _print_yields(study.yields)
     print(f"report: {Path(args.out) / 'report.html'}")
 

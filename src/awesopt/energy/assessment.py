@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +24,7 @@ from awesopt.energy.aep import (
 from awesopt.energy.wind_resource import HistogramResource, WindResource
 from awesopt.errors import DataError, read_user_text
 from awesopt.model.units import KWH, MWH, column_name
+from awesopt.qsm.cycle import optimal_curve
 
 
 @dataclass
@@ -38,12 +39,24 @@ class Assessment:
         One per wind resource (empty when the curve has fewer than two verified points).
     problem : str or None
         Why there is no energy yield (None when there is one).
+    quasi_steady : dict
+        The quasi-steady model's power at each verified point's wind speed [m/s] -> [W] (NaN
+        where it has no cycle): a sanity check beside each point (:meth:`quasi_steady_ratio`).
     """
 
     configuration: Configuration
     power_curve: PowerCurve
     yields: list[EnergyYield]
     problem: str | None = None
+    quasi_steady: dict[float, float] = field(default_factory=dict)
+
+    def quasi_steady_ratio(self) -> dict[float, float]:
+        """Each verified point's power over the quasi-steady model's at its wind speed [-]: on
+        the AP2 0.53 at 3 m/s, 0.77 at 5 and 0.81 to 0.86 from 7 m/s (tests/test_qsm.py); a
+        point far outside its neighbours' ratios deserves a look."""
+        return {p.wind_speed_reference: p.power / self.quasi_steady[p.wind_speed_reference]
+                for p in self.power_curve.points
+                if p.verified and self.quasi_steady.get(p.wind_speed_reference, 0.0) > 0}
 
     @classmethod
     def load(cls, folder: str | Path) -> "Assessment":
@@ -104,6 +117,8 @@ class Assessment:
             "sweep_phases_s": pc.meta.phases_s if pc.meta else {},
             "consistency_rounds": pc.meta.consistency_rounds if pc.meta else None,
             "families": [row.as_record() for row in pc.meta.families] if pc.meta else [],
+            "quasi_steady_ratio": [{column_name("wind_speed_reference"): w, "ratio": r}
+                                   for w, r in self.quasi_steady_ratio().items()],
             "wind_resources": [{
                 **resource_record(y.resource),
                 column_name("mean_wind_speed"): y.resource.mean,
@@ -203,7 +218,8 @@ def assess(configuration: Configuration, resources: list[WindResource],
     Returns
     -------
     Assessment
-        With no yields and the reason in ``problem`` when fewer than two points verified.
+        With no yields and the reason in ``problem`` when fewer than two points verified, and
+        the quasi-steady model's power at the verified points (a second opinion, seconds).
         :func:`awesopt.outputs.write.write_assessment` writes it to disk.
     """
     check_household_energy(household_energy)
@@ -212,5 +228,8 @@ def assess(configuration: Configuration, resources: list[WindResource],
                   executor=executor,
                   interval_errors=relative_interval_errors(resources) if adaptive else None)
     problem = _too_few_points(curve)
+    speeds = [p.wind_speed_reference for p in curve.points if p.verified]
+    quasi_steady = {c.wind_speed_reference: c.average_power
+                    for c in optimal_curve(configuration.system, speeds)}
     yields = [] if problem else yields_of(curve, resources, rated_power, household_energy)
-    return Assessment(configuration, curve, yields, problem)
+    return Assessment(configuration, curve, yields, problem, quasi_steady)

@@ -135,6 +135,20 @@ factor c<sub>f</sub> = AEP / (8760 h P<sub>max</sub>); households at
 {household / KWH:g} kWh per year.</li></ul>"""
 
 
+def _points_rows(study: Assessment) -> str:
+    """The rows of the report's table of points: speed, status, power, its ratio to the
+    quasi-steady model's, period, tension, iterations, source, reason."""
+    ratio = study.quasi_steady_ratio()
+    return "".join(
+        f"<tr><td>{p.wind_speed_reference:g}</td><td class=\"{'' if p.verified else 'bad'}\">"
+        f"{p.status}</td><td>{_fmt(p.power / 1e3 if p.status in ('verified', 'unverified') else math.nan)}</td>"
+        f"<td>{_fmt(ratio.get(p.wind_speed_reference, math.nan))}</td>"
+        f"<td>{_fmt(p.summary.period, 1)}</td><td>{_fmt(p.summary.tension_max / 1e3)}</td>"
+        f"<td>{p.iterations}</td><td>{html.escape(p.source)}</td>"
+        f"<td style=\"text-align:left\">{html.escape(p.reason)}</td></tr>"
+        for p in study.power_curve.points)
+
+
 def write_report(study: Assessment, path: str | Path, figure: str | Path,
                  problem: str | None = None, cycles: str | Path | None = None) -> Path:
     """Write ``report.html`` with the figures embedded (a single file to send to anybody, that
@@ -152,12 +166,7 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
         f"<td>&plusmn;{_fmt(y.interpolation_error / MWH, 2)}</td>"
         f"<td>{_fmt(y.annual_energy_bins / MWH, 1)}</td><td>{_fmt(100 * y.capacity_factor, 1)}</td>"
         f"<td>{_fmt(y.rated_power / 1e3)}</td><td>{int(y.households)}</td></tr>" for y in study.yields)
-    points = "".join(
-        f"<tr><td>{p.wind_speed_reference:g}</td><td class=\"{'' if p.verified else 'bad'}\">"
-        f"{p.status}</td><td>{_fmt(p.power / 1e3 if p.status in ('verified', 'unverified') else math.nan)}</td>"
-        f"<td>{_fmt(p.summary.period, 1)}</td><td>{_fmt(p.summary.tension_max / 1e3)}</td>"
-        f"<td>{p.iterations}</td><td>{html.escape(p.source)}</td>"
-        f"<td style=\"text-align:left\">{html.escape(p.reason)}</td></tr>" for p in pc.points)
+    points = _points_rows(study)
     families = "".join(
         f"<tr><td>{html.escape(f['family'])}</td><td>{html.escape(f['status'])}</td>"
         f"<td>{_fmt(f['average_power_electrical_W'] / 1e3)}</td><td>{_fmt(f['period_s'], 1)}</td>"
@@ -202,7 +211,12 @@ point below names its family and, where another family was found at the same spe
 point's cycle is in <code>cycles/</code>).</p>
 {_cycles_section(pc, Path(cycles) if cycles is not None else None)}
 <h2>Points</h2>
-<table><tr><th>w<sub>ref</sub> [m/s]</th><th>status</th><th>P [kW]</th><th>T [s]</th>
+<p>P / quasi-steady: the point's power over that of the quasi-steady model at its speed (a
+massless wing in steady reel-out and reel-in, the same aerodynamics, tether and envelope;
+<code>awesopt.qsm</code>), a second opinion in seconds: on the AP2 about 0.5 at 3 m/s, 0.8 from
+7 m/s. A point far from its neighbours' ratio deserves a look.</p>
+<table><tr><th>w<sub>ref</sub> [m/s]</th><th>status</th><th>P [kW]</th>
+<th>P / quasi-steady</th><th>T [s]</th>
 <th>max tension [kN]</th><th>iterations</th><th>source</th><th>reason</th></tr>{points}</table>
 <h2>Configuration</h2>
 <p>As <code>config.toml</code> beside this report (<code>awesopt assess --config config.toml</code>
