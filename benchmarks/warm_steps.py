@@ -28,9 +28,12 @@ from awesopt.cycle.result import cycle_digest
 from awesopt.cycle.solver import CycleSolver
 from awesopt.runtime import limit_blas_threads
 
-#: name -> IPOPT options over the sweep's (no prefix); "baseline" is what the sweep uses
+#: name -> IPOPT options over the sweep's (no prefix); "baseline" is what the sweep uses (since
+#: 0.5.0 mu_init 1e-5 for a warm step, awesopt.ocp.solver.WARM_STEP_OPTIONS), "mu4" what it
+#: used before (the cold solves' 1e-4)
 SETTINGS = {
     "baseline": {},
+    "mu4": {"mu_init": 1e-4},
     "mu5": {"mu_init": 1e-5},
     "mu6": {"mu_init": 1e-6},
     "mu5-push6": {"mu_init": 1e-5, "bound_push": 1e-6, "bound_frac": 1e-6},

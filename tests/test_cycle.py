@@ -251,3 +251,26 @@ def test_below_the_descents_speed_the_search_continues_its_start_down_and_keeps_
     broken = FamilySolver(fails=lambda w: w == 6.0)
     failed = descent(broken, 5.0)
     assert failed.status == "failed" and "stopped at 6 m/s" in failed.message
+
+
+def test_only_a_warm_step_gets_the_warm_step_options_never_a_homotopy_step():
+    # CycleSolver._run passes warm_step to each IPOPT solve of its sequence (a homotopy step's
+    # loop variable once shadowed the flag, and every cold solve ran with the warm options)
+    from types import SimpleNamespace
+
+    from awesopt.cycle.solver import CycleSolver
+    from awesopt.ocp import homotopy
+
+    seen = []
+
+    def solve(w0, parameters, multipliers, max_iterations, step):
+        seen.append(step)
+        return SimpleNamespace(w=w0, success=True, status="Solve_Succeeded", iterations=1)
+
+    solver = CycleSolver.__new__(CycleSolver)
+    solver.ocp = SimpleNamespace(solve=solve)
+    solver._run(np.zeros(3), None, 10.0, homotopy.LADDER, [])
+    assert seen and not any(seen)
+    seen.clear()
+    solver._run(np.zeros(3), None, 10.0, (homotopy.POWER,), [], warm_step=True)
+    assert seen == [True]

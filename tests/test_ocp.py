@@ -95,3 +95,27 @@ def test_the_parameter_vector_by_name(ocp):
     assert np.all(ocp.parameter_vector(Parameters(9.0, 0.0, 1.0))[3:] == 0.0)
     with pytest.raises(ValueError, match="tracking reference"):
         ocp.parameter_vector(Parameters(9.0, 0.0, 0.5))
+
+
+def test_a_warm_step_starts_ipopt_from_a_smaller_barrier_and_extra_options_still_win():
+    # a toy NLP: min (x - 2)^2 with x <= 1; a warm step gets WARM_STEP_OPTIONS (mu_init 1e-5,
+    # docs/tuning.md), a diagnostic's extra options override it, the cold solves keep 1e-4
+    import casadi as ca
+
+    from awesopt.config import Numerics
+    from awesopt.ocp.solver import WARM_STEP_OPTIONS, IpoptSolver
+
+    x = ca.SX.sym("x")
+    nlp = {"x": x, "p": ca.SX.sym("p", 0), "f": (x - 2) ** 2, "g": x}
+    args = lambda: dict(x0=0.0, p=[], lbx=-10, ubx=10, lbg=-10, ubg=1.0)  # noqa: E731
+    solver = IpoptSolver(nlp, Numerics())
+    assert solver.options["ipopt.mu_init"] == 1e-4 and WARM_STEP_OPTIONS == {"ipopt.mu_init": 1e-5}
+    step = solver.solve(args(), step=True)
+    assert step.success and step.w[0] == pytest.approx(1.0, abs=1e-6)
+    assert solver._step_solver is not None and solver._step_solver is not solver.solver
+    cold = solver.solve(args())
+    assert cold.w[0] == pytest.approx(1.0, abs=1e-6)
+    assert solver.options_with(WARM_STEP_OPTIONS)["ipopt.mu_init"] == 1e-5
+    assert solver.options_with(WARM_STEP_OPTIONS)["ipopt.tol"] == solver.options["ipopt.tol"]
+    diagnostic = IpoptSolver(nlp, Numerics(), {"mu_init": 0.1})
+    assert diagnostic.options_with(WARM_STEP_OPTIONS)["ipopt.mu_init"] == 0.1

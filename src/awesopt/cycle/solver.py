@@ -108,7 +108,7 @@ class CycleSolver:
         if warm_start is not None:
             duals = warm_start.multipliers if multipliers else None
             sol = self._run(self._pack(warm_start), self._reference(warm_start), wind,
-                            (homotopy.POWER,), steps, duals, max_iterations)
+                            (homotopy.POWER,), steps, duals, max_iterations, warm_step=True)
         if sol is None or (not sol.success and fallback):
             sol = self._cold(wind, steps, self._guess_numerics(guess))
         solve_time = time.perf_counter() - start
@@ -152,15 +152,16 @@ class CycleSolver:
         return np.array([states[n][1:] for n in TRACKED_STATES])
 
     def _run(self, w0, reference, wind, sequence, steps, multipliers=None,
-             max_iterations=None) -> Solution:
+             max_iterations=None, warm_step: bool = False) -> Solution:
         """Run homotopy steps in order (at least one), each from the previous solution; stop
-        at a failure."""
+        at a failure. ``warm_step``: a warm step from another wind speed's optimum (its own
+        IPOPT options, :data:`awesopt.ocp.solver.WARM_STEP_OPTIONS`)."""
         sol = None
         for step in sequence:
             t = time.perf_counter()
             parameters = Parameters(wind, step.relaxation, step.power_weight, reference)
             sol = self.ocp.solve(w0 if sol is None else sol.w, parameters, multipliers,
-                                 max_iterations)
+                                 max_iterations, warm_step)
             multipliers = None
             steps.append(StepReport(step.name, sol.status, sol.iterations,
                                     time.perf_counter() - t))

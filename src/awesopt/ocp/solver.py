@@ -78,6 +78,12 @@ WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bo
                       "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6}
 
 
+#: IPOPT options of a warm step: a solve from a neighbouring wind speed's primal optimum. On the
+#: continuation's 39 steps of the AP2 curve (1 m/s apart), 1e-5 took 21 % fewer iterations than
+#: the cold solves' 1e-4; with bound_push and bound_frac 1e-6 too, 11 % more (docs/tuning.md).
+WARM_STEP_OPTIONS = {"ipopt.mu_init": 1e-5}
+
+
 def ipopt_options(numerics: Numerics, extra: dict | None = None) -> dict:
     """CasADi's options of the IPOPT solver for ``numerics`` (``extra``: further IPOPT options,
     names without the ``ipopt.`` prefix)."""
@@ -112,17 +118,35 @@ class IpoptSolver:
         self.limit = IterationLimit(nlp["x"].numel(), nlp["g"].numel())
         self.options = ipopt_options(numerics, extra)
         self.options["iteration_callback"] = self.limit
+        self._extra = {f"ipopt.{k}": v for k, v in (extra or {}).items()}
         # CasADi's build holds no Python state and releases the GIL: Ctrl-C during it stops at once
         self.solver = interruptible(ca.nlpsol, "periodic_ocp", "ipopt", nlp, self.options)
         self._warm_solver = None
+        self._step_solver = None
 
-    def solve(self, args: dict, multipliers=None, max_iterations: int | None = None) -> Solution:
+    def options_with(self, options: dict) -> dict:
+        """This solver's options with ``options`` over them, the ``extra`` options given still
+        last (a diagnostic's choice wins)."""
+        return {**self.options, **options, **self._extra}
+
+    def _built(self, name: str, options: dict):
+        """Another solver of the same NLP with :meth:`options_with` ``options``, built on first
+        use."""
+        if getattr(self, name) is None:
+            setattr(self, name, interruptible(ca.nlpsol, f"periodic_ocp{name}", "ipopt", self.nlp,
+                                              self.options_with(options)))
+        return getattr(self, name)
+
+    def solve(self, args: dict, multipliers=None, max_iterations: int | None = None,
+              step: bool = False) -> Solution:
         """One solve with CasADi's solver ``args`` (x0, p, lbx, ubx, lbg, ubg).
 
         With ``multipliers`` (``lam_x``, ``lam_g`` of a previous solution) the solve starts from
         that primal-dual point with :data:`WARM_START_OPTIONS` (a second solver of the same
-        NLP, built on first use). ``max_iterations``: stop after that many iterations (status
-        ``User_Requested_Stop``) if it is below the numerics' ``max_iterations``.
+        NLP, built on first use); with ``step`` (a warm step from a neighbour's primal optimum),
+        with :data:`WARM_STEP_OPTIONS` (a third). ``max_iterations``: stop after that many
+        iterations (status ``User_Requested_Stop``) if it is below the numerics'
+        ``max_iterations``.
 
         Raises
         ------
@@ -132,11 +156,10 @@ class IpoptSolver:
         """
         solver = self.solver
         if multipliers is not None:
-            if self._warm_solver is None:
-                self._warm_solver = interruptible(ca.nlpsol, "periodic_ocp_warm", "ipopt",
-                                                  self.nlp, {**self.options, **WARM_START_OPTIONS})
-            solver = self._warm_solver
+            solver = self._built("_warm_solver", WARM_START_OPTIONS)
             args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
+        elif step:
+            solver = self._built("_step_solver", WARM_STEP_OPTIONS)
         self.limit.reset(max_iterations)
         try:
             with interrupts_deferred():

@@ -343,14 +343,15 @@ class PeriodicOCP:
         return lbx, ubx
 
     def solve(self, w0, parameters: Parameters, multipliers=None,
-              max_iterations: int | None = None) -> Solution:
+              max_iterations: int | None = None, step: bool = False) -> Solution:
         """One IPOPT solve from ``w0`` (scaled NLP vector) with ``parameters``
         (:meth:`IpoptSolver.solve <awesopt.ocp.solver.IpoptSolver.solve>`: ``multipliers`` for a
-        primal-dual start, ``max_iterations`` for a lower limit, interrupts raised). Without
+        primal-dual start, ``max_iterations`` for a lower limit, ``step`` for a warm step's
+        options, interrupts raised). Without
         relaxation the fictitious forces are fixed at zero, and IPOPT removes them."""
         relaxed = parameters.relaxation != 0.0
         lbx, ubx = self.variable_bounds(parameters.relaxation)
         args = dict(x0=w0 if relaxed else np.clip(w0, lbx, ubx),
                     p=self.parameter_vector(parameters),
                     lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
-        return self.ipopt.solve(args, multipliers, max_iterations)
+        return self.ipopt.solve(args, multipliers, max_iterations, step)
