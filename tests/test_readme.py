@@ -52,6 +52,11 @@ def test_assess_command_on_a_short_range(tmp_path, capsys):
     assert [f["family"] for f in summary["families"]] == ["lemniscate at 10 m/s", "stroke at 10 m/s"]
     assert "w 10.00 m/s" in printed.err  # progress with the current wind speed
     assert "sweep: search " in printed.out and "family lemniscate at 10 m/s" in printed.out
+    # the quasi-steady model beside the points (0.8 to 0.86 near 10 m/s on the AP2)
+    line = next(ln for ln in printed.out.splitlines() if "quasi-steady" in ln)
+    low = float(line.split("quasi-steady: ")[1].split(" at ")[0])
+    assert 0.7 < low < 0.9 and len(line) <= 100
+    assert "interpolation error" not in printed.out and "+-interp." in printed.out
 
 
 def test_the_readme_states_the_run_time_the_last_benchmark_measured():
