@@ -160,12 +160,15 @@ def test_summary_and_report(study):
     s = json.loads((study["out"] / "summary.json").read_text())
     assert s["points"]["verified"] == 3
     assert [r["name"][:14] for r in s["wind_resources"]] == ["IEC class I (R", "IEC class II ("]
-    # each AEP equals 8760 h times an independent quadrature of the verified curve
+    # each AEP equals 8760 h times an independent quadrature of the verified curve, read by
+    # the shape-preserving cubic
     from scipy import integrate
+    from scipy.interpolate import PchipInterpolator
 
     w, p = study["result"].power_curve.verified_curve()
+    cubic = PchipInterpolator(w, p)
     for entry, resource in zip(s["wind_resources"], (wr.iec_class("I"), wr.iec_class("II"))):
-        expected = 8760 * integrate.quad(lambda x: np.interp(x, w, p) * resource.pdf(x), w[0], w[-1])[0]
+        expected = 8760 * integrate.quad(lambda x: cubic(x) * resource.pdf(x), w[0], w[-1])[0]
         assert entry["annual_energy_MWh"] == pytest.approx(expected / 1e6, rel=1e-6)
     report = (study["out"] / "report.html").read_text()
     assert "data:image/png;base64," in report and "Assumptions" in report

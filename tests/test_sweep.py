@@ -325,3 +325,17 @@ def test_an_infill_midpoint_that_fails_stays_a_failed_point_and_the_aep_reads_ac
     assert points[11.0].status == "failed" and points[11.0].provenance.phase == "infill"
     assert 11.0 in curve.gaps
     assert 11.0 not in curve.verified_curve()[0]
+
+
+def test_the_infill_makes_the_same_curve_with_two_workers(tmp_path):
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import relative_interval_errors
+
+    errors = relative_interval_errors([wr.rayleigh(8.0)])
+    curves = [sweep(CONFIG, [4, 6, 8, 10, 12, 14, 16, 18], policy=SweepPolicy(anchors=(10,)),
+                    solver=FamilySolver(factor=knee), interval_errors=errors, workers=workers,
+                    store=tmp_path / f"points-{workers}")
+              for workers in (1, 2)]
+    one, two = ([(p.wind_speed_reference, p.status, p.power, p.source) for p in c.points]
+                for c in curves)
+    assert one == two and len(one) == 12

@@ -52,7 +52,7 @@ class Assessment:
 
     def quasi_steady_ratio(self) -> dict[float, float]:
         """Each verified point's power over the quasi-steady model's at its wind speed [-]: on
-        the AP2 0.53 at 3 m/s, 0.77 at 5, 0.82 to 0.85 from 7 to 18 m/s and above 1 from 19.5
+        the AP2 0.53 at 3 m/s, 0.77 at 5, 0.81 to 0.85 from 7 to 18 m/s and above 1 from 19.5
         m/s (tests/test_qsm.py; measured 2026-12-18); a point far outside its neighbours' ratios
         deserves a look."""
         return {p.wind_speed_reference: p.power / self.quasi_steady[p.wind_speed_reference]

@@ -213,7 +213,7 @@ point's cycle is in <code>cycles/</code>).</p>
 <h2>Points</h2>
 <p>P / quasi-steady: the point's power over that of the quasi-steady model at its speed (a
 massless wing in steady reel-out and reel-in, the same aerodynamics, tether and envelope;
-<code>awesopt.qsm</code>), a second opinion in seconds: on the AP2 0.53 at 3 m/s, 0.82 to 0.85
+<code>awesopt.qsm</code>), a second opinion in seconds: on the AP2 0.53 at 3 m/s, 0.81 to 0.85
 from 7 to 18 m/s, and above 1 from 19.5 m/s (1.6 at 21 m/s; measured 2026-12-18). A point far
 from its neighbours' ratio deserves a look.</p>
 <table><tr><th>w<sub>ref</sub> [m/s]</th><th>status</th><th>P [kW]</th>
