@@ -60,3 +60,22 @@ def test_the_cycle_document_and_the_summary_table_carry_units(cycle10):
     assert doc["tension_max_N"] == pytest.approx(cycle10.summary.tension_max)
     table = summary_table(cycle10)
     assert f"{cycle10.average_power / 1e3:.2f}" in table and "kW" in table
+
+
+def test_the_summary_table_names_a_failed_start_as_such_not_as_another_optimum():
+    # `awesopt cycle --wind 20` listed four failed starts as "another optimum at this speed"
+    import dataclasses
+
+    from stubs import FamilySolver
+
+    from awesopt.cycle.serialization import summary_table
+
+    best = FamilySolver().cold(10.0)
+    other = FamilySolver().cold(11.0)
+    failed = FamilySolver(fails=lambda w: True).cold(10.0)
+    best = dataclasses.replace(best, guess="stroke", others={"side": other, "wide": failed})
+    lines = summary_table(best).splitlines()
+    assert any(ln.startswith("  another optimum at this speed   side guess: 11.00 kW")
+               for ln in lines)
+    assert any(ln.startswith("  another start, no optimum     wide guess: IPOPT did not converge")
+               for ln in lines)

@@ -134,7 +134,9 @@ def summary_table(result: CycleResult) -> str:
     if result.guess:
         lines.append(f"start, family                     {result.guess} guess: {_family(result)}")
     for name, other in result.others.items():
-        lines.append(f"  another optimum at this speed   {name} guess: {_family(other)}")
+        label = ("another optimum at this speed" if other.status in ("verified", "unverified")
+                 else "another start, no optimum  ")
+        lines.append(f"  {label}   {name} guess: {_family(other)}")
     return "\n".join(lines)
 
 
