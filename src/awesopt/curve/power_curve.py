@@ -38,7 +38,7 @@ class Provenance:
         One of :data:`PHASES`: the family search (a cold start at an anchor), the continuation
         (a warm start from the neighbour of a pass), the consistency pass (a warm start from the
         neighbour of the finished curve), the infill (a midpoint the AEP's interpolation needed,
-        warm-started from both neighbours), the refinement (a solve on a finer grid, for a point
+        warm-started from a neighbour), the refinement (a solve on a finer grid, for a point
         the default grid could not verify), the envelope bound (infeasible, no solve) or skipped
         (not attempted).
     start : str
