@@ -10,25 +10,18 @@ The curve's grid bounds the replay: midpoints finer than its step are not availa
 """
 
 import argparse
-import csv
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from awesopt.curve.policy import SweepPolicy
+from awesopt.curve.power_curve import read_power_curve
 from awesopt.curve.sweep import intervals_to_fill
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import annual_energy, relative_interval_errors
 
 REFERENCE = Path(__file__).parents[1] / "tests" / "data" / "ap2_power_curve_half_m_s.csv"
-
-
-def read(path):
-    with open(path, newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if r["status"] == "verified"]
-    return {float(r["wind_speed_reference_m_s"]): float(r["average_power_electrical_W"])
-            for r in rows}
 
 
 def replay(curve: dict, policy: SweepPolicy, errors):
@@ -48,7 +41,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--curve", default=str(REFERENCE))
     args = parser.parse_args()
-    curve = read(args.curve)
+    curve = dict(zip(*read_power_curve(args.curve)))
     classes = [wind_resource.iec_class(c) for c in ("I", "II")]
     errors = relative_interval_errors(classes)
     w_all = np.array(sorted(curve))

@@ -17,7 +17,6 @@ is enough to rule an explanation out where even its extreme value leaves the gap
 Run: python benchmarks/gap_explanations.py
 """
 
-import csv
 import math
 import time
 from pathlib import Path
@@ -26,13 +25,15 @@ import numpy as np
 
 from awesopt import iec_class, load_preset
 from awesopt.config import override
-from awesopt.curve.power_curve import default_wind_speeds
+from awesopt.curve.power_curve import default_wind_speeds, read_power_curve
 from awesopt.data import paper_power_curve
 from awesopt.energy.aep import energy_yield
 from awesopt.model.units import MWH
 from awesopt.qsm.cycle import optimal_curve
 
-RECORD = Path(__file__).parent / "records" / "power_curve_ap2.csv"
+#: The ap2 curve on the 0.5 m/s grid (0.3.0; tests/data/README.md), on which the gap study's
+#: figures were measured; the record in benchmarks/records/ is the latest (adaptive) curve.
+CURVE = Path(__file__).parents[1] / "tests" / "data" / "ap2_power_curve_half_m_s.csv"
 #: Fig. 8's points compared: below rated, where the gap is (issue 21).
 BELOW_RATED = (2.5, 9.0)
 DEG = math.pi / 180.0
@@ -54,9 +55,7 @@ CASES = (
 
 
 def recorded_ocp() -> dict[float, float]:
-    with RECORD.open(newline="") as f:
-        return {float(r["wind_speed_reference_m_s"]): float(r["average_power_electrical_W"])
-                for r in csv.DictReader(f) if r["status"] == "verified"}
+    return dict(zip(*read_power_curve(CURVE)))
 
 
 def qsm_power(config, speeds) -> np.ndarray:

@@ -16,7 +16,9 @@ from matplotlib.figure import Figure
 from awesopt.curve.power_curve import fit_wind_scale, read_power_curve
 from awesopt.data import paper_power_curve
 
-RECORD = Path(__file__).parent / "records" / "power_curve_ap2.csv"
+#: The ap2 curve on the 0.5 m/s grid (0.3.0; tests/data/README.md), on which the gap study's
+#: figures were measured; the record in benchmarks/records/ is the latest (adaptive) curve.
+CURVE = Path(__file__).parents[1] / "tests" / "data" / "ap2_power_curve_half_m_s.csv"
 #: Fig. 8's points of the fit and of the comparison below rated [m/s] (benchmarks/wind_scale.py).
 BELOW_RATED = (2.5, 9.0)
 
@@ -53,10 +55,7 @@ def main():
     parser.add_argument("--study", nargs="*", default=[])
     parser.add_argument("--out", default="docs/gap-to-pc2017.png")
     args = parser.parse_args()
-    with RECORD.open(newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r["status"] == "verified"]
-    w = np.array([float(r["wind_speed_reference_m_s"]) for r in rows])
-    p = np.array([float(r["average_power_electrical_W"]) for r in rows])
+    w, p = read_power_curve(CURVE)
     fig_w, fig_p = paper_power_curve()
     below = (fig_w >= BELOW_RATED[0]) & (fig_w <= BELOW_RATED[1])
     fit = fit_wind_scale(w, p, fig_w[below], fig_p[below])
@@ -64,7 +63,7 @@ def main():
     print(f"{'':48s} {'3 to 9 m/s (below rated)':^28s} {'3 to 20 m/s':^19s}")
     print(f"{'case':48s} {'mean|dP|':>9s} {'max|dP|':>8s} {'mean dP':>8s} "
           f"{'mean|dP|':>9s} {'max|dP|':>8s}   [W]")
-    for name, (cw, cp) in {"ap2 (record)": (w, p), **solved}.items():
+    for name, (cw, cp) in {"ap2 (0.5 m/s, 0.3.0)": (w, p), **solved}.items():
         mean, largest, signed = against_fig8(cw, cp, fig_w, fig_p, 3.0, 9.0)
         whole, worst, _ = against_fig8(cw, cp, fig_w, fig_p, 3.0, 20.0)
         print(f"{name:48s} {mean:9.0f} {largest:8.0f} {signed:+8.0f} {whole:9.0f} {worst:8.0f}")

@@ -17,7 +17,6 @@ and power_curve_<preset>.csv (the curve itself, a reference for later changes).
 """
 
 import argparse
-import csv
 import json
 import os
 import sys
@@ -27,6 +26,7 @@ from pathlib import Path
 
 from awesopt import load_preset
 from awesopt.config import replace
+from awesopt.curve.power_curve import read_power_curve
 from awesopt.curve.sweep import sweep
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import energy_yield, relative_interval_errors
@@ -60,9 +60,7 @@ def one_run(config, out, workers, quiet, exact):
 def largest_difference(curve) -> tuple[float, float]:
     """The largest relative difference of a verified point from the reference curve at the
     speeds both verified [-], and its wind speed [m/s]."""
-    with REFERENCE.open(newline="") as fh:
-        reference = {float(r["wind_speed_reference_m_s"]): float(r["average_power_electrical_W"])
-                     for r in csv.DictReader(fh) if r["status"] == "verified"}
+    reference = dict(zip(*read_power_curve(REFERENCE)))
     shared = [(abs(p.power / reference[p.wind_speed_reference] - 1), p.wind_speed_reference)
               for p in curve.points if p.verified and p.wind_speed_reference in reference]
     return max(shared)

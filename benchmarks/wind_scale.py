@@ -3,22 +3,23 @@ fitted to the digitized PC2017 Fig. 8 from the recorded ap2 curve (no solve), wh
 curve gives against the paper (cut-in, plateau, cut-out, Table I's AEP and c_f), and the
 reference height that eq. 1 maps k to.
 
-Run: python benchmarks/wind_scale.py [--curve benchmarks/records/power_curve_ap2.csv]
+Run: python benchmarks/wind_scale.py [--curve tests/data/ap2_power_curve_half_m_s.csv]
 """
 
 import argparse
-import csv
 from pathlib import Path
 
 import numpy as np
 
 from awesopt import iec_class, load_preset
-from awesopt.curve.power_curve import fit_wind_scale
+from awesopt.curve.power_curve import fit_wind_scale, read_power_curve
 from awesopt.data import paper_power_curve
 from awesopt.energy.aep import energy_yield
 from awesopt.model.units import MWH
 
-RECORD = Path(__file__).parent / "records" / "power_curve_ap2.csv"
+#: The ap2 curve on the 0.5 m/s grid (0.3.0; tests/data/README.md), on which the gap study's
+#: figures were measured; the record in benchmarks/records/ is the latest (adaptive) curve.
+CURVE = Path(__file__).parents[1] / "tests" / "data" / "ap2_power_curve_half_m_s.csv"
 #: PC2017 Table I and Fig. 8 (AP2.md): class 1A AEP [MWh] and c_f, class 2A AEP [MWh], net
 #: cut-in [m/s], plateau [kW], cut-out [m/s].
 PAPER = {"aep_1A": 58.3, "cf_1A": 0.646, "aep_2A": 49.0, "cut_in": 2.7, "plateau": (10.2, 10.3),
@@ -29,12 +30,9 @@ RANGES = ((2.5, 9.0), (2.5, 10.0), (2.5, 11.0), (2.0, 22.4))
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--curve", default=str(RECORD))
+    parser.add_argument("--curve", default=str(CURVE))
     args = parser.parse_args()
-    with open(args.curve, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r["status"] == "verified"]
-    w = np.array([float(r["wind_speed_reference_m_s"]) for r in rows])
-    p = np.array([float(r["average_power_electrical_W"]) for r in rows])
+    w, p = read_power_curve(args.curve)
     fig_w, fig_p = paper_power_curve()
     site = load_preset("ap2").system.site
     print("Fig. 8 points     k       1/k    mean|dP| [W]  max|dP| [W]  points  h' of eq. 1 [m]")

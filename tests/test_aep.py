@@ -1,6 +1,5 @@
 """AEP, capacity factor and households: closed forms and the paper's Table I (Fig. 8 curve)."""
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -8,6 +7,7 @@ import pytest
 from scipy import integrate
 from scipy.interpolate import PchipInterpolator
 
+from awesopt.curve.power_curve import read_power_curve
 from awesopt.energy import aep
 from awesopt.energy import wind_resource as wr
 from awesopt.model.units import KWH, MWH
@@ -18,9 +18,7 @@ HALF = Path(__file__).parent / "data" / "ap2_power_curve_half_m_s.csv"
 
 def recorded_curve():
     """The verified points of the ap2 curve on the 0.5 m/s grid (tests/data/README.md) [m/s], [W]."""
-    rows = [r for r in csv.DictReader(HALF.open()) if r["status"] == "verified"]
-    return (np.array([float(r["wind_speed_reference_m_s"]) for r in rows]),
-            np.array([float(r["average_power_electrical_W"]) for r in rows]))
+    return read_power_curve(HALF)
 
 
 def fig8():

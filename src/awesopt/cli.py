@@ -366,19 +366,15 @@ def _assess(args) -> None:
              if pc.gaps else ""))
     _print_sweep(pc)
     # the ratio near zero power says nothing: the range over the points above a quarter of P_max
+    power = {p.wind_speed_reference: p.power for p in pc.points}
     ratio = {w: r for w, r in study.quasi_steady_ratio().items()
-             if _power_at_point(pc, w) >= 0.25 * pc.rated_power}
+             if power[w] >= 0.25 * pc.rated_power}
     if ratio:
         low, high = min(ratio, key=ratio.get), max(ratio, key=ratio.get)
         print(f"power / quasi-steady: {ratio[low]:.2f} at {low:g} m/s to "
               f"{ratio[high]:.2f} at {high:g} m/s (points over P_max / 4; each in the report)")
     _print_yields(study.yields)
     print(f"report: {Path(args.out) / 'report.html'}")
-
-
-def _power_at_point(curve, wind: float) -> float:
-    """The power of the curve's point at ``wind`` [W]."""
-    return next(p.power for p in curve.points if p.wind_speed_reference == wind)
 
 
 def _assess_quasi_steady(args, configuration, resources, speeds, out) -> None:

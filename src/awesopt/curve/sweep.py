@@ -357,8 +357,10 @@ class Sweep:
             k += len(starts)
         retry = [i for i, (o, starts) in enumerate(zip(outcomes, firsts))
                  if len(starts) == 1 and not o[0].verified]
-        others = [below if firsts[i][0] is above else above
-                  for i in retry for _, below, above in [midpoints[i]]]
+        others = []
+        for i in retry:                         # the neighbour not tried first
+            _, below, above = midpoints[i]
+            others.append(below if firsts[i][0] is above else above)
         second = yield from _together([self._warm(o, midpoints[i][0], "infill")
                                        for i, o in zip(retry, others)])
         for i, outcome in zip(retry, second):
