@@ -149,3 +149,20 @@ def test_a_re_simulation_that_cannot_finish_fails_the_check(solver, cycle10, mon
     assert again.status == "unverified"
     assert again.checks.failures == ("the re-simulation of interval 0 did not finish within 60 "
                                      "evaluations (stiff or diverging dynamics)",)
+
+
+def test_the_buffered_right_hand_side_is_the_python_call_to_the_last_bit():
+    """The re-simulation evaluates the model through a CasADi buffer (issue 22: 6 times
+    faster verification, benchmarks/verification.py): the same numbers as the ordinary call,
+    and a new array each call (the integrator keeps earlier ones)."""
+    verifier = Verifier(TetheredAircraft(AP2.system))
+    rng = np.random.default_rng(3)
+    evaluate = verifier._evaluator(9.5)
+    for _ in range(5):
+        y = np.concatenate([rng.normal(size=len(STATES)) * 10 + 100, [0.0]])
+        u = rng.normal(size=len(CONTROLS))
+        out = evaluate(y, u)
+        expected = np.asarray(verifier.power_ode(y[:-1], u, 9.5)).ravel()
+        assert out.shape == (len(STATES) + 1,)
+        np.testing.assert_array_equal(out, expected)
+    assert not np.shares_memory(evaluate(y, u), evaluate(y, u))

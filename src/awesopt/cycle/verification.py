@@ -57,6 +57,30 @@ class _OverBudget(Exception):
     pass
 
 
+class _Evaluator:
+    """``(y, u) -> (dx/dt, electrical power)`` of a CasADi function ``f(x, u, w)`` at a fixed w,
+    evaluated through a CasADi buffer: the same compiled function, without the conversions of a
+    Python call (about 0.2 us against 40 us a call; a re-simulation makes up to 10^5 calls,
+    docs/tuning.md). The buffer reads and writes the arrays held here in place; each call returns
+    a new array (an integrator keeps earlier ones)."""
+
+    def __init__(self, function: ca.Function, wind: float):
+        self._buffer, self._evaluate = function.buffer()
+        self._x = np.zeros(function.size1_in(0))
+        self._u = np.zeros(function.size1_in(1))
+        self._w = np.array([float(wind)])
+        self._out = np.zeros(function.size1_out(0))
+        for i, array in enumerate((self._x, self._u, self._w)):
+            self._buffer.set_arg(i, memoryview(array))
+        self._buffer.set_res(0, memoryview(self._out))
+
+    def __call__(self, y: np.ndarray, u: np.ndarray) -> np.ndarray:
+        self._x[:] = y[:-1]
+        self._u[:] = u
+        self._evaluate()
+        return self._out.copy()
+
+
 @dataclass(frozen=True)
 class Check:
     """One verification criterion.
@@ -262,15 +286,20 @@ class Verifier:
                       "is too coarse for the attitude dynamics")
 
     # ---- re-simulation -----------------------------------------------------------------------
+    def _evaluator(self, wind: float) -> "_Evaluator":
+        """The re-simulation's right-hand side at wind speed ``wind`` (:class:`_Evaluator`)."""
+        return _Evaluator(self.power_ode, wind)
+
     def _integrator(self, wind: float, h: float, budget: int):
         """A one-interval integrator with a shared evaluation budget; None when it fails."""
         evaluations = [0]
+        evaluate = self._evaluator(wind)
 
         def rhs(_t, y, u):
             evaluations[0] += 1
             if evaluations[0] > budget:
                 raise _OverBudget
-            return np.asarray(self.power_ode(y[:-1], u, wind)).ravel()
+            return evaluate(y, u)
 
         def integrate(y0, u, dense=False):
             try:
