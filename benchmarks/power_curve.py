@@ -13,10 +13,13 @@ adaptive grid, 1819.8 s (0.3.0, 0.5 m/s grid, 2 workers, 2026-12-16).
 
 With --record, the last run is kept in benchmarks/records/: power_curve.json (its time, phases,
 machine, versions and AEP; the README's run time is checked against it by tests/test_readme.py)
-and power_curve_<preset>.csv (the curve itself, a reference for later changes).
+and power_curve_<preset>.csv (the curve itself, a reference for later changes); for a preset as
+shipped, its verified cycles become the seeds of ``awesopt cycle``
+(src/awesopt/data/seeds/<preset>.npz, awesopt.cycle.seeds).
 """
 
 import argparse
+import datetime
 import json
 import os
 import sys
@@ -24,10 +27,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from awesopt import load_preset
+from awesopt import __version__, load_preset
 from awesopt.config import replace
 from awesopt.curve.power_curve import read_power_curve
 from awesopt.curve.sweep import sweep
+from awesopt.cycle.seeds import write_seeds
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import energy_yield, relative_interval_errors
 from awesopt.model.units import MWH
@@ -36,6 +40,8 @@ from awesopt.outputs.write import manifest
 from awesopt.runtime import limit_blas_threads
 
 RECORDS = Path(__file__).parent / "records"
+#: Where the presets' seeds live in the source tree (awesopt.cycle.seeds.shipped_path).
+SEEDS = Path(__file__).parents[1] / "src" / "awesopt" / "data" / "seeds"
 
 #: The record before the adaptive grid (0.3.0, 0.5 m/s grid, 2 workers): seconds, and its AEP
 #: in class I as 0.5.0 reads it (the shape-preserving cubic) [MWh].
@@ -129,6 +135,12 @@ def record(config, args, curve, total, aep) -> None:
         "phases_s": {k: round(v, 1) for k, v in curve.meta.phases_s.items()},
         "points": curve.status_counts, "aep_class_I_MWh": round(aep, 3),
         "manifest": manifest()}, indent=2) + "\n")
+    if config == load_preset(args.preset):       # the preset as shipped: its curve's seeds
+        seeds = SEEDS / f"{args.preset}.npz"
+        write_seeds(curve.cycles.values(), config, seeds,
+                    f"the {args.preset} curve of awesopt {__version__} (benchmarks/power_curve.py"
+                    f" --record, {datetime.date.today().isoformat()})")
+        print(f"seeds of the single-cycle command: {seeds}")
 
 
 if __name__ == "__main__":

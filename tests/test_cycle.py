@@ -122,7 +122,7 @@ def test_cli_end_to_end(tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 0, out
     assert "average electrical power" in out and "verified" in out
-    assert "start, family                     stroke guess: 10.15 kW, 1 loop" in out
+    assert "start, family                     stroke: 10.15 kW, 1 loop" in out
     for name in ("cycle.json", "trajectory.csv", "path.png", "timeseries.png"):
         assert (tmp_path / name).stat().st_size > 0
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
@@ -203,23 +203,53 @@ def test_flight_angles_by_hand():
     assert np.degrees([angles["roll"], angles["pitch"], angles["yaw"]]) == pytest.approx([30, 10, 20])
 
 
-def test_the_cycle_command_reaches_the_power_curves_optimum_at_10_m_s(tmp_path, capsys):
-    # issue 20: the single-cycle command gave the lemniscate family (8.86 kW) while the curve
-    # holds 10.29 kW; the search's five cold starts reach the stroke family (10.21 kW measured,
-    # 2026-12-16), within 1 % of the recorded ap2 curve (benchmarks/records/, 40 x 4)
+def _record_curve():
+    """The recorded ap2 curve (benchmarks/records/, 40 x 4): verified power by wind speed [W]."""
     import csv
     from pathlib import Path
 
     record = Path(__file__).parent.parent / "benchmarks" / "records" / "power_curve_ap2.csv"
     with open(record, newline="") as fh:
-        curve = {float(r["wind_speed_reference_m_s"]): float(r["average_power_electrical_W"])
-                 for r in csv.DictReader(fh) if r["status"] == "verified"}
+        return {float(r["wind_speed_reference_m_s"]): float(r["average_power_electrical_W"])
+                for r in csv.DictReader(fh) if r["status"] == "verified"}
+
+
+def test_the_cycle_command_returns_the_power_curves_optimum_at_10_m_s(tmp_path, capsys):
+    # issue 20: the single-cycle command gave the lemniscate family (8.86 kW) while the curve
+    # holds 10.29 kW. It starts from the shipped curve's optimum at that speed (9 s in all,
+    # measured 2026-12-18, against 125 s for the family search) and re-solves it: the curve's
+    # power, to the solver's tolerance
+    curve = _record_curve()
     assert main(["cycle", "--wind", "10", "--out", str(tmp_path), "--no-plots"]) == 0
     doc = json.loads((tmp_path / "cycle.json").read_text())
-    assert doc["status"] == "verified" and doc["guess"] == "stroke"
-    assert doc["average_power_electrical_W"] == pytest.approx(curve[10.0], rel=0.01)
-    assert set(doc["others"]) == {"lemniscate", "circle", "wide", "side"}
-    assert "another optimum at this speed" in capsys.readouterr().out
+    assert doc["status"] == "verified" and doc["guess"] == "seed 10 m/s"
+    assert doc["average_power_electrical_W"] == pytest.approx(curve[10.0], rel=1e-4)
+    assert doc["others"] == {}
+    assert "from the optima at 10 m/s of the ap2 curve" in capsys.readouterr().err
+    # between two of the curve's speeds, from an earlier run's folder (--curve): a warm solve
+    # from its one verified cycle, 0.3 m/s away
+    folder = tmp_path / "run"
+    (folder / "cycles" / "w_10.00").mkdir(parents=True)
+    for name in ("cycle.json", "trajectory.csv"):
+        (folder / "cycles" / "w_10.00" / name).write_bytes((tmp_path / name).read_bytes())
+    (folder / "config.toml").write_bytes((tmp_path / "config.toml").read_bytes())
+    out = tmp_path / "near"
+    assert main(["cycle", "--wind", "10.3", "--out", str(out), "--no-plots", "--curve",
+                 str(folder)]) == 0
+    near = json.loads((out / "cycle.json").read_text())
+    assert near["status"] == "verified" and near["guess"] == "seed 10 m/s"
+    # the curve's family rises from 10.29 to 10.30 kW at 11 m/s (10.32 kW measured at 10.3)
+    assert curve[10.0] < near["average_power_electrical_W"] < 1.005 * curve[11.0]
+
+
+def test_at_20_m_s_the_cycle_is_the_curves_not_the_searchs(capsys):
+    # issue 20: the family search's best cold start at 20 m/s gave 8.35 kW, 1.8 % below the
+    # curve's 8.51 kW (which a consistency pass found, warm from 21 m/s)
+    from awesopt.cycle.solver import solve_cycle
+
+    result = solve_cycle(load_preset("ap2"), 20.0)
+    assert result.verified and result.guess == "seed 20 m/s"
+    assert result.average_power == pytest.approx(_record_curve()[20.0], rel=1e-3)
 
 
 def test_below_the_descents_speed_the_search_continues_its_start_down_and_keeps_the_best():
@@ -268,7 +298,7 @@ def test_only_a_warm_step_gets_the_warm_step_options_never_a_homotopy_step():
         return SimpleNamespace(w=w0, success=True, status="Solve_Succeeded", iterations=1)
 
     solver = CycleSolver.__new__(CycleSolver)
-    solver.ocp = SimpleNamespace(solve=solve)
+    solver.ocp = SimpleNamespace(solve=solve, ipopt=SimpleNamespace(build_seconds=0.0))
     solver._run(np.zeros(3), None, 10.0, homotopy.LADDER, [])
     assert seen and not any(seen)
     seen.clear()

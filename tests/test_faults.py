@@ -118,14 +118,16 @@ def test_a_keyboard_interrupt_in_ipopts_own_callback_is_raised_not_taken_for_the
 
 @pytest.mark.slow
 def test_ctrl_c_during_a_solvers_build_stops_at_once(solver):
-    # CasADi's nlpsol holds the main thread for 3 s (30 intervals; 8 s on the default grid);
-    # a Ctrl-C in it once waited for the build, then for the next solve's build too
+    # CasADi's nlpsol holds the main thread for 3 s (30 intervals; 3.5 s on the default grid);
+    # a Ctrl-C in it once waited for the build, then for the next solve's build too. An
+    # instance is built on its first solve
     from awesopt.ocp.solver import IpoptSolver
+    fresh = IpoptSolver(solver.ocp._nlp, solver.numerics)
     with runtime.interrupts_raise():
         timer = _interrupt_after(0.3)
         start = time.perf_counter()
         with pytest.raises(runtime.Interrupted):
-            IpoptSolver(solver.ocp._nlp, solver.numerics)
+            fresh._built("_cold_solver", {})
         stopped = time.perf_counter() - start
         timer.join()
     assert stopped < 1.0, stopped                           # measured: 0.30 s (the build: 2.8 s)

@@ -112,9 +112,12 @@ def test_a_warm_step_starts_ipopt_from_a_smaller_barrier_and_extra_options_still
     assert solver.options["ipopt.mu_init"] == 1e-4 and WARM_STEP_OPTIONS == {"ipopt.mu_init": 1e-5}
     step = solver.solve(args(), step=True)
     assert step.success and step.w[0] == pytest.approx(1.0, abs=1e-6)
-    assert solver._step_solver is not None and solver._step_solver is not solver.solver
+    # each instance is built on its first solve: a warm step alone builds only its own
+    assert solver._step_solver is not None and solver._cold_solver is None
+    assert solver.build_seconds > 0
     cold = solver.solve(args())
     assert cold.w[0] == pytest.approx(1.0, abs=1e-6)
+    assert solver._cold_solver is not None and solver._cold_solver is not solver._step_solver
     assert solver.options_with(WARM_STEP_OPTIONS)["ipopt.mu_init"] == 1e-5
     assert solver.options_with(WARM_STEP_OPTIONS)["ipopt.tol"] == solver.options["ipopt.tol"]
     diagnostic = IpoptSolver(nlp, Numerics(), {"mu_init": 0.1})

@@ -132,6 +132,7 @@ def _model_info(args) -> None:
 
 
 def _cycle(args) -> None:
+    from awesopt.cycle.seeds import folder_seeds, shipped_seeds
     from awesopt.cycle.serialization import save_cycle, summary_table
     from awesopt.cycle.solver import DESCENT, solve_cycle
     from awesopt.model.feasibility import infeasibility
@@ -142,21 +143,35 @@ def _cycle(args) -> None:
     reason = infeasibility(configuration.system, args.wind)
     if reason is not None:
         raise SolveFailure(reason)
+    seeds = None
+    if args.guess is None:
+        seeds = (folder_seeds(args.curve, configuration) if args.curve
+                 else shipped_seeds(configuration))
     out = _output_folder(args.out)
-    guesses = [args.guess] if args.guess else list(GUESSES)
-    print(f"solving the power-optimal cycle of {configuration.name} at w_ref = {args.wind:g} m/s "
-          f"({configuration.numerics.intervals} intervals, degree {configuration.numerics.degree})"
-          f", cold from {len(guesses)} guess{'es' if len(guesses) > 1 else ''}: "
-          + ", ".join(guesses)
-          + (f"; and the {DESCENT[0]} at {DESCENT[1]:g} m/s continued down"
-             if not args.guess and args.wind < DESCENT[1] else ""), file=sys.stderr)
+    grid = (f"{configuration.numerics.intervals} intervals, degree "
+            f"{configuration.numerics.degree}")
+    starts = seeds.neighbours(args.wind) if seeds is not None else []
+    if starts:
+        print(f"solving the power-optimal cycle of {configuration.name} at w_ref = {args.wind:g} "
+              f"m/s ({grid}) from the optima at "
+              + " and ".join(f"{s.wind_speed_reference:g}" for s in starts)
+              + f" m/s of {seeds.source}"
+              + ("; and the family search" if args.search else
+                 " (--search: the family search too)"), file=sys.stderr)
+    if args.search or not starts:
+        guesses = [args.guess] if args.guess else list(GUESSES)
+        print(f"{'and' if starts else 'solving the power-optimal cycle of ' + configuration.name}"
+              f" at w_ref = {args.wind:g} m/s ({grid}), cold from {len(guesses)} "
+              f"guess{'es' if len(guesses) > 1 else ''}: " + ", ".join(guesses)
+              + (f"; and the {DESCENT[0]} at {DESCENT[1]:g} m/s continued down"
+                 if not args.guess and args.wind < DESCENT[1] else ""), file=sys.stderr)
 
     def report(name, result):
         power = f"{result.average_power / 1e3:.2f} kW " if result.status != "failed" else ""
         print(f"  {name:<12} {power}{result.status} ({result.solve_time:.0f} s)", file=sys.stderr)
 
     result = solve_cycle(configuration, args.wind, guess=args.guess, progress=report,
-                         workers=args.workers)
+                         workers=args.workers, seeds=seeds or False, search=args.search)
     print(summary_table(result))
     paths = list(save_cycle(result, out))
     if not args.no_plots:
@@ -409,8 +424,15 @@ def _add_cycle_command(sub) -> None:
                        help="wind speed at the reference height [m/s]")
     cycle.add_argument("--out", required=True, metavar="DIR", help="output folder")
     cycle.add_argument("--guess", choices=list(GUESSES), metavar="NAME",
-                       help="one cold start from this guess (" + ", ".join(GUESSES) + "); by "
-                            "default all of them, and the best verified optimum is kept")
+                       help="one cold start from this guess (" + ", ".join(GUESSES) + ") "
+                            "instead of the curve's optima")
+    cycle.add_argument("--curve", metavar="DIR",
+                       help="start from the verified cycles of an earlier assess or power-curve "
+                            "run of this system (its results folder); by default from the "
+                            "curve shipped for the preset, if the system is a preset's")
+    cycle.add_argument("--search", action="store_true",
+                       help="run the family search (a cold start from every guess; minutes) "
+                            "beside the curve's optima; without a curve it always runs")
     _add_numerics_options(cycle)
     cycle.add_argument("--workers", type=_at_least_one, default=DEFAULT_WORKERS, metavar="N",
                        help="processes of the search's starts, the same result for any number "

@@ -2,6 +2,8 @@
 
 - :mod:`~awesopt.cycle.solver`: ``CycleSolver`` (``cold``, ``warm``), ``solve_cycle``,
   ``best_start``, ``descent``, the ``Solver`` protocol;
+- :mod:`~awesopt.cycle.seeds`: ``Seeds``, ``shipped_seeds``, ``folder_seeds``, ``write_seeds``
+  (a curve's verified optima to start a cycle from);
 - :mod:`~awesopt.cycle.result`: ``CycleResult``, ``StepReport``, ``flight_angles``,
   ``cycle_digest``, ``resample``;
 - :mod:`~awesopt.cycle.summary`: ``CycleSummary``, ``Grid`` (light: no CasADi);

@@ -132,11 +132,11 @@ def summary_table(result: CycleResult) -> str:
                      f"{c.value('path_bounds'):.2f} of their allowance")
         lines.extend(f"  failed: {f}" for f in c.failures)
     if result.guess:
-        lines.append(f"start, family                     {result.guess} guess: {_family(result)}")
+        lines.append(f"start, family                     {result.guess}: {_family(result)}")
     for name, other in result.others.items():
         label = ("another optimum at this speed" if other.status in ("verified", "unverified")
                  else "another start, no optimum  ")
-        lines.append(f"  {label}   {name} guess: {_family(other)}")
+        lines.append(f"  {label}   {name}: {_family(other)}")
     return "\n".join(lines)
 
 

@@ -13,6 +13,7 @@ import numpy as np
 from awesopt.config import Configuration, Numerics, System
 from awesopt.cycle import verification
 from awesopt.cycle.result import CycleResult, CycleSummary, Grid, StepReport, resample
+from awesopt.cycle.seeds import Seeds, shipped_seeds
 from awesopt.model.dynamics import TetheredAircraft
 from awesopt.model.feasibility import NoCycleExists, infeasibility
 from awesopt.model.variables import CONTROLS, OUTPUTS, STATES
@@ -62,9 +63,15 @@ class CycleSolver:
         points = self.numerics.intervals * self.numerics.degree + 1
         self._outputs_on_grid = self.model.output.map(points)
         self.verifier = verification.Verifier(self.model)
-        self.build_time = time.perf_counter() - start
+        self._setup_time = time.perf_counter() - start
         self.ipopt_options = ipopt_options
         self._grids: dict[int, CycleSolver] = {}
+
+    @property
+    def build_time(self) -> float:
+        """Seconds spent building this solver so far: the model and the NLP, and the IPOPT
+        instances built on first use (:class:`awesopt.ocp.solver.IpoptSolver`)."""
+        return self._setup_time + self.ocp.ipopt.build_seconds
 
     def refined(self, intervals: int) -> CycleSolver:
         """A solver of the same system and numerics on a grid of ``intervals`` collocation
@@ -103,7 +110,7 @@ class CycleSolver:
             raise ValueError(f"wind_speed_reference = {wind_speed_reference!r}: must be a finite "
                              "number >= 0 [m/s]")
         steps: list[StepReport] = []
-        start = time.perf_counter()
+        start, built = time.perf_counter(), self.ocp.ipopt.build_seconds
         sol = None
         if warm_start is not None:
             duals = warm_start.multipliers if multipliers else None
@@ -111,7 +118,7 @@ class CycleSolver:
                             (homotopy.POWER,), steps, duals, max_iterations, warm_step=True)
         if sol is None or (not sol.success and fallback):
             sol = self._cold(wind, steps, self._guess_numerics(guess))
-        solve_time = time.perf_counter() - start
+        solve_time = time.perf_counter() - start - (self.ocp.ipopt.build_seconds - built)
         return self._result(wind, sol, steps, solve_time)
 
     def _guess_numerics(self, guess: dict | None) -> Numerics:
@@ -158,13 +165,13 @@ class CycleSolver:
         IPOPT options, :data:`awesopt.ocp.solver.WARM_STEP_OPTIONS`)."""
         sol = None
         for step in sequence:
-            t = time.perf_counter()
+            t, built = time.perf_counter(), self.ocp.ipopt.build_seconds
             parameters = Parameters(wind, step.relaxation, step.power_weight, reference)
             sol = self.ocp.solve(w0 if sol is None else sol.w, parameters, multipliers,
                                  max_iterations, warm_step)
             multipliers = None
-            steps.append(StepReport(step.name, sol.status, sol.iterations,
-                                    time.perf_counter() - t))
+            steps.append(StepReport(step.name, sol.status, sol.iterations, time.perf_counter() - t
+                                    - (self.ocp.ipopt.build_seconds - built)))
             if not sol.success:
                 break
         return sol
@@ -250,16 +257,20 @@ class CycleSolver:
 
 def solve_cycle(system: System | Configuration, wind_speed_reference: float,
                 numerics: Numerics | None = None, warm_start: CycleResult | None = None,
-                guess: str | None = None, progress=None, workers: int = 1) -> CycleResult:
+                guess: str | None = None, progress=None, workers: int = 1,
+                seeds: Seeds | bool = True, search: bool = False) -> CycleResult:
     """Solve the power-optimal pumping cycle of ``system`` at one wind speed.
 
     The OCP has several local optima (families of cycles that differ in strokes, pattern and
-    tether range; up to 15 % apart in power on the AP2). Without a ``warm_start`` or a ``guess``
-    this runs a cold start from each guess of the sweep's family search
-    (:data:`awesopt.ocp.guess.GUESSES`), and below :data:`DESCENT`'s wind speed also that
-    start's optimum continued down to this speed (:func:`descent`: at low wind the best family
-    comes down from above, as in a sweep), and returns the best verified optimum, with the
-    others in ``result.others``.
+    tether range; up to 15 % apart in power on the AP2). Without a ``warm_start`` or a
+    ``guess``, this starts from the best optima a power curve of this system found
+    (:mod:`awesopt.cycle.seeds`): the curve's optimum at this speed, or its optima at the
+    nearest speeds below and above, each re-solved here (seconds). Without seeds for the
+    system, where none of them verifies, or with ``search``, it runs the family search too:
+    a cold start from each guess of the sweep's (:data:`awesopt.ocp.guess.GUESSES`), and below
+    :data:`DESCENT`'s wind speed also that start's optimum continued down to this speed
+    (:func:`descent`: at low wind the best family comes down from above, as in a sweep;
+    minutes). It returns the best verified optimum, with the others in ``result.others``.
 
     Parameters
     ----------
@@ -278,6 +289,13 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
         :func:`descent`).
     workers : int
         Worker processes of the search's starts (1: this process); the result is the same.
+    seeds : Seeds or bool
+        The optima to start from: True for those shipped for this system
+        (:func:`~awesopt.cycle.seeds.shipped_seeds`, the presets' curves), False for none (the
+        search), or :class:`~awesopt.cycle.seeds.Seeds` (e.g.
+        :func:`~awesopt.cycle.seeds.folder_seeds` of an earlier run).
+    search : bool
+        Run the family search beside the seeds.
 
     Returns
     -------
@@ -290,13 +308,13 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     NoCycleExists
         Above :func:`highest_feasible_wind_speed`, before the problem is built.
     ValueError
-        For a ``guess`` that is not a name of :data:`awesopt.ocp.guess.GUESSES`.
+        For a ``guess`` that is not a name of :data:`awesopt.ocp.guess.GUESSES`, or ``seeds``
+        of another system.
 
     Notes
     -----
-    To solve at many wind speeds, build a :class:`CycleSolver` once and call its ``cold`` and
-    ``warm``, or
-    run a sweep (:func:`awesopt.curve.sweep.sweep`), which continues each family across the speeds.
+    At many wind speeds, build a :class:`CycleSolver` once (``cold``, ``warm``), or run a sweep
+    (:func:`awesopt.curve.sweep.sweep`), which continues each family across the speeds.
     """
     if guess is not None and guess not in GUESSES:
         raise ValueError(f"guess {guess!r}: expected one of {', '.join(GUESSES)}")
@@ -304,27 +322,50 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
                            float(wind_speed_reference))
     if reason is not None:
         raise NoCycleExists(reason)
+    seeds = _seeds_for(system, seeds)
     solver = CycleSolver(system, numerics)
     if warm_start is not None:
         return solver.warm(wind_speed_reference, warm_start)
     if guess is not None:
         return best_start(solver, wind_speed_reference, [guess], progress)
-    return best_start(solver, wind_speed_reference, list(GUESSES), progress, descend=True,
-                      workers=workers)
+    starts = seeds.neighbours(wind_speed_reference) if seeds is not None else []
+    if starts and not search:
+        result = best_start(solver, wind_speed_reference, starts, progress, workers=workers)
+        if result.verified:
+            return result
+    return best_start(solver, wind_speed_reference, starts + list(GUESSES), progress,
+                      descend=True, workers=workers)
 
 
-def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[str],
+def _seeds_for(system: System | Configuration, seeds: Seeds | bool) -> Seeds | None:
+    """:func:`solve_cycle`'s ``seeds`` as Seeds of ``system`` (or None)."""
+    if seeds is True:
+        return shipped_seeds(system)
+    if seeds is False:
+        return None
+    if not seeds.applies_to(system):
+        raise ValueError(f"seeds from {seeds.source}: solved for another system")
+    return seeds
+
+
+def seed_name(seed: CycleResult) -> str:
+    """How a start from a seed is named (its ``guess``)."""
+    return f"seed {seed.wind_speed_reference:g} m/s"
+
+
+def best_start(solver: CycleSolver, wind_speed_reference: float, routes: list,
                progress=None, descend: bool = False, workers: int = 1) -> CycleResult:
-    """Cold starts from ``guesses`` (names of :data:`awesopt.ocp.guess.GUESSES`) at one wind speed
-    [m/s], with ``descend`` the :func:`descent` too, and the best of them (the sweep's rule:
-    verified before converged before failed; a later start replaces an earlier one with more
-    power by more than :data:`BETTER`), named in its ``guess``, with the others in its
-    ``others``, the most powerful first. ``progress``: called as ``progress(guess, result)``
-    after each start. ``workers`` > 1: the starts run at once in that many worker processes
-    (:func:`awesopt.runtime.process_pool`), the longest (the descent) first; the result is
-    the same as in one process."""
+    """Starts at one wind speed [m/s] and the best of them. ``routes``: names of
+    :data:`awesopt.ocp.guess.GUESSES` (a cold start from that guess) and seeds (CycleResults: a
+    warm solve from each, :func:`seeded`); with ``descend`` the :func:`descent` too. The best
+    follows the sweep's rule: verified before converged before failed; a later start replaces
+    an earlier one with more power by more than :data:`BETTER`. It is named in its ``guess``,
+    with the others in its ``others``, the most powerful first. ``progress``: called as
+    ``progress(guess, result)`` after each start. ``workers`` > 1: the starts run at once in
+    that many worker processes (:func:`awesopt.runtime.process_pool`), the longest (the
+    descent) first; the result is the same as in one process."""
     wind = float(wind_speed_reference)
-    routes = list(guesses) + ([None] if descend and wind < DESCENT[1] else [])
+    routes = list(routes) + ([None] if descend and wind < DESCENT[1] else [])
     if workers > 1 and len(routes) > 1:
         tried = _routes_in_processes(solver, wind, routes, workers, progress)
     else:
@@ -343,12 +384,28 @@ def best_start(solver: CycleSolver, wind_speed_reference: float, guesses: list[s
     return dataclasses.replace(best, others={r.guess: r for r in others})
 
 
-def _route(solver: CycleSolver, wind: float, route: str | None) -> CycleResult:
-    """One start of :func:`best_start`: a cold start from the guess named ``route``, or (None)
-    the :func:`descent`."""
+def _route(solver: CycleSolver, wind: float, route: str | CycleResult | None) -> CycleResult:
+    """One start of :func:`best_start`: a cold start from the guess named ``route``, a warm
+    solve from a seed, or (None) the :func:`descent`."""
     if route is None:
         return descent(solver, wind)
+    if isinstance(route, CycleResult):
+        return seeded(solver, wind, route)
     return dataclasses.replace(solver.cold(wind, GUESSES[route]), guess=route)
+
+
+#: IPOPT iteration limit of a warm solve from a seed (a continuation step's: a seed is at most
+#: half the curve's spacing away).
+SEED_ITERATIONS = 250
+
+
+def seeded(solver: CycleSolver, wind_speed_reference: float, seed: CycleResult) -> CycleResult:
+    """The optimum at ``wind_speed_reference`` [m/s] from a seed (a verified optimum of a
+    curve, at this speed or a neighbouring one), named by :func:`seed_name`; failed where the
+    warm solve fails (no homotopy: the search is the caller's fallback)."""
+    result = solver.warm(wind_speed_reference, seed, fallback=False,
+                         max_iterations=SEED_ITERATIONS)
+    return dataclasses.replace(result, guess=seed_name(seed))
 
 
 #: The solver that :func:`best_start` lends its forked workers (they inherit it, built).
@@ -356,7 +413,7 @@ _LENT: list[CycleSolver] = []
 
 
 def _route_in_worker(system: System, numerics: Numerics, options: dict | None, wind: float,
-                     route: str | None) -> CycleResult:
+                     route: str | CycleResult | None) -> CycleResult:
     """:func:`_route` in a worker process: with the solver it inherited, or, where workers are
     spawned, one it builds once."""
     if not _LENT:
@@ -370,7 +427,8 @@ def _routes_in_processes(solver: CycleSolver, wind: float, routes: list, workers
     _LENT[:] = [solver]
     try:
         with process_pool(min(workers, len(routes))) as pool:
-            longest_first = sorted(range(len(routes)), key=lambda k: routes[k] is not None)
+            longest_first = sorted(range(len(routes)), key=lambda k: (
+                routes[k] is not None, isinstance(routes[k], CycleResult)))
             pending = {pool.submit(_route_in_worker, solver.system, solver.numerics,
                                    solver.ipopt_options, wind, routes[k]): k
                        for k in longest_first}

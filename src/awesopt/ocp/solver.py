@@ -1,9 +1,10 @@
-"""The IPOPT call of a built NLP: its options, the solver built once (and a primal-dual
-warm-start twin on first use), an iteration limit that can change from one solve to the next,
+"""The IPOPT call of a built NLP: its options, its solver instances (cold solves, primal-dual
+warm starts, warm steps) each built on first use, an iteration limit that can change from one solve to the next,
 interrupts that stop a solve at its next iteration, and the typed solution."""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import casadi as ca
@@ -16,7 +17,7 @@ from awesopt.runtime import Interrupted, interrupted, interrupts_deferred, inter
 class IterationLimit(ca.Callback):
     """IPOPT's iteration callback that stops a solve after :attr:`limit` iterations (None: no
     limit beyond the solver's ``max_iter``). IPOPT's own ``max_iter`` is fixed when the solver
-    is built (about 8 s for the default grid); this limit can change from one solve to the next.
+    is built (about 3.5 s for the default grid); this limit can change from one solve to the next.
     A stopped solve returns the status ``User_Requested_Stop``; :attr:`stopped` says that this
     callback asked for it, so that a stop it did not ask for (an exception in the callback, which
     CasADi reports as that same status) is never taken for the limit."""
@@ -100,8 +101,9 @@ def ipopt_options(numerics: Numerics, extra: dict | None = None) -> dict:
 
 
 class IpoptSolver:
-    """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``), built once (about 8 s for the
-    default grid).
+    """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``): up to three instances of it with
+    their own options (cold solves, primal-dual warm starts, warm steps), each built on first
+    use (about 3.5 s for the default grid, measured 2026-12-18) and kept.
 
     Parameters
     ----------
@@ -119,10 +121,11 @@ class IpoptSolver:
         self.options = ipopt_options(numerics, extra)
         self.options["iteration_callback"] = self.limit
         self._extra = {f"ipopt.{k}": v for k, v in (extra or {}).items()}
-        # CasADi's build holds no Python state and releases the GIL: Ctrl-C during it stops at once
-        self.solver = interruptible(ca.nlpsol, "periodic_ocp", "ipopt", nlp, self.options)
+        self._cold_solver = None
         self._warm_solver = None
         self._step_solver = None
+        #: Seconds spent building the instances so far.
+        self.build_seconds = 0.0
 
     def options_with(self, options: dict) -> dict:
         """This solver's options with ``options`` over them, the ``extra`` options given still
@@ -130,11 +133,14 @@ class IpoptSolver:
         return {**self.options, **options, **self._extra}
 
     def _built(self, name: str, options: dict):
-        """Another solver of the same NLP with :meth:`options_with` ``options``, built on first
-        use."""
+        """The instance ``name`` of the NLP's solver, with :meth:`options_with` ``options``,
+        built on first use. CasADi's build holds no Python state and releases the GIL: Ctrl-C
+        during it stops at once."""
         if getattr(self, name) is None:
+            start = time.perf_counter()
             setattr(self, name, interruptible(ca.nlpsol, f"periodic_ocp{name}", "ipopt", self.nlp,
                                               self.options_with(options)))
+            self.build_seconds += time.perf_counter() - start
         return getattr(self, name)
 
     def solve(self, args: dict, multipliers=None, max_iterations: int | None = None,
@@ -143,8 +149,9 @@ class IpoptSolver:
 
         With ``multipliers`` (``lam_x``, ``lam_g`` of a previous solution) the solve starts from
         that primal-dual point with :data:`WARM_START_OPTIONS` (a second solver of the same
-        NLP, built on first use); with ``step`` (a warm step from a neighbour's primal optimum),
-        with :data:`WARM_STEP_OPTIONS` (a third). ``max_iterations``: stop after that many
+        NLP); with ``step`` (a warm step from a neighbour's primal optimum), with
+        :data:`WARM_STEP_OPTIONS` (a third). Each instance is built on its first solve
+        (:attr:`build_seconds`). ``max_iterations``: stop after that many
         iterations (status ``User_Requested_Stop``) if it is below the numerics'
         ``max_iterations``.
 
@@ -154,12 +161,13 @@ class IpoptSolver:
             When the process was interrupted during the solve (Ctrl-C, SIGTERM): IPOPT stops at
             its next iteration and the solve counts for nothing.
         """
-        solver = self.solver
         if multipliers is not None:
             solver = self._built("_warm_solver", WARM_START_OPTIONS)
             args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
         elif step:
             solver = self._built("_step_solver", WARM_STEP_OPTIONS)
+        else:
+            solver = self._built("_cold_solver", {})
         self.limit.reset(max_iterations)
         try:
             with interrupts_deferred():

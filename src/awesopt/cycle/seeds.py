@@ -1,0 +1,223 @@
+"""Seeds: the verified optima of a solved power curve, kept to start a single cycle from.
+
+A power curve's sweep finds, at each wind speed, the best optimum of the families it follows,
+at a cost of minutes per speed; the family search of one cold cycle
+(:func:`awesopt.cycle.solver.solve_cycle`) costs as much and can end in a worse family (at
+20 m/s on the AP2, 1.8 % below the curve). Started from the curve's optimum at that speed, or
+from both neighbours of a speed between two of the curve's, one warm solve of seconds returns
+the optimum the sweep knows, re-solved and verified on the caller's numerics.
+
+Two sources, each used only for the system it was solved for (:func:`system_key`: the
+aircraft, aerodynamics, tether, ground station, envelope and site; the numerics may differ, a
+seed being only a start):
+
+- the curves shipped with awesopt for its presets, ``awesopt/data/seeds/<preset>.npz``
+  (:func:`shipped_seeds`), written by ``benchmarks/power_curve.py --record`` from the record
+  run of the default curve (:func:`write_seeds`);
+- the ``cycles/`` folder of an earlier ``awesopt assess`` or ``awesopt power-curve`` run, with
+  its ``config.toml`` (:func:`folder_seeds`).
+
+Seed files hold arrays only, read without pickle: no seed file can run code.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from awesopt.config import Configuration, System, load, load_preset, preset_names, to_dict
+from awesopt.cycle.result import CycleResult
+from awesopt.cycle.serialization import load_cycle
+from awesopt.cycle.summary import CycleSummary, Grid
+from awesopt.errors import InputError
+from awesopt.files import read_regular, write_atomically
+from awesopt.model.variables import ALGEBRAIC, CONTROLS, STATES
+from awesopt.ocp.collocation import RadauCollocation
+
+#: Version of the seed file's layout.
+SEED_FORMAT = 1
+#: The configuration's sections that decide the optimum of a cycle (numerics aside).
+SYSTEM_SECTIONS = ("aircraft", "aerodynamics", "tether", "ground_station", "envelope", "site")
+#: Two wind speeds closer than this are the same seed [m/s] (the curve's resolution is 0.01).
+SAME_SPEED = 1e-6
+
+
+def system_key(system: System | Configuration) -> str:
+    """A system (or a configuration's) as canonical JSON: equal for two systems whose cycles
+    have the same optima on the same grid."""
+    if isinstance(system, System):
+        system = Configuration(name="system", description="", system=system)
+    document = to_dict(system)
+    return json.dumps({k: document[k] for k in SYSTEM_SECTIONS}, sort_keys=True, default=float)
+
+
+@dataclass(frozen=True)
+class Seeds:
+    """Verified optima of one system, by wind speed.
+
+    Attributes
+    ----------
+    system : str
+        :func:`system_key` of the system they were solved for.
+    source : str
+        Where they come from, in words (printed by the cycle command).
+    cycles : tuple of CycleResult
+        The optima, by increasing wind speed; only their trajectories, period, power and grid
+        are kept (enough to start from).
+    """
+
+    system: str
+    source: str
+    cycles: tuple[CycleResult, ...]
+
+    @property
+    def wind_speeds(self) -> np.ndarray:
+        """[m/s]"""
+        return np.array([c.wind_speed_reference for c in self.cycles])
+
+    def neighbours(self, wind_speed_reference: float) -> list[CycleResult]:
+        """The seed at ``wind_speed_reference`` [m/s] if there is one; otherwise the nearest
+        below and the nearest above (one of them beyond the seeds' range)."""
+        w = float(wind_speed_reference)
+        speeds = self.wind_speeds
+        same = np.flatnonzero(np.abs(speeds - w) < SAME_SPEED)
+        if same.size:
+            return [self.cycles[int(same[0])]]
+        below, above = np.flatnonzero(speeds < w), np.flatnonzero(speeds > w)
+        return ([self.cycles[int(below[-1])]] if below.size else []) + (
+            [self.cycles[int(above[0])]] if above.size else [])
+
+    def applies_to(self, system: System | Configuration) -> bool:
+        """Solved for ``system`` (or a configuration's)."""
+        return self.system == system_key(system)
+
+
+def _start(wind: float, period: float, power: float, states: np.ndarray, algebraic: np.ndarray,
+           controls: np.ndarray, grid: Grid, tau: np.ndarray) -> CycleResult:
+    """A seed as a :class:`CycleResult` to start from: trajectories on the time grid of
+    ``grid`` (``tau``: normalised times), controls given per interval."""
+    per_point = np.concatenate([controls[:, :1], np.repeat(controls, grid.degree, axis=1)], axis=1)
+    summary = CycleSummary.missing()
+    summary = CycleSummary(**{**summary.as_dict(), "average_power_electrical": power,
+                              "period": period})
+    return CycleResult(
+        wind_speed_reference=wind, status="verified", message="seed", steps=[], build_time=0.0,
+        solve_time=0.0, time=tau * period,
+        states={n: states[i].astype(float) for i, n in enumerate(STATES)},
+        controls={n: per_point[i].astype(float) for i, n in enumerate(CONTROLS)},
+        algebraic={n: algebraic.astype(float) for n in ALGEBRAIC}, outputs={},
+        summary=summary, checks=None, grid=grid)
+
+
+def write_seeds(cycles, configuration: Configuration, path: str | Path, source: str) -> Path:
+    """Write the verified ones of ``cycles`` (CycleResults of one grid, e.g. a curve's
+    ``cycles.values()``) as the seeds of ``configuration``'s system to ``path`` (``.npz``),
+    atomically. Returns the path."""
+    kept = sorted((c for c in cycles if c.verified), key=lambda c: c.wind_speed_reference)
+    if not kept:
+        raise ValueError("no verified cycle to keep as a seed")
+    grids = {c.grid for c in kept}
+    if len(grids) != 1 or None in grids:
+        raise ValueError(f"seeds must share one grid; these have {sorted(map(str, grids))}")
+    grid = kept[0].grid
+    arrays = {
+        "format": np.array(SEED_FORMAT),
+        "system": np.array(system_key(configuration)),
+        "source": np.array(source),
+        "intervals": np.array(grid.intervals), "degree": np.array(grid.degree),
+        "wind_speeds": np.array([c.wind_speed_reference for c in kept]),
+        "periods": np.array([c.period for c in kept]),
+        "powers": np.array([c.average_power for c in kept]),
+        "states": np.array([[c.states[n] for n in STATES] for c in kept]),
+        "algebraic": np.array([c.algebraic["lambda"] for c in kept]),
+        "controls": np.array([[np.asarray(c.controls[n])[1::grid.degree] for n in CONTROLS]
+                              for c in kept]),
+    }
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    return write_atomically(Path(path), buffer.getvalue())
+
+
+def read_seeds(path: str | Path) -> Seeds:
+    """The seeds of a file :func:`write_seeds` wrote.
+
+    Raises
+    ------
+    InputError
+        For a file that is not a seed file of this format.
+    """
+    path = Path(path)
+    try:
+        with np.load(io.BytesIO(read_regular(path, "cycle")), allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+        version = int(arrays["format"])
+        if version != SEED_FORMAT:
+            raise InputError(f"{path}: seed format {version}; this awesopt reads {SEED_FORMAT}")
+        grid = Grid(int(arrays["intervals"]), int(arrays["degree"]))
+        tau = np.concatenate([[0.0], RadauCollocation(grid.degree, grid.intervals)
+                              .collocation_times.reshape(-1)])
+        cycles = tuple(_start(float(w), float(T), float(P), x, z, u, grid, tau)
+                       for w, T, P, x, z, u in zip(arrays["wind_speeds"], arrays["periods"],
+                                                   arrays["powers"], arrays["states"],
+                                                   arrays["algebraic"], arrays["controls"]))
+        return Seeds(str(arrays["system"]), str(arrays["source"]), cycles)
+    except InputError:
+        raise
+    except (KeyError, ValueError, IndexError, OSError, zipfile.BadZipFile) as error:
+        raise InputError(f"{path}: not a seed file ({error})") from error
+
+
+def shipped_path(preset: str):
+    """The seed file shipped for ``preset`` (a Traversable; it may not exist)."""
+    return resources.files("awesopt.data").joinpath("seeds", f"{preset}.npz")
+
+
+def shipped_seeds(system: System | Configuration) -> Seeds | None:
+    """The shipped seeds of the preset whose system is ``system`` (or a configuration's), or
+    None."""
+    key = system_key(system)
+    for name in preset_names():
+        path = shipped_path(name)
+        if path.is_file() and system_key(load_preset(name)) == key:
+            with resources.as_file(path) as file:
+                return read_seeds(file)
+    return None
+
+
+def folder_seeds(folder: str | Path, configuration: Configuration) -> Seeds:
+    """The verified cycles of an earlier run's results folder (``cycles/w_*/`` and its
+    ``config.toml``) as seeds for ``configuration``.
+
+    Raises
+    ------
+    InputError
+        When the folder holds no cycles or no configuration, or the curve of another system
+        (the first section that differs is named), or no verified cycle.
+    """
+    folder = Path(folder)
+    config_file = folder / "config.toml"
+    if not (folder / "cycles").is_dir() or not config_file.is_file():
+        raise InputError(f"{folder}: no curve to start from (expected cycles/ and config.toml "
+                         "of an `awesopt assess` or `awesopt power-curve` run)")
+    theirs = load(config_file)
+    if system_key(theirs) != system_key(configuration):
+        a, b = to_dict(theirs), to_dict(configuration)
+        differs = next(s for s in SYSTEM_SECTIONS if a[s] != b[s])
+        raise InputError(f"{folder}: a curve of another system ([{differs}] differs from this "
+                         "configuration's); its cycles would start another problem")
+    cycles = []
+    for sub in sorted((folder / "cycles").glob("w_*")):
+        if sub.is_dir():
+            cycle = load_cycle(sub)
+            if cycle.verified:
+                cycles.append(cycle)
+    if not cycles:
+        raise InputError(f"{folder}: no verified cycle in cycles/")
+    cycles.sort(key=lambda c: c.wind_speed_reference)
+    return Seeds(system_key(configuration), f"the verified cycles of {folder}", tuple(cycles))
