@@ -73,8 +73,12 @@ def test_the_summary_table_names_a_failed_start_as_such_not_as_another_optimum()
     best = FamilySolver().cold(10.0)
     other = FamilySolver().cold(11.0)
     failed = FamilySolver(fails=lambda w: True).cold(10.0)
-    best = dataclasses.replace(best, guess="stroke", others={"side": other, "wide": failed})
+    again = FamilySolver().cold(10.0)         # the same family and power: found twice
+    best = dataclasses.replace(best, guess="stroke",
+                               others={"side": other, "wide": failed, "seed 11 m/s": again})
     lines = summary_table(best).splitlines()
+    assert any(ln.startswith("  the same optimum, again       seed 11 m/s: 10.00 kW")
+               for ln in lines)
     assert any(ln.startswith("  another optimum at this speed   side: 11.00 kW")
                for ln in lines)
     assert any(ln.startswith("  another start, no optimum     wide: IPOPT did not converge")

@@ -22,6 +22,10 @@ from awesopt.model.variables import STATES
 #: than families differ at one speed (docs/tuning.md).
 SAME_TETHER = 60.0
 SAME_PERIOD = 6.0
+#: Two optima of one family whose powers differ by at most this fraction are the same optimum
+#: found twice; only more than this makes one start better than another (as a sweep's
+#: candidate replaces a point: ``SweepPolicy.improvement``).
+SAME_POWER = 1e-3
 
 
 @dataclass(frozen=True)

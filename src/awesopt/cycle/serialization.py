@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from awesopt import __version__
-from awesopt.cycle.families import features
+from awesopt.cycle.families import SAME_POWER, features
 from awesopt.cycle.result import CycleResult, StepReport
 from awesopt.cycle.summary import CycleSummary, Grid
 from awesopt.cycle.verification import Checks
@@ -134,10 +134,19 @@ def summary_table(result: CycleResult) -> str:
     if result.guess:
         lines.append(f"start, family                     {result.guess}: {_family(result)}")
     for name, other in result.others.items():
-        label = ("another optimum at this speed" if other.status in ("verified", "unverified")
-                 else "another start, no optimum  ")
+        label = "another start, no optimum  "
+        if other.status in ("verified", "unverified"):
+            label = ("the same optimum, again    " if _same_optimum(result, other)
+                     else "another optimum at this speed")
         lines.append(f"  {label}   {name}: {_family(other)}")
     return "\n".join(lines)
+
+
+def _same_optimum(a: CycleResult, b: CycleResult) -> bool:
+    """Two converged cycles of one family and (within :data:`~awesopt.cycle.families.SAME_POWER`)
+    one power."""
+    return (features(a).same_family(features(b)) and abs(a.average_power - b.average_power)
+            <= SAME_POWER * abs(a.average_power))
 
 
 def _family(result: CycleResult) -> str:

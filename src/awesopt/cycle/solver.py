@@ -12,6 +12,7 @@ import numpy as np
 
 from awesopt.config import Configuration, Numerics, System
 from awesopt.cycle import verification
+from awesopt.cycle.families import SAME_POWER
 from awesopt.cycle.result import CycleResult, CycleSummary, Grid, StepReport, resample
 from awesopt.cycle.seeds import Seeds, shipped_seeds
 from awesopt.model.dynamics import TetheredAircraft
@@ -480,9 +481,8 @@ def descent(solver: CycleSolver, wind_speed_reference: float) -> CycleResult | N
                                steps=steps, solve_time=seconds)
 
 
-#: A later start replaces an earlier one only with more power than this fraction (as a sweep's
-#: candidate replaces a point: ``SweepPolicy.improvement``).
-BETTER = 1e-3
+#: A later start replaces an earlier one only with more power than this fraction.
+BETTER = SAME_POWER
 
 
 def _rank(result: CycleResult) -> int:
