@@ -38,6 +38,11 @@ SETTINGS = {
     "mu6": {"mu_init": 1e-6},
     "mu5-push6": {"mu_init": 1e-5, "bound_push": 1e-6, "bound_frac": 1e-6},
     "mu6-push6": {"mu_init": 1e-6, "bound_push": 1e-6, "bound_frac": 1e-6},
+    # the linear algebra of each iteration (0.6.0): MUMPS's pivot tolerance, its ordering
+    # (5 METIS, 7 automatic), and IPOPT's inertia test with curvature regularisation
+    "pivtol8": {"mumps_pivtol": 1e-8},
+    "metis": {"mumps_pivot_order": 5},
+    "negcurv-no": {"neg_curv_test_reg": "no"},
 }
 
 

@@ -158,10 +158,14 @@ def test_a_study_reports_the_dashboard_and_each_solved_point_of_each_case(small)
     lines = (out / "progress.txt").read_text().splitlines()
     assert lines[0] == "study small: 2 cases (0 done before), one_at_a_time"
     assert lines[1].startswith("Dask dashboard: http")
+    base, other = result.study.cases
     for case in result.study.cases:
         mine = [line.split() for line in lines if line.split()[0] == case.key]
-        assert {w[1] for w in mine} >= {"search", "continuation"}
         assert {w[4] for w in mine} == {"10.00", "10.50"}       # the study's two speeds
+        phases = {w[1] for w in mine}
+        # the base searches; the other case starts from the base's cycles (from_base)
+        assert phases >= ({"search", "continuation"} if case is base else {"base"})
+        assert case is base or not phases & {"search", "continuation"}
     assert sum(line.startswith("case ") for line in lines) == 2
 
 
@@ -193,13 +197,14 @@ def test_a_worker_killed_mid_study_and_the_study_completes_with_identical_result
     from distributed import LocalCluster
 
     result, out = small
-    # the small study's search points kept, its warm starts solved again: both cases run (one on
-    # each worker) and the first new point kills a busy worker; a third of the whole study's time
+    # the small study's search points kept, its warm starts solved again: the base case runs,
+    # then the other from its cycles, and the first new point kills both workers (the busy one
+    # among them; the nannies restart them and the task is retried from its saved points)
     shutil.copytree(out / "points", tmp_path / "points")
     for warm in (tmp_path / "points").glob("*/warm-*"):
         shutil.rmtree(warm)
     kept = len(list((tmp_path / "points").glob("*/*/w_*/point.json")))
-    assert kept >= 4                                # each case's search at 10 m/s
+    assert kept >= 2                                # the base case's search at 10 m/s
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=":0") as cluster:
         pids = [w.process.pid for w in cluster.workers.values()]
@@ -208,8 +213,9 @@ def test_a_worker_killed_mid_study_and_the_study_completes_with_identical_result
         def kill_after_the_first_saved_point():     # however long the first point takes
             while not finished.is_set():
                 if len(list((tmp_path / "points").glob("*/*/w_*/point.json"))) > kept:
-                    os.kill(pids[0], signal.SIGKILL)
-                    killed.append(pids[0])
+                    for pid in pids:
+                        os.kill(pid, signal.SIGKILL)
+                        killed.append(pid)
                     return
                 time.sleep(0.1)
 
@@ -221,7 +227,7 @@ def test_a_worker_killed_mid_study_and_the_study_completes_with_identical_result
         finally:
             finished.set()
             killer.join()
-    assert killed == [pids[0]]
+    assert killed == pids
     assert comparable(again.table) == comparable(result.table)
 
 

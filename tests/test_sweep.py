@@ -339,3 +339,55 @@ def test_the_infill_makes_the_same_curve_with_two_workers(tmp_path):
     one, two = ([(p.wind_speed_reference, p.status, p.power, p.source) for p in c.points]
                 for c in curves)
     assert one == two and len(one) == 12
+
+
+def _base_cycles(speeds, family="B"):
+    """A base case's verified cycles of ``family`` at ``speeds`` (the stand-in keeps a warm
+    start's family by its message)."""
+    cycles = {}
+    for w in speeds:
+        cycle = FamilySolver().cold(float(w))
+        cycle.message = family
+        cycles[float(w)] = cycle
+    return cycles
+
+
+def test_a_curve_from_a_base_starts_every_speed_from_the_base_and_searches_nothing(tmp_path):
+    # issue 22: a study case from its base case's cycles, each speed independent; the base's
+    # family (B, 10 % above A) is kept, and no cold start runs
+    stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0)
+    speeds = [8, 9, 10, 11, 12]
+    curve = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points",
+                  base=_base_cycles(speeds))
+    assert not any(tag.startswith("cold") for _, tag in stub.calls)
+    for p in curve.points:
+        assert p.verified and p.power == pytest.approx(1100 * p.wind_speed_reference)
+        assert p.provenance.phase == "base" and p.provenance.origin == p.wind_speed_reference
+        assert p.provenance.family == f"the base case at {p.wind_speed_reference:g} m/s"
+    assert set(curve.meta.phases_s) == {"base", "consistency", "refinement"}
+    assert curve.meta.families == []
+    stub.calls.clear()                        # the base is part of the store's key: a rerun
+    again = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points",
+                  base=_base_cycles(speeds))
+    assert stub.calls == [] and [p.power for p in again.points] == [p.power for p in curve.points]
+    cold = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points")
+    assert any(tag.startswith("cold") for _, tag in stub.calls)     # another key: solved
+    assert cold.points[0].power == pytest.approx(8000)
+
+
+def test_from_a_base_a_failed_speed_is_filled_by_its_neighbour_or_by_the_cases_own_sweep():
+    # the base has cycles at 8 and 12 m/s only; a warm solve over more than 1.5 m/s fails
+    stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0, max_step=1.5)
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, base=_base_cycles([8, 12]))
+    points = by_speed(curve)
+    assert all(p.verified for p in curve.points)
+    assert points[10].provenance.phase == "consistency"      # from 9 m/s, 2 m/s from the base
+    assert "search" not in curve.meta.phases_s
+    # where even the neighbours cannot reach (steps over 0.5 m/s fail), the case's own search
+    # and continuation run (subdivided steps), and the curve takes the better at each speed
+    stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0, max_step=0.5)
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, policy=SweepPolicy(anchors=(10,)),
+                  base=_base_cycles([8, 12]))
+    assert {"base", "search", "continuation"} <= set(curve.meta.phases_s)
+    assert all(p.verified for p in curve.points)
+    assert by_speed(curve)[12].power == pytest.approx(1100 * 12)   # the base's family kept

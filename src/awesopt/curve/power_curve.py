@@ -25,7 +25,8 @@ from awesopt.model.units import column_name
 WIND_SPEED_DECIMALS = 2
 
 #: Phases of a sweep that can produce a point (:class:`Provenance`).
-PHASES = ("search", "continuation", "consistency", "infill", "refinement", "envelope", "skipped")
+PHASES = ("search", "continuation", "base", "consistency", "infill", "refinement", "envelope",
+          "skipped")
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,8 @@ class Provenance:
         neighbour of the finished curve), the infill (a midpoint the AEP's interpolation needed,
         warm-started from a neighbour), the refinement (a solve on a finer grid, for a point
         the default grid could not verify), the envelope bound (infeasible, no solve) or skipped
-        (not attempted).
+        (not attempted); ``base``: a warm start from another system's cycle at this speed or
+        the nearest (a study case from its base case's curve).
     start : str
         ``"cold"`` (from a generated guess), ``"warm"`` or ``"none"``.
     origin : float or None

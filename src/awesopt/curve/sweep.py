@@ -35,6 +35,13 @@ whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curv
    grid of ``refinement`` times the intervals, from their own optimum and from the verified
    neighbour below (:meth:`Sweep.refinement`).
 
+From a ``base`` (the verified cycles of another system's curve: a study case from its base
+case's), phases 1 and 2 give way to one, **base**: every feasible speed is a warm solve from the
+base's cycle at that speed or the nearest, all at once (a continuation in the design, not in
+the wind: every point is independent). The consistency pass follows; only where a speed within
+the base's verified range still has no verified point do the search and the continuation run,
+and the curve takes the better at each speed (:meth:`Sweep.from_base`).
+
 Determinism: the two passes of a phase never read each other's results (a pass's own
 independent solves run at once, and it decides only when all are back), every decision depends
 on iterations and powers only (no time limit decides: see ``Numerics.max_step_seconds``), and
@@ -143,6 +150,9 @@ class Sweep:
     interval_errors : callable, optional
         With it, the infill phase adds midpoints to ``speeds`` where this estimate asks
         (:data:`IntervalErrors`); without, the sweep solves ``speeds`` exactly.
+    base : dict of float -> CycleResult, optional
+        Verified cycles of another system's curve by wind speed, to start from (the module
+        notes; part of the store key).
 
     Attributes
     ----------
@@ -164,7 +174,8 @@ class Sweep:
                  store: str | Path | None = None, executor: futures.Executor | None = None,
                  workers: int = 1, solver: CycleSolver | None = None,
                  progress: ProgressCallback | None = None,
-                 interval_errors: IntervalErrors | None = None):
+                 interval_errors: IntervalErrors | None = None,
+                 base: dict[float, CycleResult] | None = None):
         if not (isinstance(workers, int) and workers >= 1):
             raise ValueError(f"workers = {workers!r}: must be an integer >= 1")
         self.configuration, self.policy = configuration, policy
@@ -186,12 +197,18 @@ class Sweep:
         self._all: dict[float, list[Outcome]] = {}   # every outcome at each speed
         self.found: dict[tuple[str, float], Outcome] = {}
         self._tally = _Tally()
+        self.base = {float(w): outcome_of(float(w), c, Provenance("base", "given", family=(
+            f"the base case at {float(w):g} m/s")), Cost())
+            for w, c in sorted((base or {}).items()) if c.verified}
 
     @property
     def plan(self) -> dict:
         """What, beyond the configuration, decides the curve (part of the store key)."""
-        return {"wind_speeds": self.asked.tolist(), "starts": [list(s) for s in self.starts],
+        plan = {"wind_speeds": self.asked.tolist(), "starts": [list(s) for s in self.starts],
                 "guesses": {g: GUESSES[g] for g, _ in self.starts}, "policy": asdict(self.policy)}
+        if self.base:
+            plan["base"] = {f"{w:g}": cycle_digest(o.cycle) for w, o in self.base.items()}
+        return plan
 
     # ---- the phases --------------------------------------------------------------------------
     def run(self) -> PowerCurve:
@@ -224,26 +241,55 @@ class Sweep:
         self.executor = self._executor or (stack.enter_context(process_pool(self._workers))
                                            if parallel else InlineExecutor())
 
+    def _timed(self, phase: str, run: Callable, *args):
+        """``run(*args)``, its seconds added to :attr:`timings` under ``phase``."""
+        t = time.perf_counter()
+        value = run(*args)
+        self.timings[phase] = self.timings.get(phase, 0.0) + time.perf_counter() - t
+        return value
+
     def _phases(self) -> tuple[dict[float, Outcome], int]:
         up, down = self._pass_speeds()
-        self._tally.planned = len(self.starts) + len(up) + len(down) + 2 * len(self.feasible)
-        t = time.perf_counter()
-        self.search()
-        self.timings["search"] = time.perf_counter() - t
-        t = time.perf_counter()
-        curve = self.continuation()
-        self.timings["continuation"] = time.perf_counter() - t
-        t = time.perf_counter()
-        curve, rounds = self.consistency(curve)
-        self.timings["consistency"] = time.perf_counter() - t
+        if self.base:
+            self._tally.planned = 3 * len(self.feasible)
+            curve, rounds = self.from_base()
+        else:
+            self._tally.planned = len(self.starts) + len(up) + len(down) + 2 * len(self.feasible)
+            self._timed("search", self.search)
+            curve = self._timed("continuation", self.continuation)
+            curve, rounds = self._timed("consistency", self.consistency, curve)
         if self.interval_errors is not None:
-            t = time.perf_counter()
-            curve = self.infill(curve)
-            self.timings["infill"] = time.perf_counter() - t
-        t = time.perf_counter()
-        curve = self.refinement(curve)
-        self.timings["refinement"] = time.perf_counter() - t
+            curve = self._timed("infill", self.infill, curve)
+        curve = self._timed("refinement", self.refinement, curve)
         return curve, rounds
+
+    def from_base(self) -> tuple[dict[float, Outcome], int]:
+        """Phases 1 and 2 from a base (the module notes), then the consistency pass, and the
+        search and the continuation where a speed within the base's verified range has no
+        verified point after it. Returns the curve and the consistency rounds run."""
+        self._tally.begin("base", len(self.feasible))
+        passes = self._timed("base", self._drive, {"base": self._base_pass()})
+        curve = {w: passes["base"].get(w) or self._unattempted(w) for w in map(float, self.speeds)}
+        curve, rounds = self._timed("consistency", self.consistency, curve)
+        low, high = min(self.base), max(self.base)
+        if all(curve[w].verified for w in self.feasible if low <= w <= high):
+            return curve, rounds
+        self._timed("search", self.search)
+        cold = self._timed("continuation", self.continuation)
+        curve = {w: self._best([curve[w], cold[w]]) for w in curve}
+        curve, more = self._timed("consistency", self.consistency, curve)
+        return curve, rounds + more
+
+    def _base_pass(self):
+        """Every feasible speed from the base's cycle there or the nearest (ties: the lower),
+        all at once (a generator of requests, see :meth:`_drive`)."""
+        speeds = np.array(list(self.base))
+        starts = [self.base[float(speeds[np.argmin(np.abs(speeds - w))])] for w in self.feasible]
+        solved = yield from _together([self._warm(o, w, "base")
+                                       for o, w in zip(starts, self.feasible)])
+        for outcome in solved:
+            self._report(outcome, outcome.point.status, outcome.resumed)
+        return dict(zip(self.feasible, solved))
 
     def search(self) -> dict[tuple[str, float], Outcome]:
         """Phase 1: a cold start from each (guess, anchor) of :attr:`starts`, all at once."""
@@ -487,7 +533,8 @@ class Sweep:
             cost = Cost()
             stepping = phase in ("continuation", "infill")     # subdivided where it fails
             limit = (self.policy.continuation_iterations if stepping else
-                     {"consistency": self.policy.consistency_iterations}.get(phase))
+                     {"consistency": self.policy.consistency_iterations,
+                      "base": self.policy.continuation_iterations}.get(phase))
             result, via = yield from self._step(
                 start.cycle, w, cost, depth=0 if stepping else self.policy.max_halvings,
                 request=Request(w, intervals=intervals, max_iterations=limit))
@@ -673,7 +720,8 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
           policy: SweepPolicy = SweepPolicy(), progress: ProgressCallback | None = None,
           solver: CycleSolver | None = None, workers: int = 1,
           executor: futures.Executor | None = None,
-          interval_errors: IntervalErrors | None = None) -> PowerCurve:
+          interval_errors: IntervalErrors | None = None,
+          base: dict[float, CycleResult] | None = None) -> PowerCurve:
     """The power curve of ``configuration`` over ``wind_speeds`` [m/s].
 
     Parameters
@@ -702,6 +750,9 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         An error estimate of the AEP's interpolation (:data:`IntervalErrors`): the infill then
         adds midpoints to the grid where it asks (an adaptive grid); without it, exactly the
         grid given is solved.
+    base : dict of float -> CycleResult, optional
+        Another system's verified cycles by wind speed (a study's base case's curve) to start
+        every speed from instead of the search (the module notes).
 
     Returns
     -------
@@ -713,4 +764,4 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         wind_speeds = default_wind_speeds() if interval_errors is None else coarse_wind_speeds()
     return Sweep(configuration, wind_speeds, policy, store=store, executor=executor,
                  workers=workers, solver=solver, progress=progress,
-                 interval_errors=interval_errors).run()
+                 interval_errors=interval_errors, base=base).run()

@@ -186,7 +186,8 @@ def assess(configuration: Configuration, resources: list[WindResource],
            store: str | Path | None = None, wind_speeds=None,
            progress: ProgressCallback | None = None, rated_power=None,
            household_energy: float = HOUSEHOLD_ENERGY, workers: int = 1,
-           executor=None, adaptive: bool | None = None) -> Assessment:
+           executor=None, adaptive: bool | None = None,
+           base: dict | None = None) -> Assessment:
     """Run the whole study: the power curve, then the energy yield for each resource.
 
     Parameters
@@ -215,6 +216,9 @@ def assess(configuration: Configuration, resources: list[WindResource],
     adaptive : bool, optional
         Add midpoints to the grid where the AEP needs them (default: only when ``wind_speeds``
         is not given; given, exactly that grid is solved).
+    base : dict of float -> CycleResult, optional
+        Another system's verified cycles to start the sweep from (a study case from its base
+        case's curve: :meth:`awesopt.curve.sweep.Sweep.from_base`).
 
     Returns
     -------
@@ -226,7 +230,7 @@ def assess(configuration: Configuration, resources: list[WindResource],
     check_household_energy(household_energy)
     adaptive = wind_speeds is None if adaptive is None else adaptive
     curve = sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers,
-                  executor=executor,
+                  executor=executor, base=base,
                   interval_errors=relative_interval_errors(resources) if adaptive else None)
     problem = _too_few_points(curve)
     speeds = [p.wind_speed_reference for p in curve.points if p.verified]

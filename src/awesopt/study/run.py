@@ -31,17 +31,26 @@ PROGRESS_TOPIC = "awesopt-study-progress"
 
 
 def run_case(case: Case, resources, wind_speeds, store: str,
-             household_energy: float = HOUSEHOLD_ENERGY) -> CaseResult:
+             household_energy: float = HOUSEHOLD_ENERGY, base: dict | None = None) -> CaseResult:
     """One case, in a worker: its assessment, the sweep in this one process, every point saved
-    in ``store`` as it is solved (a retried task resumes from there)."""
+    in ``store`` as it is solved (a retried task resumes from there); ``base``: the base case's
+    verified cycles to start from (:func:`base_cycles`)."""
     from awesopt.runtime import limit_blas_threads
 
     limit_blas_threads()                  # a worker started by hand may lack it
     report = _worker_progress(case.key)
     start = time.perf_counter()
     study = assess(case.configuration, list(resources), store=store, wind_speeds=wind_speeds,
-                   progress=report, household_energy=household_energy, workers=1)
+                   progress=report, household_energy=household_energy, workers=1, base=base)
     return CaseResult(case, study, time.perf_counter() - start)
+
+
+def base_cycles(result: CaseResult | None) -> dict | None:
+    """The verified cycles of a finished base case by wind speed (None without one)."""
+    if result is None:
+        return None
+    cycles = {w: c for w, c in result.assessment.power_curve.cycles.items() if c.verified}
+    return cycles or None
 
 
 def _worker_progress(key: str):
@@ -101,7 +110,8 @@ def _cluster(scheduler: str | None, workers: int | None, dashboard: str = DASHBO
 CASE_RECORD = "case.json"
 
 
-def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str) -> CaseResult | None:
+def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str,
+               base: dict | None = None) -> CaseResult | None:
     """A case finished by an earlier run, for the same configuration, rebuilt from the study's
     point store alone (no solve, no code from the folder: records are data), or None."""
     from awesopt.curve.execution import NotStored, StoredOnly
@@ -115,7 +125,7 @@ def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str) -> 
             return None                                     # another configuration's: re-run
         seconds = float(data["seconds"])
         assessment = assess(case.configuration, list(resources), store=store,
-                            wind_speeds=wind_speeds, executor=StoredOnly())
+                            wind_speeds=wind_speeds, executor=StoredOnly(), base=base)
     except (OSError, ValueError, KeyError, TypeError, NotStored) as exc:
         warnings.warn(f"{record}: the finished case cannot be read back ({exc}); it is run "
                       "again", AwesoptWarning, stacklevel=2)
@@ -167,9 +177,12 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
     start = time.perf_counter()
     store = str((out / "points").resolve())
     results: dict[str, CaseResult] = {}
-    for case in study.cases:
+    for number, case in enumerate(study.cases):
+        if number and study.from_base and study.cases[0].key not in results:
+            continue                          # its base is to be solved first: so is the case
+        base = base_cycles(results.get(study.cases[0].key)) if number and study.from_base else None
         done = _load_done(case, out / "cases" / case.key, study.resources, study.wind_speeds,
-                          store)
+                          store, base)
         if done is not None:
             results[case.key] = done
     pending = [c for c in study.cases if c.key not in results]
@@ -211,16 +224,34 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
             print(_point_line(message, time.perf_counter() - start), file=stream, flush=True)
 
         client.subscribe_topic(PROGRESS_TOPIC, on_point)
-        futures = {client.submit(run_case, case, study.resources, study.wind_speeds, store,
-                                 key=f"awesopt-case-{case.key}-{case.digest}", pure=False,
-                                 retries=1): case for case in pending}
-        for future in as_completed(futures):
+
+        def submit(case, base=None):
+            return client.submit(run_case, case, study.resources, study.wind_speeds, store,
+                                 base=base, key=f"awesopt-case-{case.key}-{case.digest}"
+                                 + ("-from-base" if base else ""), pure=False, retries=1)
+
+        base_case = study.cases[0]
+        waiting = [c for c in pending if c is not base_case] if (
+            study.from_base and base_case in pending) else []
+        futures = {submit(c, base_cycles(results.get(base_case.key)) if study.from_base
+                          and c is not base_case else None): c
+                   for c in pending if c not in waiting}
+        queue = as_completed(futures)
+        for future in queue:
             case = futures[future]
             try:
                 result = future.result()
             except Exception as exc:        # a case's own error: the others go on
                 failures[case.key] = f"{type(exc).__name__}: {exc}"
                 print(f"case failed: {case.name}: {failures[case.key]}", file=stream, flush=True)
+                result = None
+            if case is base_case and waiting:   # the others start from its cycles (or cold)
+                for other in waiting:
+                    later = submit(other, base_cycles(result))
+                    futures[later] = other
+                    queue.add(later)
+                waiting = []
+            if result is None:
                 continue
             if on_case is not None:
                 on_case(result, out / "cases" / case.key)

@@ -12,7 +12,10 @@ wind speeds, optional numerics for every case, and its cases in one of three kin
     the aircraft scaled geometrically by span factors s (:func:`scaled`).
 
 The base is always the first case. Every case is built and validated before any solve, with the
-configuration's one-line errors naming the field. Each case is one Dask task
+configuration's one-line errors naming the field. With ``from_base`` (the default, except for a
+scaling study, whose cases are other aircraft) every other case starts each wind speed from the
+base case's verified cycle there, once the base is solved: a continuation in the design
+instead of the case's own family search (:meth:`awesopt.curve.sweep.Sweep.from_base`). Each case is one Dask task
 (:func:`run_case`: the case's assessment, its sweep in the worker's one process, its points saved
 in the study's store as they are solved, so a task retried after its worker died resumes). By
 default the cases run on a :class:`distributed.LocalCluster` of one single-threaded worker
@@ -99,6 +102,8 @@ class Study:
     resources : tuple of WindResource
     wind_speeds : ndarray or None
         Reference wind speeds of every power curve [m/s] (None: the default grid).
+    from_base : bool
+        The other cases start from the base case's verified cycles (module notes).
     """
 
     name: str
@@ -107,6 +112,7 @@ class Study:
     cases: tuple[Case, ...]
     resources: tuple[WindResource, ...]
     wind_speeds: np.ndarray | None
+    from_base: bool = True
 
 
 def _error(where: str, what: str) -> ConfigError:
@@ -267,7 +273,7 @@ def loads(text: str, source: str = "<string>", root: str | Path = ".",
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
     allowed = ("name", "description", "base", "wind_resources", "class_mean_height",
-               "wind_speeds", "numerics", *KINDS)
+               "wind_speeds", "numerics", "from_base", *KINDS)
     for key in doc:
         if key not in allowed:
             raise _error(key, f"unknown key{suggest(key, list(allowed))}; "
@@ -287,7 +293,11 @@ def loads(text: str, source: str = "<string>", root: str | Path = ".",
             raise _error("wind_speeds", str(exc)) from None
     fields, cases = _cases(base, kinds[0], doc, max_cases)
     name = doc.get("name", Path(source).stem)
-    return Study(str(name), kinds[0], fields, tuple(cases), _resources(doc, base), speeds)
+    from_base = doc.get("from_base", kinds[0] != "scale")
+    if not isinstance(from_base, bool):
+        raise _error("from_base", f"= {from_base!r}: expected true or false")
+    return Study(str(name), kinds[0], fields, tuple(cases), _resources(doc, base), speeds,
+                 from_base)
 
 
 def load(path: str | Path, max_cases: int = MAX_CASES) -> Study:
