@@ -9,6 +9,7 @@ The base's cycles come from a results folder of the base (``awesopt assess --out
 
 Run: python benchmarks/from_base.py [--set envelope.altitude_min=130] [--base-folder DIR]
                                     [--workers 2] [--wind-speeds ...] [--intervals N]
+                                    [--out DIR] [--cold CSV SECONDS]
 Goal (issue 22): the case from its base in <= 1/4 of its cold time, within 0.5 % at every speed.
 """
 
@@ -21,6 +22,7 @@ from pathlib import Path
 
 from awesopt import load_preset
 from awesopt.config import override, replace
+from awesopt.curve.power_curve import read_power_curve
 from awesopt.curve.sweep import sweep
 from awesopt.cycle.seeds import folder_seeds
 from awesopt.energy import wind_resource
@@ -56,7 +58,11 @@ def main():
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--wind-speeds", type=float, nargs="+", default=None)
     parser.add_argument("--intervals", type=int, default=None)
-    parser.add_argument("--out", default=None, help="stores (default: a temporary folder)")
+    parser.add_argument("--out", default=None, help="stores and each run's curve CSV "
+                        "(default: a temporary folder)")
+    parser.add_argument("--cold", nargs=2, metavar=("CSV", "SECONDS"), default=None,
+                        help="the cold curve of an earlier run (its cold.csv) and its seconds, "
+                        "instead of solving it again")
     args = parser.parse_args()
     base_config = load_preset(args.preset)
     if args.intervals:
@@ -75,29 +81,33 @@ def main():
         print(f"the base solved first: {seconds:.0f} s")
     print(f"case {' '.join(args.values)}; base: {len(base)} verified cycles; "
           f"{args.workers} workers", flush=True)
-    rows = {}
-    for name, start in (("cold", None), ("from base", base)):
+    powers, seconds_of = {}, {}
+    runs = [("cold", None), ("from base", base)]
+    if args.cold:
+        w, p = read_power_curve(args.cold[0])
+        powers["cold"], seconds_of["cold"] = dict(zip(w, p)), float(args.cold[1])
+        print(f"cold       {seconds_of['cold']:6.0f} s  (from {args.cold[0]}: an earlier run)")
+        runs = runs[1:]
+    for name, start in runs:
         curve, seconds, aep = run(case, root / name.replace(" ", "-"), args.workers,
                                   args.wind_speeds, adaptive, classes, start)
-        rows[name] = curve
+        curve.to_csv(root / f"{name.replace(' ', '-')}.csv")
+        powers[name] = {q.wind_speed_reference: q.power for q in curve.points if q.verified}
+        seconds_of[name] = seconds
         phases = ", ".join(f"{k} {v:.0f} s" for k, v in curve.meta.phases_s.items())
         print(f"{name:<10} {seconds:6.0f} s  {curve.status_counts}  AEP class I {aep:.3f} MWh  "
               f"({phases})", flush=True)
-        rows[name + " s"] = seconds
-    cold, warm = rows["cold"], rows["from base"]
-    print(f"ratio cold / from base: {rows['cold s'] / rows['from base s']:.2f}")
-    a = {p.wind_speed_reference: p for p in cold.points if p.verified}
-    b = {p.wind_speed_reference: p for p in warm.points if p.verified}
+    print(f"ratio cold / from base: {seconds_of['cold'] / seconds_of['from base']:.2f}")
+    a, b = powers["cold"], powers["from base"]
     shared = sorted(set(a) & set(b))
     print(f"speeds verified: cold {len(a)}, from base {len(b)}, both {len(shared)}; only cold: "
           f"{sorted(set(a) - set(b))}; only from base: {sorted(set(b) - set(a))}")
-    worst = min(shared, key=lambda w: b[w].power / a[w].power)
-    print(f"from base against cold at the shared speeds: worst {100 * (b[worst].power / a[worst].power - 1):+.2f} % at "
-          f"{worst:g} m/s; best "
-          f"{100 * max(b[w].power / a[w].power - 1 for w in shared):+.2f} %")
+    worst = min(shared, key=lambda w: b[w] / a[w])
+    print(f"from base against cold at the shared speeds: worst {100 * (b[worst] / a[worst] - 1):+.2f}"
+          f" % at {worst:g} m/s; best {100 * max(b[w] / a[w] - 1 for w in shared):+.2f} %")
     for w in shared:
-        print(f"  {w:5.2f}  cold {a[w].power / 1e3:7.3f} kW  from base {b[w].power / 1e3:7.3f} kW "
-              f"{100 * (b[w].power / a[w].power - 1):+6.2f} %")
+        print(f"  {w:5.2f}  cold {a[w] / 1e3:7.3f} kW  from base {b[w] / 1e3:7.3f} kW "
+              f"{100 * (b[w] / a[w] - 1):+6.2f} %")
 
 
 if __name__ == "__main__":

@@ -381,13 +381,20 @@ def test_from_a_base_a_failed_speed_is_filled_by_its_neighbour_or_by_the_cases_o
     curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, base=_base_cycles([8, 12]))
     points = by_speed(curve)
     assert all(p.verified for p in curve.points)
-    assert points[10].provenance.phase == "consistency"      # from 9 m/s, 2 m/s from the base
+    assert points[10].provenance.phase == "continuation"     # from 9 m/s, 2 m/s from the base
+    assert points[10].provenance.origin == 9
     assert "search" not in curve.meta.phases_s
-    # where even the neighbours cannot reach (steps over 0.5 m/s fail), the case's own search
-    # and continuation run (subdivided steps), and the curve takes the better at each speed
+    # steps over 0.5 m/s fail: 9 to 11 m/s fail from the base, and the neighbours' steps are
+    # subdivided (8 -> 8.5 -> 9, ...)
     stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0, max_step=0.5)
-    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, policy=SweepPolicy(anchors=(10,)),
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, base=_base_cycles([8, 12]))
+    assert all(p.verified for p in curve.points) and "search" not in curve.meta.phases_s
+    assert by_speed(curve)[9].provenance.via == (8.5,)
+    # a speed no neighbour reaches: the case's own search and continuation run, and the curve
+    # takes the better at each speed (the base's family where both exist)
+    stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0, fails=lambda w: w == 10)
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, policy=SweepPolicy(anchors=(11,)),
                   base=_base_cycles([8, 12]))
     assert {"base", "search", "continuation"} <= set(curve.meta.phases_s)
-    assert all(p.verified for p in curve.points)
-    assert by_speed(curve)[12].power == pytest.approx(1100 * 12)   # the base's family kept
+    assert [p.status for p in curve.points] == ["verified"] * 2 + ["failed"] + ["verified"] * 2
+    assert by_speed(curve)[12].power == pytest.approx(1100 * 12)

@@ -38,9 +38,12 @@ whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curv
 From a ``base`` (the verified cycles of another system's curve: a study case from its base
 case's), phases 1 and 2 give way to one, **base**: every feasible speed is a warm solve from the
 base's cycle at that speed or the nearest, all at once (a continuation in the design, not in
-the wind: every point is independent). The consistency pass follows; only where a speed within
-the base's verified range still has no verified point do the search and the continuation run,
-and the curve takes the better at each speed (:meth:`Sweep.from_base`).
+the wind: every point is independent). A speed that fails is continued from its nearest
+converged neighbour below, then above (subdivided steps), and the consistency pass follows;
+only where a speed within
+the base's verified range has still failed (neither converged nor proved infeasible by IPOPT)
+do the search and the continuation run, and the curve takes the better at each speed
+(:meth:`Sweep.from_base`).
 
 Determinism: the two passes of a phase never read each other's results (a pass's own
 independent solves run at once, and it decides only when all are back), every decision depends
@@ -264,15 +267,24 @@ class Sweep:
         return curve, rounds
 
     def from_base(self) -> tuple[dict[float, Outcome], int]:
-        """Phases 1 and 2 from a base (the module notes), then the consistency pass, and the
-        search and the continuation where a speed within the base's verified range has no
-        verified point after it. Returns the curve and the consistency rounds run."""
+        """Phases 1 and 2 from a base (the module notes): the base phase, the failed speeds
+        continued from their neighbours (:meth:`_repair_pass`), the consistency pass, and the
+        search and the continuation where a speed within the base's verified range has failed
+        after it (converged, or infeasible by IPOPT's certificate, as a higher altitude floor
+        makes the lowest speeds: no fallback). Returns the curve and the consistency rounds
+        run."""
         self._tally.begin("base", len(self.feasible))
         passes = self._timed("base", self._drive, {"base": self._base_pass()})
         curve = {w: passes["base"].get(w) or self._unattempted(w) for w in map(float, self.speeds)}
+        failed = [w for w in self.feasible if curve[w].point.status == "failed"]
+        if failed:
+            self._tally.begin("continuation", len(failed))
+            repaired = self._timed("continuation", self._drive,
+                                   {"repair": self._repair_pass(failed, curve)})
+            curve.update(repaired["repair"])
         curve, rounds = self._timed("consistency", self.consistency, curve)
         low, high = min(self.base), max(self.base)
-        if all(curve[w].verified for w in self.feasible if low <= w <= high):
+        if all(curve[w].point.status != "failed" for w in self.feasible if low <= w <= high):
             return curve, rounds
         self._timed("search", self.search)
         cold = self._timed("continuation", self.continuation)
@@ -290,6 +302,22 @@ class Sweep:
         for outcome in solved:
             self._report(outcome, outcome.point.status, outcome.resumed)
         return dict(zip(self.feasible, solved))
+
+    def _repair_pass(self, failed: list[float], curve: dict[float, Outcome]):
+        """The speeds the base phase failed, each continued from the nearest converged point
+        below it (a continuation step: subdivided where it fails), and those still failed from
+        the nearest above (a generator of requests, see :meth:`_drive`)."""
+        results: dict[float, Outcome] = {}
+        for order in (self.feasible, self.feasible[::-1]):
+            previous = None
+            for w in order:
+                outcome = results.get(w, curve[w])
+                if outcome.point.status == "failed" and w in failed and previous is not None:
+                    (step,) = yield from _together([self._warm(previous, w, "continuation")])
+                    outcome = results[w] = self._best([outcome, step])
+                    self._report(outcome, outcome.point.status, step.resumed)
+                previous = outcome if outcome.converged else previous
+        return results
 
     def search(self) -> dict[tuple[str, float], Outcome]:
         """Phase 1: a cold start from each (guess, anchor) of :attr:`starts`, all at once."""
