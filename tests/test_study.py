@@ -294,3 +294,12 @@ def test_the_gap_studies_vary_what_they_say_and_their_fitted_case_is_the_variant
     fitted = [c for c in wind.cases if c.values == {"site.reference_height": 43.9}]
     assert fitted[0].configuration.system == load_preset("ap2-pc2017-fig8").system
     assert value_at(load_preset("ap2"), "site.reference_height") == 10.0
+
+
+def test_from_base_is_an_option_of_the_study_file_off_by_default():
+    text = BASE + '[one_at_a_time]\n"envelope.period_max" = [30.0]\n'
+    assert study_module.loads(text).from_base is False
+    assert study_module.loads("from_base = true\n" + text).from_base is True
+    assert study_module.load(SMALL).from_base is True          # the example shows it
+    with pytest.raises(ConfigError, match=r"from_base: = 1: expected true or false"):
+        study_module.loads("from_base = 1\n" + text)

@@ -12,10 +12,13 @@ wind speeds, optional numerics for every case, and its cases in one of three kin
     the aircraft scaled geometrically by span factors s (:func:`scaled`).
 
 The base is always the first case. Every case is built and validated before any solve, with the
-configuration's one-line errors naming the field. With ``from_base`` (the default, except for a
-scaling study, whose cases are other aircraft) every other case starts each wind speed from the
-base case's verified cycle there, once the base is solved: a continuation in the design
-instead of the case's own family search (:meth:`awesopt.curve.sweep.Sweep.from_base`). Each case is one Dask task
+configuration's one-line errors naming the field. With ``from_base = true`` every other case
+starts each wind speed from the base case's verified cycle there, once the base is solved: a
+continuation in the design instead of the case's own family search
+(:meth:`awesopt.curve.sweep.Sweep.from_base`). Measured on the AP2's 130 m altitude floor
+(2026-12-18, ``benchmarks/from_base.py``): 379 s against 506 s cold, the AEP 0.3 % higher (the
+base's families, up to 1.1 % more power at 5 to 8 and 16 to 19 m/s) but 1.7 % less at 20 m/s;
+so it is not the default. Each case is one Dask task
 (:func:`run_case`: the case's assessment, its sweep in the worker's one process, its points saved
 in the study's store as they are solved, so a task retried after its worker died resumes). By
 default the cases run on a :class:`distributed.LocalCluster` of one single-threaded worker
@@ -103,7 +106,8 @@ class Study:
     wind_speeds : ndarray or None
         Reference wind speeds of every power curve [m/s] (None: the default grid).
     from_base : bool
-        The other cases start from the base case's verified cycles (module notes).
+        The other cases start from the base case's verified cycles (module notes; default
+        false).
     """
 
     name: str
@@ -112,7 +116,7 @@ class Study:
     cases: tuple[Case, ...]
     resources: tuple[WindResource, ...]
     wind_speeds: np.ndarray | None
-    from_base: bool = True
+    from_base: bool = False
 
 
 def _error(where: str, what: str) -> ConfigError:
@@ -293,7 +297,7 @@ def loads(text: str, source: str = "<string>", root: str | Path = ".",
             raise _error("wind_speeds", str(exc)) from None
     fields, cases = _cases(base, kinds[0], doc, max_cases)
     name = doc.get("name", Path(source).stem)
-    from_base = doc.get("from_base", kinds[0] != "scale")
+    from_base = doc.get("from_base", False)
     if not isinstance(from_base, bool):
         raise _error("from_base", f"= {from_base!r}: expected true or false")
     return Study(str(name), kinds[0], fields, tuple(cases), _resources(doc, base), speeds,
