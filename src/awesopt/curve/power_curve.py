@@ -44,7 +44,8 @@ class Provenance:
         (not attempted); ``base``: a warm start from another system's cycle at this speed or
         the nearest (a study case from its base case's curve).
     start : str
-        ``"cold"`` (from a generated guess), ``"warm"`` or ``"none"``.
+        ``"cold"`` (from a generated guess), ``"warm"``, ``"none"``, or ``"given"`` (a cycle
+        handed to the sweep to start from: a base case's).
     origin : float or None
         Wind speed of the warm start [m/s].
     origin_cycle : str

@@ -40,10 +40,9 @@ case's), phases 1 and 2 give way to one, **base**: every feasible speed is a war
 base's cycle at that speed or the nearest, all at once (a continuation in the design, not in
 the wind: every point is independent). A speed that fails is continued from its nearest
 converged neighbour below, then above (subdivided steps), and the consistency pass follows;
-only where a speed within
-the base's verified range has still failed (neither converged nor proved infeasible by IPOPT)
-do the search and the continuation run, and the curve takes the better at each speed
-(:meth:`Sweep.from_base`).
+only where a speed within the base's verified range has still failed (neither converged nor
+proved infeasible by IPOPT) do the search and the continuation run, and the curve takes the
+better at each speed (:meth:`Sweep.from_base`).
 
 Determinism: the two passes of a phase never read each other's results (a pass's own
 independent solves run at once, and it decides only when all are back), every decision depends
@@ -270,9 +269,9 @@ class Sweep:
         """Phases 1 and 2 from a base (the module notes): the base phase, the failed speeds
         continued from their neighbours (:meth:`_repair_pass`), the consistency pass, and the
         search and the continuation where a speed within the base's verified range has failed
-        after it (converged, or infeasible by IPOPT's certificate, as a higher altitude floor
-        makes the lowest speeds: no fallback). Returns the curve and the consistency rounds
-        run."""
+        after it (a point that converged, or that IPOPT proved infeasible, as a higher altitude
+        floor makes the lowest speeds, asks for no fallback). Returns the curve and the
+        consistency rounds run."""
         self._tally.begin("base", len(self.feasible))
         passes = self._timed("base", self._drive, {"base": self._base_pass()})
         curve = {w: passes["base"].get(w) or self._unattempted(w) for w in map(float, self.speeds)}

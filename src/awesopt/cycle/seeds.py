@@ -103,9 +103,8 @@ def _start(wind: float, period: float, power: float, states: np.ndarray, algebra
     """A seed as a :class:`CycleResult` to start from: trajectories on the time grid of
     ``grid`` (``tau``: normalised times), controls given per interval."""
     per_point = np.concatenate([controls[:, :1], np.repeat(controls, grid.degree, axis=1)], axis=1)
-    summary = CycleSummary.missing()
-    summary = CycleSummary(**{**summary.as_dict(), "average_power_electrical": power,
-                              "period": period})
+    summary = CycleSummary(**{**CycleSummary.missing().as_dict(),
+                              "average_power_electrical": power, "period": period})
     return CycleResult(
         wind_speed_reference=wind, status="verified", message="seed", steps=[], build_time=0.0,
         solve_time=0.0, time=tau * period,
@@ -116,16 +115,14 @@ def _start(wind: float, period: float, power: float, states: np.ndarray, algebra
 
 
 def write_seeds(cycles, configuration: Configuration, path: str | Path, source: str) -> Path:
-    """Write the verified ones of ``cycles`` (CycleResults of one grid, e.g. a curve's
-    ``cycles.values()``) as the seeds of ``configuration``'s system to ``path`` (``.npz``),
-    atomically. Returns the path."""
-    kept = sorted((c for c in cycles if c.verified), key=lambda c: c.wind_speed_reference)
+    """Write the verified ones of ``cycles`` (e.g. a curve's ``cycles.values()``) on the grid of
+    ``configuration``'s numerics (a refined point's is left out) as the seeds of its system to
+    ``path`` (``.npz``), atomically. Returns the path."""
+    grid = Grid(configuration.numerics.intervals, configuration.numerics.degree)
+    kept = sorted((c for c in cycles if c.verified and c.grid == grid),
+                  key=lambda c: c.wind_speed_reference)
     if not kept:
-        raise ValueError("no verified cycle to keep as a seed")
-    grids = {c.grid for c in kept}
-    if len(grids) != 1 or None in grids:
-        raise ValueError(f"seeds must share one grid; these have {sorted(map(str, grids))}")
-    grid = kept[0].grid
+        raise ValueError(f"no verified cycle on the grid {grid} to keep as a seed")
     arrays = {
         "format": np.array(SEED_FORMAT),
         "system": np.array(system_key(configuration)),
