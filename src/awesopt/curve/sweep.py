@@ -251,11 +251,11 @@ class Sweep:
         return value
 
     def _phases(self) -> tuple[dict[float, Outcome], int]:
-        up, down = self._pass_speeds()
         if self.base:
             self._tally.planned = 3 * len(self.feasible)
             curve, rounds = self.from_base()
         else:
+            up, down = self._pass_speeds()
             self._tally.planned = len(self.starts) + len(up) + len(down) + 2 * len(self.feasible)
             self._timed("search", self.search)
             curve = self._timed("continuation", self.continuation)

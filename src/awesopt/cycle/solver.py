@@ -395,9 +395,9 @@ def _route(solver: CycleSolver, wind: float, route: str | CycleResult | None) ->
     return dataclasses.replace(solver.cold(wind, GUESSES[route]), guess=route)
 
 
-#: IPOPT iteration limit of a warm solve from a seed (a continuation step's: a seed is at most
-#: half the curve's spacing away).
-SEED_ITERATIONS = 250
+#: IPOPT iteration limit of each warm step of this module (from a seed, at most half a curve's
+#: spacing away, and the descent's): a continuation step's (``SweepPolicy``).
+STEP_ITERATIONS = 250
 
 
 def seeded(solver: CycleSolver, wind_speed_reference: float, seed: CycleResult) -> CycleResult:
@@ -405,7 +405,7 @@ def seeded(solver: CycleSolver, wind_speed_reference: float, seed: CycleResult) 
     curve, at this speed or a neighbouring one), named by :func:`seed_name`; failed where the
     warm solve fails (no homotopy: the search is the caller's fallback)."""
     result = solver.warm(wind_speed_reference, seed, fallback=False,
-                         max_iterations=SEED_ITERATIONS)
+                         max_iterations=STEP_ITERATIONS)
     return dataclasses.replace(result, guess=seed_name(seed))
 
 
@@ -449,8 +449,6 @@ def _routes_in_processes(solver: CycleSolver, wind: float, routes: list, workers
 DESCENT = ("circle", 7.0)
 #: The descent's steps in wind speed [m/s] (the default grid's spacing).
 DESCENT_STEP = 0.5
-#: IPOPT iteration limit of each of the descent's warm steps (a continuation step's).
-DESCENT_ITERATIONS = 250
 
 
 def descent(solver: CycleSolver, wind_speed_reference: float) -> CycleResult | None:
@@ -470,7 +468,7 @@ def descent(solver: CycleSolver, wind_speed_reference: float) -> CycleResult | N
         if not result.verified:
             break
         result = solver.warm(float(speed), result, fallback=False,
-                             max_iterations=DESCENT_ITERATIONS)
+                             max_iterations=STEP_ITERATIONS)
         steps += result.steps
         seconds += result.solve_time
     if result.wind_speed_reference != wind:        # the route broke off above it

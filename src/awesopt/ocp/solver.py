@@ -1,6 +1,6 @@
 """The IPOPT call of a built NLP: its options, its solver instances (cold solves, primal-dual
-warm starts, warm steps) each built on first use, an iteration limit that can change from one solve to the next,
-interrupts that stop a solve at its next iteration, and the typed solution."""
+warm starts, warm steps) each built on first use, an iteration limit that can change from one
+solve to the next, interrupts that stop a solve at its next iteration, and the typed solution."""
 
 from __future__ import annotations
 
@@ -17,7 +17,8 @@ from awesopt.runtime import Interrupted, interrupted, interrupts_deferred, inter
 class IterationLimit(ca.Callback):
     """IPOPT's iteration callback that stops a solve after :attr:`limit` iterations (None: no
     limit beyond the solver's ``max_iter``). IPOPT's own ``max_iter`` is fixed when the solver
-    is built (about 3.5 s for the default grid); this limit can change from one solve to the next.
+    is built (about 3.5 s for the default grid); this limit can change from one solve to the
+    next.
     A stopped solve returns the status ``User_Requested_Stop``; :attr:`stopped` says that this
     callback asked for it, so that a stop it did not ask for (an exception in the callback, which
     CasADi reports as that same status) is never taken for the limit."""
@@ -151,9 +152,8 @@ class IpoptSolver:
         that primal-dual point with :data:`WARM_START_OPTIONS` (a second solver of the same
         NLP); with ``step`` (a warm step from a neighbour's primal optimum), with
         :data:`WARM_STEP_OPTIONS` (a third). Each instance is built on its first solve
-        (:attr:`build_seconds`). ``max_iterations``: stop after that many
-        iterations (status ``User_Requested_Stop``) if it is below the numerics'
-        ``max_iterations``.
+        (:attr:`build_seconds`). ``max_iterations``: stop after that many iterations (status
+        ``User_Requested_Stop``) if it is below the numerics' ``max_iterations``.
 
         Raises
         ------

@@ -347,8 +347,8 @@ class PeriodicOCP:
         """One IPOPT solve from ``w0`` (scaled NLP vector) with ``parameters``
         (:meth:`IpoptSolver.solve <awesopt.ocp.solver.IpoptSolver.solve>`: ``multipliers`` for a
         primal-dual start, ``max_iterations`` for a lower limit, ``step`` for a warm step's
-        options, interrupts raised). Without
-        relaxation the fictitious forces are fixed at zero, and IPOPT removes them."""
+        options, interrupts raised). Without relaxation the fictitious forces are fixed at
+        zero, and IPOPT removes them."""
         relaxed = parameters.relaxation != 0.0
         lbx, ubx = self.variable_bounds(parameters.relaxation)
         args = dict(x0=w0 if relaxed else np.clip(w0, lbx, ubx),
