@@ -22,7 +22,8 @@ class FamilySolver:
     lands in family "C" (tether range 600-700 m, the others 400-700 m). Where ``unverified(w)``
     holds, a converged solve fails a check; on a refined grid (:meth:`refined`) it fails where
     ``unverified_refined(w)`` holds. A warm start that ``slow(w)`` marks needs 300 iterations:
-    it fails under a lower ``max_iterations``.
+    it fails under a lower ``max_iterations``. A warm start of family ``f`` fails at ``w`` where
+    ``family_fails(f, w)`` holds.
 
     ``calls`` lists (wind, family of the warm start or "cold:<guess>"); ``log``, a file, also
     collects the calls made in forked worker processes.
@@ -34,11 +35,13 @@ class FamilySolver:
 
     def __init__(self, factor=lambda f, w: 1.0, cold=lambda g, w: "A", fails=lambda w: False,
                  max_step=10.0, log=None, jump_beyond=None, unverified=lambda w: False,
-                 unverified_refined=lambda w: False, slow=lambda w: False):
+                 unverified_refined=lambda w: False, slow=lambda w: False,
+                 family_fails=lambda f, w: False):
         self.factor, self.cold_family, self.fails = factor, cold, fails
         self.max_step = max_step
         self.jump_beyond, self.unverified = jump_beyond, unverified
         self.unverified_refined, self.slow = unverified_refined, slow
+        self.family_fails = family_fails
         self.calls = []
         self.limits = []                 # (wind, max_iterations) of each warm start
         self.log = log
@@ -49,7 +52,8 @@ class FamilySolver:
         """The same stand-in on a finer grid (its calls are tagged ``@<intervals>``)."""
         if intervals not in self._grids:
             fine = FamilySolver(self.factor, self.cold_family, self.fails, self.max_step, self.log,
-                                self.jump_beyond, self.unverified_refined)
+                                self.jump_beyond, self.unverified_refined,
+                                family_fails=self.family_fails)
             fine.intervals, fine.calls, fine.limits = intervals, self.calls, self.limits
             self._grids[intervals] = fine
         return self._grids[intervals]
@@ -78,7 +82,8 @@ class FamilySolver:
         too_far = warm_start is not None and abs(wind - warm_start.wind_speed_reference) > self.max_step
         stopped = (warm_start is not None and self.slow(wind) and max_iterations is not None
                    and max_iterations < 300)
-        if self.fails(wind) or too_far or stopped:
+        branch_fails = warm_start is not None and self.family_fails(warm_start.message, wind)
+        if self.fails(wind) or too_far or stopped or branch_fails:
             status = "Infeasible_Problem_Detected" if wind >= 14 else "Maximum_Iterations_Exceeded"
             status = "User_Requested_Stop" if stopped and not self.fails(wind) else status
             return CycleResult(wind, "failed", f"IPOPT did not converge: {status}",

@@ -87,6 +87,36 @@ def test_a_failed_warm_step_is_subdivided_and_says_through_where():
     assert "via 10.25 m/s" in points[10.5].source
 
 
+def test_a_runner_up_branch_ends_where_its_step_fails_without_a_subdivision():
+    # B is 1 % below A at the anchor, so the passes follow it as a branch; its step to 12 m/s
+    # fails: the branch ends there (no midpoint, no B beyond), while A's chain goes on
+    stub = FamilySolver(factor=b_better_from(14, 0.01),
+                        cold=lambda g, w: "B" if g == "circle" else "A",
+                        family_fails=lambda f, w: f == "B" and w == 12)
+    curve = sweep(CONFIG, [10, 11, 12, 13], policy=SweepPolicy(anchors=(10,)), solver=stub)
+    b_steps = sorted(w for w, tag in stub.calls if tag == "B")
+    assert b_steps == [11, 12]                     # up from the anchor; not 11.5, 11.75 or 13
+    assert all(p.verified and p.provenance.family == "lemniscate at 10 m/s"
+               for p in curve.points)
+    # the same failure on the curve's own chain is subdivided
+    main = FamilySolver(family_fails=lambda f, w: f == "A" and w == 12)
+    sweep(CONFIG, [10, 11, 12, 13], policy=SweepPolicy(anchors=(10,)), solver=main)
+    assert 11.5 in {w for w, _ in main.calls}
+
+
+def test_the_consistency_pass_skips_the_step_back_along_a_plain_step_even_into_another_family():
+    # a step up of 0.5 m/s lands in family C (another tether range, the same power): a plain
+    # step, not a jump. The warm start back from it would return to the point it came from, so
+    # the consistency pass does not make it; no warm start at all is made from C's optima
+    stub = FamilySolver(jump_beyond=0.3)
+    curve = sweep(CONFIG, [10, 10.5, 11], policy=SweepPolicy(anchors=(10,), starts=(
+        ("lemniscate", 0),)), solver=stub)
+    points = by_speed(curve)
+    assert points[10.5].provenance.via == () and points[10.5].power == pytest.approx(10500)
+    assert [(w, tag) for w, tag in stub.calls if tag != "cold:lemniscate"] == \
+        [(10.5, "A"), (11, "C")]
+
+
 def test_a_jump_to_a_worse_family_is_avoided_by_smaller_steps():
     # a 0.5 m/s step up lands in family C, 20 % worse; a 0.25 m/s step stays in A
     factor = lambda f, w: 0.8 if f == "C" else 1.0  # noqa: E731
@@ -398,3 +428,52 @@ def test_from_a_base_a_failed_speed_is_filled_by_its_neighbour_or_by_the_cases_o
     assert {"base", "search", "continuation"} <= set(curve.meta.phases_s)
     assert [p.status for p in curve.points] == ["verified"] * 2 + ["failed"] + ["verified"] * 2
     assert by_speed(curve)[12].power == pytest.approx(1100 * 12)
+
+
+def test_the_continuation_begins_before_the_search_has_ended():
+    # the cold starts at 16 and 7 m/s are held until a continuation step from the 4 m/s
+    # anchor has been submitted: the passes take each anchor's optima when they reach it, so
+    # the up pass starts as soon as the starts at 4 m/s are done
+    import concurrent.futures as futures
+    import threading
+
+    from awesopt.curve.execution import Request
+
+    submitted = threading.Event()
+
+    class Held(FamilySolver):
+        def cold(self, wind, guess=None):
+            if wind in (7, 16):
+                assert submitted.wait(timeout=30), "no step was submitted before the search ended"
+            return super().cold(wind, guess)
+
+    class Watching(futures.ThreadPoolExecutor):
+        def submit(self, fn, /, *args, **kwargs):
+            request = next((a for a in args if isinstance(a, Request)), None)
+            if request is not None and request.warm_start is not None and request.wind == 5:
+                submitted.set()
+            return super().submit(fn, *args, **kwargs)
+
+    stub = Held()
+    with Watching(max_workers=2) as pool:
+        curve = sweep(CONFIG, [float(w) for w in range(3, 18)], solver=stub, executor=pool)
+    assert all(p.verified for p in curve.points)
+    reference = sweep(CONFIG, [float(w) for w in range(3, 18)], solver=FamilySolver())
+    assert [(p.power, p.source) for p in curve.points] == \
+        [(p.power, p.source) for p in reference.points]
+
+
+def test_an_infill_midpoint_that_a_continuation_step_bridged_is_not_solved_again(tmp_path):
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import relative_interval_errors
+
+    # one anchor at 18 m/s: the down pass's 2 m/s steps fail and are bridged through their
+    # midpoints, from the point above; the infill's midpoints of the knee start from the point
+    # above too (the curve rises): the same solve, made once
+    stub = FamilySolver(factor=knee, max_step=1.5)
+    curve = sweep(CONFIG, [4, 6, 8, 10, 12, 14, 16, 18], policy=SweepPolicy(anchors=(18,)),
+                  solver=stub, interval_errors=relative_interval_errors([wr.rayleigh(8.0)]))
+    points = by_speed(curve)
+    assert points[9].provenance.phase == "infill" and points[9].provenance.origin == 10
+    assert points[8].provenance.via == (9,)
+    assert [w for w, _ in stub.calls].count(9) == 1

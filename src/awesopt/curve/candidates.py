@@ -117,9 +117,14 @@ def jumped(start: CycleResult, result: CycleResult, policy: SweepPolicy) -> bool
             and not features(result).same_family(features(start)))
 
 
-def continues(neighbour: Outcome, point: Outcome) -> bool:
+def continues(neighbour: Outcome, point: Outcome, policy: SweepPolicy) -> bool:
     """Whether ``neighbour`` is a regular continuation step of ``point``: warm-started from
-    ``point``'s very cycle, and of its family. A warm start back from it then returns to
-    ``point``'s optimum (the branch is locally unique), so the consistency pass skips it."""
-    return (point.verified and neighbour.point.provenance.origin_cycle == cycle_digest(point.cycle)
-            and features(neighbour.cycle).same_family(features(point.cycle)))
+    ``point``'s very cycle in one plain step (not subdivided, and no jump: :func:`jumped`).
+    A warm start back from it then returns to ``point``'s optimum, or fails:
+    so the consistency pass skips it. The family's features are not asked: at low wind they
+    drift along one chain (strokes, winding and period change from one speed to the next), and
+    on the AP2 curve every such step back returned to the same optimum, a lower one, or failed
+    after its full iteration limit (docs/tuning.md)."""
+    return (point.verified and neighbour.converged and not neighbour.point.provenance.via
+            and neighbour.point.provenance.origin_cycle == cycle_digest(point.cycle)
+            and not jumped(point.cycle, neighbour.cycle, policy))

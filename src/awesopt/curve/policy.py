@@ -36,7 +36,8 @@ class SweepPolicy:
         A verified step up in wind into another family with this much less power (relative)
         than its start is retried through its midpoint.
     max_branches : int
-        A continuation pass follows at most this many families at once.
+        A continuation pass follows at most this many families at once (a runner-up's failed
+        step is not subdivided: that branch ends).
     branch_margin : float
         ... the next best within this fraction of the best's power.
     give_up_after : int

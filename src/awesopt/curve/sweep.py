@@ -8,20 +8,22 @@ whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curv
 
 1. **search**: cold starts from a few generated guesses at anchor wind speeds (low, middle and
    high: the policy's ``anchors``). Each optimum found is classified (:mod:`awesopt.cycle.families`) and
-   tabulated.
+   tabulated. The starts are all submitted at once, and the continuation does not wait for
+   them all: a pass waits only for those at the anchor it reaches.
 2. **continuation**: two passes, each a chain of warm starts over the grid: ``up`` from the
    lowest anchor to the highest speed, ``down`` from the highest anchor to the lowest. At each
    anchor the search's optima join as candidates, and each point of a pass keeps the best
    verified candidate (the chain's warm step or an anchor's cold optimum). A failed warm step is
    stopped at ``continuation_iterations`` and subdivided (halfway, up to ``max_halvings``
    times) before it counts as a miss; after
-   ``give_up_after`` consecutive misses a pass stops. The curve takes, at each speed, the
-   better of the two passes.
+   ``give_up_after`` consecutive misses a pass stops. A pass also follows runner-up families
+   (``max_branches``), whose failed steps are not subdivided: the branch ends there. The curve
+   takes, at each speed, the better of the two passes.
 3. **consistency**: rounds of two passes over the curve (up and down again), each point
    warm-started from its neighbour's optimum on the curve; a point is replaced when that is
    better by more than ``improvement``. A warm start already made (from that exact cycle, in
    any phase) is not repeated, nor one back along a regular continuation step (the neighbour was
-   warm-started from this very point and stayed in its family, so the step back returns to it).
+   warm-started from this very point in one plain step, so the step back returns to it).
    Rounds repeat until one changes nothing (at most ``max_rounds``): then no neighbour's
    optimum improves any point, the curve is a fixed point. A consistency warm start is not
    subdivided and stops after ``consistency_iterations``.
@@ -64,7 +66,7 @@ import concurrent.futures as futures
 import contextlib
 import math
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Generator
 
@@ -115,18 +117,26 @@ IntervalErrors = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 @dataclass
 class _Tally:
-    """Where a sweep stands: steps done and planned in the phase and over the sweep."""
+    """Where a sweep stands: steps done and planned in each phase begun (the search and the
+    continuation run at once) and over the sweep."""
 
     phase: str = ""
-    done: int = 0
-    total: int = 0
+    counts: dict[str, list[int]] = field(default_factory=dict)   # phase -> [done, total]
     finished: int = 0
     planned: int = 0
 
     def begin(self, phase: str, total: int) -> None:
-        """A phase of ``total`` steps begins (those beyond the sweep's plan so far are added)."""
+        """A phase of ``total`` steps begins (those beyond the sweep's plan so far are added);
+        steps are counted in it until another begins."""
         self.planned += max(0, total - (self.planned - self.finished))
-        self.phase, self.done, self.total = phase, 0, total
+        self.phase, self.counts[phase] = phase, [0, total]
+
+    def step(self, phase: str) -> tuple[int, int]:
+        """One step of ``phase`` done: its (done, total)."""
+        count = self.counts[phase]
+        count[0] += 1
+        self.finished += 1
+        return count[0], count[1]
 
 
 class Sweep:
@@ -195,7 +205,10 @@ class Sweep:
         self.store: PointStore | None = None
         self.executor: futures.Executor | None = None
         self.timings: dict[str, float] = {}
-        self._memo: dict[tuple, Outcome] = {}        # (speed, start digest, grid) -> warm solve
+        self._memo: dict[tuple, Outcome] = {}   # (speed, start digest, grid, once) -> warm solve
+        # (speed, start digest, grid, iteration limit) -> one solve, a subdivided step's too: the
+        # infill's midpoint from a neighbour is often a bridge the continuation already solved
+        self._solves: dict[tuple, CycleResult] = {}
         self._all: dict[float, list[Outcome]] = {}   # every outcome at each speed
         self.found: dict[tuple[str, float], Outcome] = {}
         self._tally = _Tally()
@@ -257,8 +270,7 @@ class Sweep:
         else:
             up, down = self._pass_speeds()
             self._tally.planned = len(self.starts) + len(up) + len(down) + 2 * len(self.feasible)
-            self._timed("search", self.search)
-            curve = self._timed("continuation", self.continuation)
+            curve = self._search_and_continuation()
             curve, rounds = self._timed("consistency", self.consistency, curve)
         if self.interval_errors is not None:
             curve = self._timed("infill", self.infill, curve)
@@ -285,8 +297,7 @@ class Sweep:
         low, high = min(self.base), max(self.base)
         if all(curve[w].point.status != "failed" for w in self.feasible if low <= w <= high):
             return curve, rounds
-        self._timed("search", self.search)
-        cold = self._timed("continuation", self.continuation)
+        cold = self._search_and_continuation()
         curve = {w: self._best([curve[w], cold[w]]) for w in curve}
         curve, more = self._timed("consistency", self.consistency, curve)
         return curve, rounds + more
@@ -318,40 +329,75 @@ class Sweep:
                 previous = outcome if outcome.converged else previous
         return results
 
-    def search(self) -> dict[tuple[str, float], Outcome]:
-        """Phase 1: a cold start from each (guess, anchor) of :attr:`starts`, all at once."""
-        pending = {}
-        self._tally.begin("search", len(self.starts))
+    def search(self) -> None:
+        """Phase 1: a cold start from each (guess, anchor) of :attr:`starts`, all submitted at
+        once (those stored are read back). It does not wait for them: a continuation pass takes
+        an anchor's optima when it reaches the anchor (:meth:`_searched`), so the passes begin
+        as soon as the starts at their first anchors are done, while the others still run."""
+        self._searching, self._search_ends = {}, []
         for guess, anchor in self.starts:
             saved = self._load(f"search-{guess}", anchor)
             if saved is not None:
                 self.found[(guess, anchor)] = saved
-                self._report(saved, saved.point.status, True)
+                self._report(saved, saved.point.status, True, phase="search")
             else:
-                pending[(guess, anchor)] = self._submit(Request(anchor, guess=guess))
-        for (guess, anchor), future in pending.items():
-            result = future.result()
-            cost = Cost()
-            cost.add(result)
-            outcome = outcome_of(anchor, result, Provenance(
-                "search", "cold", family=f"{guess} at {anchor:g} m/s"), cost)
-            self._save(f"search-{guess}", outcome)
-            self.found[(guess, anchor)] = outcome
-            self._report(outcome, outcome.point.status, False)
-        self.found = {start: self.found[start] for start in self.starts}   # a fixed order
-        return self.found
+                future = self._submit(Request(anchor, guess=guess))
+                future.add_done_callback(lambda _: self._search_ends.append(time.perf_counter()))
+                self._searching[(guess, anchor)] = future
+
+    def _searched(self, w: float):
+        """The search's optima at ``w`` (none where no start is), in the order of
+        :attr:`starts`: a generator of requests (see :meth:`_drive`) that waits for the cold
+        starts there still running."""
+        starts = [start for start in self.starts if start[1] == w]
+        running = [start for start in starts if start not in self.found]
+        if running:
+            results = yield [self._searching[start] for start in running]
+            for start, result in zip(running, results):
+                self._take(start, result)
+        return [self.found[start] for start in starts]
+
+    def _take(self, start: tuple[str, float], result: CycleResult) -> None:
+        """A cold start's result, classified, stored and shown once (both passes may wait for
+        the same one)."""
+        if start in self.found:
+            return
+        guess, anchor = start
+        cost = Cost()
+        cost.add(result)
+        outcome = outcome_of(anchor, result, Provenance(
+            "search", "cold", family=f"{guess} at {anchor:g} m/s"), cost)
+        self._save(f"search-{guess}", outcome)
+        self.found[start] = outcome
+        self._report(outcome, outcome.point.status, False, phase="search")
+
+    def _search_and_continuation(self) -> dict[float, Outcome]:
+        """Phases 1 and 2 together (the search's starts overlap the passes); their seconds are
+        kept apart in :attr:`timings`: the search's until its last cold start ended."""
+        start = time.perf_counter()
+        up, down = self._pass_speeds()
+        self._tally.begin("search", len(self.starts))
+        self._tally.begin("continuation", len(up) + len(down))
+        self.search()
+        curve = self.continuation()
+        search = max(self._search_ends, default=start) - start
+        for phase, seconds in (("search", search),
+                               ("continuation", time.perf_counter() - start - search)):
+            self.timings[phase] = self.timings.get(phase, 0.0) + seconds
+        return curve
 
     def continuation(self) -> dict[float, Outcome]:
-        """Phase 2: the ``up`` and ``down`` passes, at once; at each speed the better one."""
+        """Phase 2: the ``up`` and ``down`` passes, at once, with the search's optima (after
+        :meth:`search`); at each speed the better one."""
         if not self.anchors:                   # no feasible speed: nothing to continue
             return {float(w): self._unattempted(float(w)) for w in self.speeds}
-        seeds: dict[float, list[Outcome]] = {}
-        for (_, anchor), outcome in self.found.items():
-            seeds.setdefault(anchor, []).append(outcome)
         up, down = self._pass_speeds()
-        self._tally.begin("continuation", len(up) + len(down))
-        passes = self._drive({"up": self._continuation_pass(up, seeds),
-                              "down": self._continuation_pass(down, seeds)})
+        passes = self._drive({"up": self._continuation_pass(up),
+                              "down": self._continuation_pass(down)})
+        for start in self.starts:              # a start at an anchor no pass reached
+            if start not in self.found:
+                self._take(start, self._searching[start].result())
+        self.found = {start: self.found[start] for start in self.starts}   # a fixed order
         curve = {}
         for w in map(float, self.speeds):
             candidates = [passes[name][w] for name in ("up", "down") if w in passes[name]]
@@ -494,14 +540,14 @@ class Sweep:
 
 
     # ---- the passes --------------------------------------------------------------------------
-    def _continuation_pass(self, order: list[float], seeds: dict[float, list[Outcome]]
+    def _continuation_pass(self, order: list[float]
                            ) -> Generator[list[Request], list[CycleResult], dict[float, Outcome]]:
         """A chain of warm starts over ``order``, as a generator of solve requests (see
         :meth:`_drive`); returns the pass's point at each speed.
 
         The pass carries up to ``max_branches`` branches, each warm-started from its own
         previous point; at each speed the candidates are the branches' steps and the seeds
-        there; the best is the pass's point, and the next best of another family within
+        there (the search's optima at an anchor); the best is the pass's point, and the next best of another family within
         ``branch_margin`` of it stays a branch (so a family that loses at an anchor but wins
         further on is not dropped there). After ``give_up_after`` speeds in a row without a
         converged optimum the pass stops. An unverified optimum carries the chain: a check of
@@ -510,8 +556,9 @@ class Sweep:
         branches: list[Outcome] = []
         misses = 0
         for w in order:
-            solved = yield from _together([self._warm(b, w, "continuation") for b in branches])
-            candidates = solved + seeds.get(w, [])
+            solved = yield from _together([self._warm(b, w, "continuation", subdivided=not i)
+                                           for i, b in enumerate(branches)])
+            candidates = solved + (yield from self._searched(w))
             if not candidates:
                 results[w] = self._unattempted(w)
                 self._report(results[w], results[w].point.status, False)
@@ -535,7 +582,7 @@ class Sweep:
         branches: list[Outcome] = []
         for w in order:
             steps = [self._warm(b, w, "consistency") for b in branches
-                     if not continues(b, curve[w])]
+                     if not continues(b, curve[w], self.policy)]
             solved = yield from _together(steps)
             best = results[w] = self._best([curve[w]] + solved)
             self._report(best, "kept" if not solved else (
@@ -544,27 +591,32 @@ class Sweep:
             branches = [best] if best.converged else []
         return results
 
-    def _warm(self, start: Outcome, w: float, phase: str, intervals: int = 0):
+    def _warm(self, start: Outcome, w: float, phase: str, intervals: int = 0,
+              subdivided: bool = True):
         """The warm solve at ``w`` from ``start``'s cycle: from the memo when that exact start
         was solved at ``w`` (on the same grid) before, in any phase or run. In the continuation
         and the infill a step stops after ``continuation_iterations`` and a failed one is
-        subdivided (:meth:`_step`); in the other phases not, and a consistency warm start stops after
-        ``consistency_iterations``. ``intervals``: another grid."""
+        subdivided (:meth:`_step`), unless ``subdivided`` is false (a continuation pass's
+        runner-up branch: on the AP2 curve the one such rescue cost 68 s and the branch never
+        became the curve, docs/tuning.md); in the other phases not, and a consistency warm start
+        stops after ``consistency_iterations``. ``intervals``: another grid."""
         digest = cycle_digest(start.cycle)
-        key = (w, digest, intervals)
+        stepping = phase in ("continuation", "infill")
+        once = stepping and not subdivided           # its own record: it may end otherwise
+        key = (w, digest, intervals, once)
         if key in self._memo:
             return self._memo[key]
-        section = f"warm-from-{digest}" + (f"-on-{intervals}" if intervals else "")
+        section = (f"warm-from-{digest}" + (f"-on-{intervals}" if intervals else "")
+                   + ("-once" if once else ""))
         outcome = self._load(section, w)
         if outcome is None:
             cost = Cost()
-            stepping = phase in ("continuation", "infill")     # subdivided where it fails
             limit = (self.policy.continuation_iterations if stepping else
                      {"consistency": self.policy.consistency_iterations,
                       "base": self.policy.continuation_iterations}.get(phase))
             result, via = yield from self._step(
-                start.cycle, w, cost, depth=0 if stepping else self.policy.max_halvings,
-                request=Request(w, intervals=intervals, max_iterations=limit))
+                start.cycle, w, cost, depth=self.policy.max_halvings if once or not stepping
+                else 0, request=Request(w, intervals=intervals, max_iterations=limit))
             outcome = outcome_of(w, result, Provenance(
                 phase, "warm", start.point.wind_speed_reference, digest, via,
                 start.point.provenance.family, intervals), cost)
@@ -576,11 +628,15 @@ class Sweep:
               request: Request | None = None):
         """Warm step from ``start`` to ``target``. Where it fails, or jumps (:func:`~awesopt.curve.candidates.jumped`),
         it is retried through the midpoint (recursively, ``max_halvings`` deep), and the
-        better of the two routes is kept. ``request``: the grid and iteration limit of the
+        better of the two routes is kept. A solve made before in this run (the same start,
+        speed, grid and limit) is not repeated. ``request``: the grid and iteration limit of the
         solves (their speed and start are set here). Returns the result and the intermediate
         speeds of its route."""
         request = request or Request(target)
-        result = yield replace(request, wind=target, warm_start=start)
+        key = (target, cycle_digest(start), request.intervals, request.max_iterations)
+        result = self._solves.get(key)
+        if result is None:
+            result = self._solves[key] = yield replace(request, wind=target, warm_start=start)
         cost.add(result)
         if ((result.verified and not jumped(start, result, self.policy))
                 or depth >= self.policy.max_halvings):
@@ -597,11 +653,12 @@ class Sweep:
 
     def _drive(self, passes: dict[str, Generator]) -> dict[str, dict[float, Outcome]]:
         """Run the passes at once on the executor. A pass yields a list of solve requests (its
-        independent solves, e.g. one per branch) and receives their results in the same order,
+        independent solves, e.g. one per branch), or futures of solves already submitted (the
+        search's, which two passes may wait for), and receives their results in the same order,
         once all are done; each receives its own results only, so their order of completion
         changes nothing."""
         results: dict[str, dict] = {}
-        flight: dict[futures.Future, tuple[str, int]] = {}
+        flight: dict[futures.Future, list[tuple[str, int]]] = {}
         waiting: dict[str, list] = {}
 
         def advance(name, value):
@@ -612,14 +669,17 @@ class Sweep:
                 return
             waiting[name] = [None] * len(requests)
             for i, request in enumerate(requests):
-                flight[self._submit(request)] = (name, i)
+                future = (request if isinstance(request, futures.Future)
+                          else self._submit(request))
+                flight.setdefault(future, []).append((name, i))
 
         for name in passes:
             advance(name, None)
         while flight:
             done, _ = futures.wait(list(flight), return_when=futures.FIRST_COMPLETED)
-            for future in sorted(done, key=lambda f: flight[f]):
-                name, i = flight.pop(future)
+            ready = sorted(((slot, future) for future in done for slot in flight.pop(future)),
+                           key=lambda entry: entry[0])
+            for (name, i), future in ready:
                 waiting[name][i] = future.result()
                 if all(r is not None for r in waiting[name]):
                     advance(name, waiting.pop(name))
@@ -647,7 +707,8 @@ class Sweep:
                   if o.verified and o.point.provenance.family != point.provenance.family]
         if not others or not point.verified:
             return point
-        other = max(others, key=lambda o: o.point.power)
+        # ties by family name: the outcomes' order depends on when each pass got there
+        other = max(others, key=lambda o: (o.point.power, o.point.provenance.family))
         return replace(point, alternative=Alternative(other.point.provenance.family,
                                                       other.point.power))
 
@@ -684,13 +745,14 @@ class Sweep:
         if self.store is not None:
             self.store.save(outcome.point, outcome.cycle, section)
 
-    def _report(self, outcome: Outcome, word: str, resumed: bool) -> None:
-        """One step of the phase done: counted, and shown (:class:`SweepProgress`)."""
+    def _report(self, outcome: Outcome, word: str, resumed: bool, phase: str = "") -> None:
+        """One step of ``phase`` done (default: the phase begun last; the search's cold starts
+        are reported during the continuation): counted, and shown (:class:`SweepProgress`)."""
         t = self._tally
-        t.done += 1
-        t.finished += 1
+        phase = phase or t.phase
+        done, total = t.step(phase)
         if self.progress is not None:
-            self.progress(SweepProgress(t.phase, t.done, t.total, t.finished, t.planned,
+            self.progress(SweepProgress(phase, done, total, t.finished, t.planned,
                                         outcome.point, word, resumed))
 
 
