@@ -9,7 +9,7 @@ The store is a sweep's ``points`` folder (``awesopt assess --out DIR`` writes ``
 on the machine's load: compare within one run.
 
 Run: python benchmarks/warm_steps.py STORE [--preset ap2] [--settings baseline mu5 ...]
-                                           [--workers 2] [--limit N]
+                                           [--workers 2] [--limit N] [--every K]
 """
 
 import argparse
@@ -43,6 +43,14 @@ SETTINGS = {
     "pivtol8": {"mumps_pivtol": 1e-8},
     "metis": {"mumps_pivot_order": 5},
     "negcurv-no": {"neg_curv_test_reg": "no"},
+    # the line search and the dual step of an iteration (0.7.0): most of a long warm step's
+    # iterations are short, backtracked steps at the first barrier parameter
+    "alpha-y-full": {"alpha_for_y": "full"},
+    "alpha-y-min": {"alpha_for_y": "min-dual-infeas"},
+    "soc-none": {"max_soc": 0},
+    "watchdog-off": {"watchdog_shortened_iter_trigger": 0},
+    "no-scaling": {"nlp_scaling_method": "none"},
+    "soc-none-no-scaling": {"max_soc": 0, "nlp_scaling_method": "none"},
 }
 
 
@@ -94,8 +102,9 @@ def main():
     parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--limit", type=int, default=None, help="replay the first N steps only")
+    parser.add_argument("--every", type=int, default=1, help="replay every K-th step only")
     args = parser.parse_args()
-    steps = plain_steps(stored(Path(args.store)))[:args.limit]
+    steps = plain_steps(stored(Path(args.store)))[::args.every][:args.limit]
     limit = SweepPolicy().continuation_iterations
     print(f"{len(steps)} plain continuation steps from {args.store}; iteration limit {limit}")
     print(f"{'setting':<10} {'iterations':>10} {'seconds':>8} {'failed':>6} {'largest dP':>10} "
