@@ -333,7 +333,8 @@ class Sweep:
         """Phase 1: a cold start from each (guess, anchor) of :attr:`starts`, all submitted at
         once (those stored are read back). It does not wait for them: a continuation pass takes
         an anchor's optima when it reaches the anchor (:meth:`_searched`), so the passes begin
-        as soon as the starts at their first anchors are done, while the others still run."""
+        as soon as the starts at their first anchors are done, while the others still run.
+        (In this process, one worker, each start is solved as it is submitted, and shown.)"""
         self._searching, self._search_ends = {}, []
         for guess, anchor in self.starts:
             saved = self._load(f"search-{guess}", anchor)
@@ -344,6 +345,8 @@ class Sweep:
                 future = self._submit(Request(anchor, guess=guess))
                 future.add_done_callback(lambda _: self._search_ends.append(time.perf_counter()))
                 self._searching[(guess, anchor)] = future
+                if future.done() and future.exception() is None:    # solved in this process
+                    self._take((guess, anchor), future.result())    # shown as it ends
 
     def _searched(self, w: float):
         """The search's optima at ``w`` (none where no start is), in the order of
@@ -546,12 +549,12 @@ class Sweep:
         :meth:`_drive`); returns the pass's point at each speed.
 
         The pass carries up to ``max_branches`` branches, each warm-started from its own
-        previous point; at each speed the candidates are the branches' steps and the seeds
-        there (the search's optima at an anchor); the best is the pass's point, and the next best of another family within
-        ``branch_margin`` of it stays a branch (so a family that loses at an anchor but wins
-        further on is not dropped there). After ``give_up_after`` speeds in a row without a
-        converged optimum the pass stops. An unverified optimum carries the chain: a check of
-        its accuracy failed, not the solve (docs/tuning.md)."""
+        previous point; at each speed the candidates are the branches' steps and, at an
+        anchor, the search's optima there; the best is the pass's point, and the next best of
+        another family within ``branch_margin`` of it stays a branch (so a family that loses at
+        an anchor but wins further on is not dropped there). After ``give_up_after`` speeds in a
+        row without a converged optimum the pass stops. An unverified optimum carries the
+        chain: a check of its accuracy failed, not the solve (docs/tuning.md)."""
         results: dict[float, Outcome] = {}
         branches: list[Outcome] = []
         misses = 0
@@ -626,12 +629,12 @@ class Sweep:
 
     def _step(self, start: CycleResult, target: float, cost: Cost, depth: int = 0,
               request: Request | None = None):
-        """Warm step from ``start`` to ``target``. Where it fails, or jumps (:func:`~awesopt.curve.candidates.jumped`),
-        it is retried through the midpoint (recursively, ``max_halvings`` deep), and the
-        better of the two routes is kept. A solve made before in this run (the same start,
-        speed, grid and limit) is not repeated. ``request``: the grid and iteration limit of the
-        solves (their speed and start are set here). Returns the result and the intermediate
-        speeds of its route."""
+        """Warm step from ``start`` to ``target``. Where it fails, or jumps
+        (:func:`~awesopt.curve.candidates.jumped`), it is retried through the midpoint
+        (recursively, ``max_halvings`` deep), and the better of the two routes is kept. A solve
+        made before in this run (the same start, speed, grid and limit) is not repeated.
+        ``request``: the grid and iteration limit of the solves (their speed and start are set
+        here). Returns the result and the intermediate speeds of its route."""
         request = request or Request(target)
         key = (target, cycle_digest(start), request.intervals, request.max_iterations)
         result = self._solves.get(key)
