@@ -27,8 +27,7 @@ def steps():
 
 def test_each_phase_counts_to_its_total_and_the_sweep_to_its_plan(steps):
     phases = [s.phase for s in steps]
-    # the search's cold starts are reported as the passes reach their anchors
-    assert phases[0] == "search" and phases.count("search") == 2
+    assert phases[:2] == ["search", "search"]
     for phase in set(phases):
         mine = [s for s in steps if s.phase == phase]
         totals = {s.total for s in mine}
