@@ -10,7 +10,9 @@ counted at their stored cost, the ones it needs beyond them are solved for real 
 theirs, and the curve is compared with the stored one point by point. A replay with the rules
 the store was solved with reads every solve back and solves nothing.
 
-Run: python benchmarks/sweep_work.py STORE [--workers 2]
+Run: python benchmarks/sweep_work.py STORE [--preset ap2] [--workers 2]
+It prints the replay's solver seconds as a ratio to the store's (the baseline: the rules the
+store was solved with).
 """
 
 import argparse
@@ -54,7 +56,7 @@ def work_table(rows, title):
     print(f"| all | {n} | {iterations} | {seconds:.1f} |")
 
 
-def replay(store: Path, workers: int):
+def replay(store: Path, preset: str, workers: int):
     """The sweep of this checkout on a copy of ``store`` under its key: (curve, solves read,
     solves made) with each solve's (section, wind, iterations, seconds)."""
     key = json.loads(next(store.glob("*/inputs.json")).read_text())["fingerprint"]
@@ -62,7 +64,7 @@ def replay(store: Path, workers: int):
     shutil.copytree(store, copy)
     for lock in copy.glob("*/lock"):
         lock.unlink()
-    config = load_preset("ap2")
+    config = load_preset(preset)
     classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
     read, made = [], []
     load, save = sweep_module.Sweep._load, sweep_module.Sweep._save
@@ -92,6 +94,7 @@ def replay(store: Path, workers: int):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("store", type=Path)
+    parser.add_argument("--preset", default="ap2", help="the preset the store was solved for")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     rows = records(args.store)
@@ -99,7 +102,7 @@ def main():
         sys.exit(f"{args.store}: no stored points")
     work_table(rows, f"{args.store}: every stored solve")
     t = time.perf_counter()
-    curve, read, made = replay(args.store, args.workers)
+    curve, read, made = replay(args.store, args.preset, args.workers)
     elapsed = time.perf_counter() - t
     stored = {(s, w): p for s, w, p, _ in rows}
     used = {(s, w) for s, w, _, _ in read}
@@ -110,6 +113,10 @@ def main():
           f"{sum(m[3] for m in made):.1f} s), {len(unused)} stored solves not needed "
           f"({sum(p['iterations'] for p in unused)} iterations, "
           f"{sum(p['seconds'] for p in unused):.1f} s)")
+    replayed = sum(r[3] for r in read) + sum(m[3] for m in made)
+    print(f"solver seconds, replay against the store: {replayed:.1f} / "
+          f"{sum(p['seconds'] for p in stored.values()):.1f} = "
+          f"{replayed / sum(p['seconds'] for p in stored.values()):.2f}")
     for section, wind, iterations, seconds in made:
         print(f"  solved anew: {wind:g} m/s ({section}), {iterations} iterations, {seconds:.1f} s")
     for p in sorted(unused, key=lambda p: p["wind_speed_reference"]):
@@ -117,8 +124,6 @@ def main():
         print(f"  not needed: {p['wind_speed_reference']:g} m/s, {prov['phase']} from "
               f"{prov['origin']} [{prov['family']}], {p['status']}, {p['iterations']} it, "
               f"{p['seconds']:.1f} s")
-    final = {r[1]: r[2] for r in rows}
-    del final
     print("\nthe replayed curve: wind, status, power [W], provenance")
     for point in curve.points:
         print(f"  {point.wind_speed_reference:5.2f} {point.status:10s} {point.power:10.1f}  "
