@@ -211,6 +211,8 @@ class Sweep:
         self._solves: dict[tuple, CycleResult] = {}
         self._all: dict[float, list[Outcome]] = {}   # every outcome at each speed
         self.found: dict[tuple[str, float], Outcome] = {}
+        self._searching: dict[tuple[str, float], futures.Future] = {}   # cold starts submitted
+        self._search_ends: list[float] = []          # when each ended [perf_counter s]
         self._tally = _Tally()
         self.base = {float(w): outcome_of(float(w), c, Provenance("base", "given", family=(
             f"the base case at {float(w):g} m/s")), Cost())
@@ -335,7 +337,8 @@ class Sweep:
         an anchor's optima when it reaches the anchor (:meth:`_searched`), so the passes begin
         as soon as the starts at their first anchors are done, while the others still run.
         (In this process, one worker, each start is solved as it is submitted, and shown.)"""
-        self._searching, self._search_ends = {}, []
+        self._searching.clear()
+        self._search_ends.clear()
         for guess, anchor in self.starts:
             saved = self._load(f"search-{guess}", anchor)
             if saved is not None:
