@@ -20,15 +20,18 @@ seed for the optimal-control problem to come; never a verified cycle.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 from scipy.optimize import minimize
 
 from awesopt.config import System
 from awesopt.model import atmosphere
+from awesopt.model.dynamics import numpy_on_casadi
 from awesopt.model.feasibility import infeasibility
 from awesopt.qsm.phases import Phase, phase, steady_flight
 
@@ -116,10 +119,18 @@ def _phase_margins(env, tension, airspeed, lift_to_drag, wind_speed, elevation) 
 
 def _evaluate(system: System, wind: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The cycle's power [W] and each bound's margin, relative to the bound (>= 0 when it
-    holds: the altitude's, and each phase's, :func:`_phase_margins`), at each column of ``x``
-    (the six variables by rows), in one vectorised evaluation of both phases."""
+    holds), at each column of ``x`` (the six variables by rows), in one vectorised evaluation
+    of both phases (:func:`_power_and_margins`)."""
+    power, margins = _power_and_margins(system, wind, x)
+    return power, np.array(margins)
+
+
+def _power_and_margins(system: System, wind, x) -> tuple:
+    """The cycle's power [W] and the list of each bound's margin (the altitude's, and each
+    phase's, :func:`_phase_margins`) at ``x``, the six variables: arrays of one row each, or
+    CasADi symbols (within :func:`awesopt.model.dynamics.numpy_on_casadi`)."""
     env = system.envelope
-    alpha_out, alpha_in, elevation, length, v_out, v_in = x
+    alpha_out, alpha_in, elevation, length, v_out, v_in = (x[i] for i in range(6))
     out = steady_flight(system, wind, alpha_out, elevation, length, v_out)
     back = steady_flight(system, wind, alpha_in, elevation, length, -v_in)
     power = _stroke_average(out["power_electrical"], v_out, back["power_electrical"], v_in)
@@ -128,7 +139,7 @@ def _evaluate(system: System, wind: float, x: np.ndarray) -> tuple[np.ndarray, n
     for f in (out, back):
         margins += _phase_margins(env, f["tension"], f["airspeed"], f["lift_to_drag"],
                                   f["wind_speed"], elevation)
-    return power, np.array(margins)
+    return power, margins
 
 
 def _margins(system: System, wind: float, x) -> np.ndarray:
@@ -182,21 +193,34 @@ def _variables(cycle: QuasiSteadyCycle) -> np.ndarray:
                      cycle.tether_length, cycle.reel_out.reel_speed, -cycle.reel_in.reel_speed])
 
 
-#: Forward-difference step of the polish's derivatives, in its variables scaled to [0, 1].
-DIFFERENCE_STEP = 1.5e-8
+@functools.lru_cache(maxsize=4)
+def _polish_problem(system: System) -> ca.Function:
+    """The polish's objective and constraints, with their exact derivatives, in the variables
+    scaled to [0, 1] by :func:`_variable_bounds`: (y, w_ref) -> (f, df/dy, g, dg/dy), with f the
+    power over T_max w(h_min) (negated) and g the margins of :func:`_power_and_margins`. One
+    CasADi call a point: evaluating each phase alone through NumPy, with forward differences,
+    took 90 % of a curve's time (docs/tuning.md)."""
+    lower, upper = _variable_bounds(system)
+    y, wind = ca.SX.sym("y", 6), ca.SX.sym("w_ref")
+    with numpy_on_casadi():
+        x = ca.DM(lower) + ca.DM(upper - lower) * y
+        power, margins = _power_and_margins(system, wind, ca.vertsplit(x))
+        norm = system.envelope.tension_max * atmosphere.wind_speed(
+            system.site, system.envelope.altitude_min, wind)
+    f, g = -power / norm, ca.vertcat(*margins)
+    # one dense output (f, df/dy, g, dg/dy column by column): one conversion a call
+    return ca.Function("quasi_steady_polish", [y, wind],
+                       [ca.vertcat(f, ca.gradient(f, y), g, ca.vec(ca.jacobian(g, y)))])
 
 
 class _Scaled:
-    """The polish's objective and constraints in variables scaled to [0, 1], with their
-    forward-difference derivatives: the point and its six neighbours in one vectorised
-    evaluation, kept for the objective, the constraints and both derivatives at that point
-    (SLSQP asks for all four; evaluating each phase alone cost 0.14 s a polish, 90 % of a
-    curve)."""
+    """The polish's objective and constraints (:func:`_polish_problem`) at one wind speed,
+    evaluated once per point for the objective, the constraints and both derivatives (SLSQP
+    asks for all four)."""
 
     def __init__(self, system: System, wind: float, lower, upper):
-        self.system, self.wind, self.lower, self.scale = system, wind, lower, upper - lower
-        self.norm = system.envelope.tension_max * float(atmosphere.wind_speed(
-            system.site, system.envelope.altitude_min, wind))
+        self.wind, self.lower, self.scale = wind, lower, upper - lower
+        self._problem = _polish_problem(system)
         self._at, self._values = None, None
 
     def unscaled(self, y):
@@ -205,14 +229,12 @@ class _Scaled:
     def _evaluated(self, y):
         """(objective, gradient, constraints, their Jacobian) at ``y``, computed once."""
         if self._at is None or not np.array_equal(y, self._at):
-            # a step away from the bound that y is at (its neighbour stays within [0, 1])
-            step = np.where(y + DIFFERENCE_STEP <= 1.0, DIFFERENCE_STEP, -DIFFERENCE_STEP)
-            points = y[:, None] + np.hstack([np.zeros((len(y), 1)), np.diag(step)])
-            power, margins = _evaluate(self.system, self.wind, self.unscaled(points.T).T)
-            f = -power / self.norm
             self._at = np.array(y, copy=True)
-            self._values = (f[0], (f[1:] - f[0]) / step, margins[:, 0],
-                            (margins[:, 1:] - margins[:, :1]) / step)
+            values = self._problem(np.clip(y, 0.0, 1.0), self.wind).full().ravel()
+            n, m = len(y), (len(values) - 1 - len(y)) // (1 + len(y))
+            g = values[1 + n:1 + n + m]
+            self._values = (values[0], values[1:1 + n], g,
+                            values[1 + n + m:].reshape(n, m).T)
         return self._values
 
     def objective(self, y):

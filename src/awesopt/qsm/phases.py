@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
 from awesopt.config import System
@@ -45,9 +46,9 @@ class Phase:
 
 
 def wing_coefficients(system: System, alpha):
-    """The wing's lift and drag coefficients at ``alpha`` [rad] (a float or an array), without
-    the tether, at zero side slip, body rates and deflections (any aerodynamic model)."""
-    alpha = np.asarray(alpha, dtype=float)
+    """The wing's lift and drag coefficients at ``alpha`` [rad] (a float, an array or a CasADi
+    symbol), without the tether, at zero side slip, body rates and deflections (any
+    aerodynamic model)."""
     air = (np.cos(alpha), 0.0 * alpha, np.sin(alpha))
     zero = 0.0 * alpha
     force, _ = aerodynamics.coefficients(system.aerodynamics, system.aircraft, air,
@@ -58,12 +59,16 @@ def wing_coefficients(system: System, alpha):
 def steady_flight(system: System, wind_speed_reference: float, alpha, elevation, tether_length,
                   reel_speed) -> dict[str, np.ndarray]:
     """The phase's quantities of :class:`Phase` (but ``alpha`` and ``reel_speed``) for arrays
-    of conditions that broadcast together (module notes; the arguments as in :func:`phase`)."""
+    of conditions that broadcast together (module notes; the arguments as in :func:`phase`).
+    The same equations act on CasADi symbols within
+    :func:`awesopt.model.dynamics.numpy_on_casadi` (the arguments then not converted)."""
     site, wing = system.site, system.aircraft
-    elevation, tether_length = np.asarray(elevation, float), np.asarray(tether_length, float)
+    if not _symbolic(alpha, elevation, tether_length, reel_speed, wind_speed_reference):
+        alpha, elevation, tether_length = (np.asarray(v, float)
+                                           for v in (alpha, elevation, tether_length))
     altitude = tether_length * np.sin(elevation)
-    wind = np.asarray(atmosphere.wind_speed(site, altitude, wind_speed_reference), float)
-    density = np.asarray(atmosphere.density(site, altitude), float) + 0.0 * altitude
+    wind = atmosphere.wind_speed(site, altitude, wind_speed_reference) + 0.0 * altitude
+    density = atmosphere.density(site, altitude) + 0.0 * altitude
     lift, drag = wing_coefficients(system, alpha)
     cos2 = 1.0
     for _ in range(TETHER_DRAG_STEPS):
@@ -74,11 +79,16 @@ def steady_flight(system: System, wind_speed_reference: float, alpha, elevation,
         cos2 = ratio**2 / (1.0 + ratio**2)
     radial = np.maximum(wind * np.cos(elevation) - reel_speed, 0.0)
     airspeed = radial * np.sqrt(1.0 + ratio**2)
-    tension = 0.5 * density * wing.wing_area * np.hypot(lift, drag_total) * airspeed**2
+    tension = 0.5 * density * wing.wing_area * np.sqrt(lift**2 + drag_total**2) * airspeed**2
     return {"wind_speed": wind, "airspeed": airspeed, "tension": tension, "lift_to_drag": ratio,
             "power_mechanical": ground_station.mechanical_power(tension, reel_speed),
             "power_electrical": ground_station.electrical_power(system.ground_station, tension,
                                                                 reel_speed)}
+
+
+def _symbolic(*values) -> bool:
+    """Whether any of ``values`` is a CasADi expression."""
+    return any(isinstance(v, (ca.SX, ca.MX)) for v in values)
 
 
 def phase(system: System, wind_speed_reference: float, alpha: float, elevation: float,
