@@ -122,3 +122,35 @@ def test_a_warm_step_starts_ipopt_from_a_smaller_barrier_and_extra_options_still
     assert solver.options_with(WARM_STEP_OPTIONS)["ipopt.tol"] == solver.options["ipopt.tol"]
     diagnostic = IpoptSolver(nlp, Numerics(), {"mu_init": 0.1})
     assert diagnostic.options_with(WARM_STEP_OPTIONS)["ipopt.mu_init"] == 0.1
+
+
+def test_the_shared_derivatives_give_casadis_own_iterates_to_the_bit(monkeypatch):
+    # a constrained Rosenbrock with a parameter: IPOPT on the derivatives made once
+    # (nlp_derivatives) takes the same iterates as an instance that made its own, to the last
+    # bit; an IpoptSolver makes them once for all its instances
+    import casadi as ca
+
+    from awesopt.config import Numerics
+    from awesopt.ocp import solver as solver_module
+    from awesopt.ocp.solver import IpoptSolver, nlp_derivatives
+
+    x, p = ca.SX.sym("x", 3), ca.SX.sym("p")
+    nlp = {"x": x, "p": p, "f": (1 - x[0]) ** 2 + p * (x[1] - x[0] ** 2) ** 2 + x[2] ** 2,
+           "g": ca.vertcat(x[0] ** 2 + x[1] ** 2 + ca.sin(x[2]), x[0] * x[1] * x[2])}
+    args = dict(x0=[-1.2, 1.0, 0.5], p=100.0, lbx=-5, ubx=5, lbg=[-ca.inf, -1.0], ubg=[1.5, 1.0])
+    options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"}
+    own = ca.nlpsol("own", "ipopt", nlp, options)(**args)
+    shared = ca.nlpsol("shared", "ipopt", nlp, {**options, **nlp_derivatives(nlp)})(**args)
+    for key in ("x", "lam_g", "lam_x", "f"):
+        assert np.array_equal(np.asarray(own[key]), np.asarray(shared[key])), key
+    # the first constraint is active: the optimum is off the unconstrained one at (1, 1, 0)
+    assert float(shared["g"][0]) == pytest.approx(1.5, abs=1e-6)
+    assert float(shared["x"][0]) == pytest.approx(0.911035, abs=1e-5)
+
+    made = []
+    monkeypatch.setattr(solver_module, "nlp_derivatives",
+                        lambda *a, **k: made.append(1) or nlp_derivatives(*a, **k))
+    solver = IpoptSolver(nlp, Numerics())
+    cold, step = solver.solve(dict(args)), solver.solve(dict(args), step=True)
+    assert cold.success and step.success and len(made) == 1
+    assert solver._cold_solver is not solver._step_solver

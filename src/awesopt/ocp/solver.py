@@ -4,6 +4,7 @@ solve to the next, interrupts that stop a solve at its next iteration, and the t
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass
 
@@ -17,7 +18,7 @@ from awesopt.runtime import Interrupted, interrupted, interrupts_deferred, inter
 class IterationLimit(ca.Callback):
     """IPOPT's iteration callback that stops a solve after :attr:`limit` iterations (None: no
     limit beyond the solver's ``max_iter``). IPOPT's own ``max_iter`` is fixed when the solver
-    is built (about 3.5 s for the default grid); this limit can change from one solve to the
+    is built (seconds for the default grid); this limit can change from one solve to the
     next.
     A stopped solve returns the status ``User_Requested_Stop``; :attr:`stopped` says that this
     callback asked for it, so that a stop it did not ask for (an exception in the callback, which
@@ -101,10 +102,59 @@ def ipopt_options(numerics: Numerics, extra: dict | None = None) -> dict:
     return opts
 
 
+#: The derivatives CasADi's IPOPT interface asks of an NLP: its option, the function's name,
+#: inputs and outputs, and the auxiliary expressions, as the interface itself makes them.
+DERIVATIVES = {
+    "grad_f": ("nlp_grad_f", ["x", "p"], ["f", "grad:f:x"], {}),
+    "jac_g": ("nlp_jac_g", ["x", "p"], ["g", "jac:g:x"], {}),
+    "hess_lag": ("nlp_hess_l", ["x", "p", "lam:f", "lam:g"], ["triu:hess:gamma:x:x"],
+                 {"gamma": ["f", "g"]}),
+}
+
+
+def threadsafe_symbolics() -> bool:
+    """Whether this CasADi was built for symbolic work in several threads at once (atomic
+    reference counts; the wheels of 3.8 are)."""
+    return "CASADI_WITH_THREADSAFE_SYMBOLICS" in ca.CasadiMeta.compiler_flags()
+
+
+def nlp_derivatives(nlp: dict, hessian: bool = True) -> dict:
+    """The objective's gradient, the constraints' Jacobian and (with ``hessian``) the
+    Lagrangian's Hessian of ``nlp`` (CasADi's ``{"x", "p", "f", "g"}``), as CasADi's options
+    ``grad_f``, ``jac_g`` and ``hess_lag`` of an IPOPT instance: the functions its interface
+    would make from the NLP (:data:`DERIVATIVES`), so the same iterates to the bit, made once
+    for any number of instances. The Jacobian and the Hessian are made at once in two threads
+    where CasADi allows it (:func:`threadsafe_symbolics`; its symbolic work releases the GIL)."""
+    oracle = ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"],
+                         ["f", "g"])
+    names = [n for n in DERIVATIVES if hessian or n != "hess_lag"]
+    made: dict = {}
+
+    def make(option):
+        name, inputs, outputs, aux = DERIVATIVES[option]
+        made[option] = oracle.factory(name, inputs, outputs, aux)
+
+    if not threadsafe_symbolics():
+        for option in names:
+            make(option)
+        return made
+    threads = [threading.Thread(target=make, args=(n,), daemon=True) for n in names]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    missing = [n for n in names if n not in made]
+    if missing:          # a thread's exception was printed by the thread; name what failed
+        raise RuntimeError(f"CasADi could not make the NLP's {', '.join(missing)}")
+    return made
+
+
 class IpoptSolver:
     """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``): up to three instances of it with
     their own options (cold solves, primal-dual warm starts, warm steps), each built on first
-    use (about 3.5 s for the default grid, measured 2026-12-18) and kept.
+    use and kept. The NLP's derivatives are made once for all three
+    (:func:`nlp_derivatives`): on the default grid 3.6 s for the first instance and 0.7 s for
+    each further one, against 5.9 s each when every instance made its own (docs/tuning.md).
 
     Parameters
     ----------
@@ -125,6 +175,7 @@ class IpoptSolver:
         self._cold_solver = None
         self._warm_solver = None
         self._step_solver = None
+        self._derivatives: dict | None = None
         #: Seconds spent building the instances so far.
         self.build_seconds = 0.0
 
@@ -139,10 +190,17 @@ class IpoptSolver:
         during it stops at once."""
         if getattr(self, name) is None:
             start = time.perf_counter()
-            setattr(self, name, interruptible(ca.nlpsol, f"periodic_ocp{name}", "ipopt", self.nlp,
-                                              self.options_with(options)))
+            setattr(self, name, interruptible(self._build, name, self.options_with(options)))
             self.build_seconds += time.perf_counter() - start
         return getattr(self, name)
+
+    def _build(self, name: str, options: dict):
+        """An IPOPT instance with ``options``, on the derivatives made for the first."""
+        if self._derivatives is None:
+            exact = options.get("ipopt.hessian_approximation", "exact") == "exact"
+            self._derivatives = nlp_derivatives(self.nlp, hessian=exact)
+        return ca.nlpsol(f"periodic_ocp{name}", "ipopt", self.nlp,
+                         {**options, **self._derivatives})
 
     def solve(self, args: dict, multipliers=None, max_iterations: int | None = None,
               step: bool = False) -> Solution:
