@@ -2,9 +2,10 @@
 wind speed), its AEP, and its ratio to the recorded optimal-control curve.
 
 Run: python benchmarks/quasi_steady.py [--preset ap2]
-Goal (issue 22): a curve and its AEP in <= 10 s (measured 7.4 s, was 15.1 s: docs/tuning.md).
-Baseline: the optimal-control curve of the record (benchmarks/records/power_curve.json), 1820 s
-on this machine.
+Goal (issue 22): a curve and its AEP in <= 10 s (measured 5.4 s on 2026-12-21, 12.6 s before the
+exact derivatives of 0.8.0: docs/tuning.md).
+Baseline: the optimal-control curve of the record (benchmarks/records/power_curve.json): its
+seconds and AEP.
 """
 
 import argparse

@@ -28,7 +28,7 @@ from awesopt.curve.sweep import SweepPolicy, sweep
 from awesopt.errors import AwesoptWarning
 from awesopt.files import NotARegularFile, read_regular, write_atomically
 from awesopt.outputs.write import run_study, write_study
-from awesopt.study import run as study_run
+from awesopt.curve import execution
 from awesopt.study import spec as study_spec
 
 from stubs import CONFIG, FamilySolver
@@ -348,7 +348,7 @@ def _listening(pid: int) -> set[tuple[str, int]]:
 
 @pytest.mark.slow
 def test_the_local_cluster_listens_on_this_machine_only():
-    client, cluster = study_run._cluster(None, 1)
+    client, cluster = execution.dask_client(None, 1)
     try:
         pids = [os.getpid()] + [w.process.pid for w in cluster.workers.values()]
         sockets = set().union(*(_listening(pid) for pid in pids))
@@ -416,17 +416,29 @@ def _banner_server():
     return server
 
 
-def test_a_scheduler_address_that_is_not_dask_is_one_line(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(study_run, "CONNECT_TIMEOUT", 3)
+@pytest.mark.parametrize("command", [("study", ROOT / "examples/study-small.toml"),
+                                     ("power-curve", "--wind-speeds", "9", "10", "1"),
+                                     ("assess", "--wind-speeds", "9", "10", "1")])
+def test_a_scheduler_address_that_is_not_dask_is_one_line(tmp_path, capsys, monkeypatch,
+                                                          command):
+    monkeypatch.setattr(execution, "CONNECT_TIMEOUT", 3)
     server = _banner_server()
     try:
         address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
-        code, _, err = run(capsys, "study", ROOT / "examples/study-small.toml", "--out",
-                           tmp_path, "--scheduler", address)
+        code, _, err = run(capsys, *command, "--out", tmp_path, "--scheduler", address)
     finally:
         server.close()
     assert code == 2 and "Traceback" not in err
     assert one_line(err).startswith(f"awesopt: error: --scheduler {address}: ")
+    assert not (tmp_path / "points").exists() or not any((tmp_path / "points").rglob("*.json"))
+
+
+def test_a_scheduler_with_the_quasi_steady_model_is_refused(tmp_path, capsys):
+    code, _, err = run(capsys, "assess", "--model", "quasi-steady", "--out", tmp_path,
+                       "--scheduler", "tcp://127.0.0.1:9")
+    assert code == 2
+    assert one_line(err) == ("awesopt: error: --scheduler: the quasi-steady model runs in this "
+                             "process (seconds); a cluster serves the optimal-control curve")
 
 
 # ---- sizes checked before anything is built --------------------------------------------------

@@ -17,6 +17,7 @@ from awesopt import study as study_module
 from awesopt.cli import main
 from awesopt.config import ConfigError
 from awesopt.outputs.write import run_study, write_study
+from awesopt.curve import execution
 from awesopt.study import run as study_run
 
 ROOT = Path(__file__).parent.parent
@@ -232,7 +233,7 @@ def test_a_worker_killed_mid_study_and_the_study_completes_with_identical_result
 
 
 def test_an_unreachable_scheduler_is_a_one_line_error(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(study_run, "CONNECT_TIMEOUT", 1)
+    monkeypatch.setattr(execution, "CONNECT_TIMEOUT", 1)
     code = main(["study", str(SMALL), "--out", str(tmp_path), "--scheduler", "tcp://127.0.0.1:9"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1

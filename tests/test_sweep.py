@@ -477,3 +477,23 @@ def test_an_infill_midpoint_that_a_continuation_step_bridged_is_not_solved_again
     assert points[9].provenance.phase == "infill" and points[9].provenance.origin == 10
     assert points[8].provenance.via == (9,)
     assert [w for w, _ in stub.calls].count(9) == 1
+
+
+def test_a_curve_on_a_dask_clusters_executor_is_the_curve_solved_in_this_process():
+    # what `--scheduler` runs: the sweep's solves on a Dask client's executor (its futures,
+    # done-callbacks and waits; here a cluster of two worker threads in this process, so that
+    # they see the stand-in solver lent to it), with the search, both passes, branches and the
+    # consistency pass: the same points, sources and families as one process's
+    from distributed import Client, LocalCluster
+
+    speeds = [float(w) for w in range(3, 18)]
+    stub = FamilySolver(factor=b_better_from(11, 0.01),
+                        cold=lambda g, w: "B" if g in ("stroke", "side") else "A")
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        curve = sweep(CONFIG, speeds, solver=stub, executor=client.get_executor(pure=False))
+    reference = sweep(CONFIG, speeds, solver=FamilySolver(
+        factor=b_better_from(11, 0.01), cold=lambda g, w: "B" if g in ("stroke", "side") else "A"))
+    assert [(p.power, p.source, p.provenance.family) for p in curve.points] == \
+        [(p.power, p.source, p.provenance.family) for p in reference.points]
+    assert len({p.provenance.family for p in curve.points}) >= 2     # it changes family

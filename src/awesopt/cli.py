@@ -7,6 +7,7 @@ exits with status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
 import math
 import os
@@ -266,7 +267,30 @@ def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
                         help="processes that solve (the curve is the same for any number; "
                              f"default {DEFAULT_WORKERS}, the cores up to 2: a sweep has two "
                              "passes at a time)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="a running Dask scheduler (tcp://host:8786): the curve's solves "
+                             "run on its workers, as many at once as the sweep has independent "
+                             "solves (its cold starts, passes and branches), and --workers is "
+                             "unused; the curve is the same")
     _add_numerics_options(parser)
+
+
+@contextlib.contextmanager
+def _sweep_executor(args):
+    """The executor of a sweep's solves: None (this machine's processes, ``--workers``), or
+    with ``--scheduler`` that Dask cluster's, for the duration of the block."""
+    if not args.scheduler:
+        yield None
+        return
+    from awesopt.curve.execution import dask_client
+
+    client, _ = dask_client(args.scheduler)
+    try:
+        print(f"solving on the Dask cluster at {args.scheduler} "
+              f"({len(client.scheduler_info()['workers'])} workers now)", file=sys.stderr)
+        yield client.get_executor(pure=False)
+    finally:
+        client.close()
 
 
 def _rated(curve) -> str:
@@ -315,8 +339,9 @@ def _power_curve(args) -> None:
         site = configuration.system.site
         errors = relative_interval_errors([iec_class(c, site=site) for c in DEFAULT_CLASSES])
     try:
-        curve = sweep(configuration, speeds, store=out / "points", progress=display,
-                      workers=args.workers, interval_errors=errors)
+        with _sweep_executor(args) as executor:
+            curve = sweep(configuration, speeds, store=out / "points", progress=display,
+                          workers=args.workers, interval_errors=errors, executor=executor)
     finally:
         display.close()
     written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
@@ -360,14 +385,19 @@ def _assess(args) -> None:
     speeds = _wind_speeds(args)
     out = _output_folder(args.out)
     if args.model == "quasi-steady":
+        if args.scheduler:
+            raise UsageError("--scheduler: the quasi-steady model runs in this process "
+                             "(seconds); a cluster serves the optimal-control curve")
         return _assess_quasi_steady(args, configuration, resources, speeds, out)
-    print(f"assessing {configuration.name}: power curve, then AEP for "
-          + "; ".join(r.name for r in resources), file=sys.stderr)
     display = progress_display(sys.stderr)
     try:
-        study = assess(configuration, resources, store=out / "points", wind_speeds=speeds,
-                       progress=display, rated_power=args.rated_power,
-                       household_energy=args.household_kwh * KWH, workers=args.workers)
+        with _sweep_executor(args) as executor:
+            print(f"assessing {configuration.name}: power curve, then AEP for "
+                  + "; ".join(r.name for r in resources), file=sys.stderr)
+            study = assess(configuration, resources, store=out / "points", wind_speeds=speeds,
+                           progress=display, rated_power=args.rated_power,
+                           household_energy=args.household_kwh * KWH, workers=args.workers,
+                           executor=executor)
     finally:
         display.close()
     write_assessment(study, out)

@@ -1,18 +1,26 @@
 """Where a sweep's solves run: one solve as a picklable request, the function a worker runs
 for it, this process's solver cache, and the executors (in this process, or none at all: a curve
-rebuilt from its store; a pool of processes is :func:`awesopt.runtime.process_pool`)."""
+rebuilt from its store; a pool of processes is :func:`awesopt.runtime.process_pool`; a Dask
+cluster's, :func:`dask_client`, serves a study's cases and one curve's solves alike)."""
 
 from __future__ import annotations
 
 import concurrent.futures as futures
 import contextlib
 import hashlib
+import os
 from dataclasses import dataclass
 
 from awesopt.config import Configuration, dumps
 from awesopt.cycle.result import CycleResult
 from awesopt.cycle.solver import CycleSolver
+from awesopt.errors import InputError
 from awesopt.ocp.guess import GUESSES
+
+#: Seconds to reach a Dask scheduler given by address.
+CONNECT_TIMEOUT = 10
+#: Where a local cluster's dashboard listens: this machine only (it has no authentication).
+DASHBOARD_ADDRESS = "127.0.0.1:0"
 
 
 @dataclass(frozen=True)
@@ -124,3 +132,32 @@ class StoredOnly(futures.Executor):
         return future
 
 
+
+
+def dask_client(scheduler: str | None, workers: int | None = None,
+                dashboard: str = DASHBOARD_ADDRESS):
+    """A Dask client of the scheduler at ``scheduler`` (``tcp://host:8786``), or of a new local
+    cluster of single-threaded worker processes (one per core unless ``workers``) whose
+    dashboard listens at ``dashboard``: (client, the local cluster or None). A study runs its
+    cases there; a sweep's solves run on ``client.get_executor()``.
+
+    Raises
+    ------
+    InputError
+        When the scheduler cannot be reached within :data:`CONNECT_TIMEOUT`, or is not Dask's.
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout=CONNECT_TIMEOUT), None
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"--scheduler {scheduler}: cannot connect within "
+                             f"{CONNECT_TIMEOUT} s ({exc})") from None
+        except (Exception, MemoryError) as exc:   # a service that is not Dask, a bad address
+            raise InputError(f"--scheduler {scheduler}: not a Dask scheduler, or not an "
+                             f"address of one ({type(exc).__name__})") from None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=dashboard)
+    return Client(cluster), cluster

@@ -15,17 +15,14 @@ import time
 import warnings
 from pathlib import Path
 
+from awesopt.curve.execution import DASHBOARD_ADDRESS, dask_client
 from awesopt.energy.aep import HOUSEHOLD_ENERGY
 from awesopt.energy.assessment import assess
-from awesopt.errors import AwesoptWarning, InputError
+from awesopt.errors import AwesoptWarning
 from awesopt.files import read_regular, write_atomically
 from awesopt.study.result import CaseResult, StudyIncomplete, StudyResult
 from awesopt.study.spec import Case, Study
 
-#: Seconds to reach a scheduler given by address.
-CONNECT_TIMEOUT = 10
-#: Where the local cluster's dashboard listens: this machine only (it has no authentication).
-DASHBOARD_ADDRESS = "127.0.0.1:0"
 #: Topic of the workers' progress events (one per solved point).
 PROGRESS_TOPIC = "awesopt-study-progress"
 
@@ -84,26 +81,6 @@ def _point_line(message: dict, elapsed: float) -> str:
             f"{message['outcome']:<10}{' resumed' if message['resumed'] else ''} "
             f"({elapsed:.0f} s)")
     return line[:100]
-
-
-def _cluster(scheduler: str | None, workers: int | None, dashboard: str = DASHBOARD_ADDRESS):
-    """A client of the given scheduler, or of a new local cluster of single-threaded worker
-    processes (one per core unless ``workers``) whose dashboard listens at ``dashboard``."""
-    from distributed import Client, LocalCluster
-
-    if scheduler:
-        try:
-            return Client(scheduler, timeout=CONNECT_TIMEOUT), None
-        except (OSError, TimeoutError) as exc:
-            raise InputError(f"--scheduler {scheduler}: cannot connect within "
-                             f"{CONNECT_TIMEOUT} s ({exc})") from None
-        except (Exception, MemoryError) as exc:   # a service that is not Dask, a bad address
-            raise InputError(f"--scheduler {scheduler}: not a Dask scheduler, or not an "
-                             f"address of one ({type(exc).__name__})") from None
-    n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=dashboard)
-    return Client(cluster), cluster
 
 
 #: The record of a finished case (its outputs are written before it).
@@ -212,7 +189,7 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
     from distributed import as_completed
 
     failures: dict[str, str] = {}
-    client, cluster = _cluster(scheduler, workers, dashboard)
+    client, cluster = dask_client(scheduler, workers, dashboard)
     try:
         if client.dashboard_link:
             print(f"Dask dashboard: {client.dashboard_link}", file=stream, flush=True)
