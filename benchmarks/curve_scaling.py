@@ -1,0 +1,130 @@
+"""How one power curve's wall time scales with the number of workers (issue 22, lever 6: a curve
+over a cluster), from a stored curve, without a cluster: the sweep of this checkout is replayed
+on a copy of the store under its own key, and every solve it reads back takes, in a pool of N
+threads, its stored solver seconds times ``--scale`` asleep. So the replay keeps the sweep's
+own schedule (which solves wait for which: the search's cold starts at their anchors, the
+passes' chains, the branches, the consistency rounds, the infill) and only the solves' lengths
+are the stored ones. A replay with the store's own worker count should come out near the
+stored run's wall time; with more workers it says what a cluster could gain, and with
+unlimited workers the critical path.
+
+The store is a default ``awesopt assess`` sweep's (``benchmarks/power_curve.py --out DIR``
+writes ``DIR/run1``).
+
+Run: python benchmarks/curve_scaling.py STORE [--preset ap2] [--workers 1 2 4 8 64]
+                                              [--scale 0.05]
+Baseline: the replay on one worker (the sum of the solves on the sweep's schedule).
+"""
+
+import argparse
+import concurrent.futures as futures
+import json
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from awesopt import load_preset
+from awesopt.curve import sweep as sweep_module
+from awesopt.energy import wind_resource
+from awesopt.energy.aep import relative_interval_errors
+from awesopt.runtime import limit_blas_threads
+
+
+class Asleep:
+    """A stand-in solve: its stored seconds."""
+
+    def __init__(self, seconds: float, value=None):
+        self.seconds, self.value = seconds, value
+
+
+def replay(store: Path, preset: str, workers: int, scale: float):
+    """The sweep on a copy of ``store`` with each solve read back taking its stored seconds times
+    ``scale`` on one of ``workers`` threads: (wall seconds / scale, the curve, solves timed)."""
+    key = json.loads(next(store.glob("*/inputs.json")).read_text())["fingerprint"]
+    copy = Path(tempfile.mkdtemp(prefix="curve-scaling-")) / "store"
+    shutil.copytree(store, copy)
+    for lock in copy.glob("*/lock"):
+        lock.unlink()
+    config = load_preset(preset)
+    classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
+    Sweep = sweep_module.Sweep
+    originals = {name: getattr(Sweep, name) for name in ("_warm", "_submit", "search")}
+    fingerprint = sweep_module.fingerprint
+    pool = futures.ThreadPoolExecutor(max_workers=workers)
+    timed: set = set()
+
+    def sleep(asleep: Asleep):
+        time.sleep(scale * asleep.seconds)
+        return asleep if asleep.value is None else asleep.value    # the driver waits on None
+
+    def submit(self, request):
+        if isinstance(request, Asleep):
+            return pool.submit(sleep, request)
+        raise RuntimeError(f"the replay needs a solve the store does not hold ({request.wind:g} "
+                           "m/s): replay a store of this checkout's rules")
+
+    def warm(self, start, w, phase, intervals=0, subdivided=True):
+        outcome = yield from originals["_warm"](self, start, w, phase, intervals, subdivided)
+        if outcome.resumed and id(outcome) not in timed:      # read back: it takes its time
+            timed.add(id(outcome))
+            yield Asleep(outcome.point.seconds)
+        return outcome
+
+    def search(self):
+        # each stored cold start runs on the pool for its seconds; the passes wait for it at its
+        # anchor (Sweep._searched) and take its cycle (Sweep._take), as in a real run
+        self._searching.clear()
+        self._search_ends.clear()
+        for guess, anchor in self.starts:
+            saved = originals["_load"](self, f"search-{guess}", anchor)
+            future = pool.submit(sleep, Asleep(saved.point.seconds, saved.cycle))
+            future.add_done_callback(lambda _: self._search_ends.append(time.perf_counter()))
+            self._searching[(guess, anchor)] = future
+
+    originals["_load"] = Sweep._load
+    Sweep._warm, Sweep._submit, Sweep.search = warm, submit, search
+    sweep_module.fingerprint = lambda configuration, plan: key      # the store's own key
+    try:
+        start = time.perf_counter()
+        curve = sweep_module.sweep(config, store=copy, executor=pool,
+                                   interval_errors=relative_interval_errors(classes))
+        wall = time.perf_counter() - start
+    finally:
+        for name, value in originals.items():
+            if name != "_load":
+                setattr(Sweep, name, value)
+        sweep_module.fingerprint = fingerprint
+        pool.shutdown()
+        shutil.rmtree(copy.parent, ignore_errors=True)
+    return wall / scale, curve, len(timed)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("store", type=Path)
+    parser.add_argument("--preset", default="ap2")
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2, 4, 8, 64])
+    parser.add_argument("--scale", type=float, default=0.05)
+    args = parser.parse_args()
+    store = next(args.store.glob("*/inputs.json")).parent
+    saved = [json.loads(f.read_text()) for f in store.glob("*/w_*/point.json")]
+    solver = sum(r["point"]["seconds"] for r in saved)
+    print(f"{store}: {len(saved)} stored solves, {solver:.0f} solver seconds")
+    rows, baseline = [], None
+    for n in args.workers:
+        wall, curve, timed = replay(args.store, args.preset, n, args.scale)
+        baseline = baseline or wall
+        rows.append((n, wall, timed, curve.meta.phases_s))
+        print(f"  {n:3d} workers: {wall:6.0f} s (ratio to one worker {baseline / wall:4.2f}x, "
+              f"{solver / (n * wall):4.0%} of the workers busy); {timed} solves read back"
+              + "".join(f", {k} {v / args.scale:.0f} s" for k, v in curve.meta.phases_s.items()
+                        if v), flush=True)
+    print("| workers | curve [s] | ratio to one worker | workers busy |\n|---|---|---|---|")
+    for n, wall, _, _ in rows:
+        print(f"| {n} | {wall:.0f} | {baseline / wall:.2f}x | {solver / (n * wall):.0%} |")
+
+
+if __name__ == "__main__":
+    limit_blas_threads()
+    main()
