@@ -132,20 +132,23 @@ def nlp_derivatives(nlp: dict, hessian: bool = True) -> dict:
 
     def make(option):
         name, inputs, outputs, aux = DERIVATIVES[option]
-        made[option] = oracle.factory(name, inputs, outputs, aux)
+        try:
+            made[option] = oracle.factory(name, inputs, outputs, aux)
+        except BaseException as exc:          # raised again by the caller, not by the thread
+            made[option] = exc
 
-    if not threadsafe_symbolics():
+    if threadsafe_symbolics():
+        threads = [threading.Thread(target=make, args=(n,), daemon=True) for n in names]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    else:
         for option in names:
             make(option)
-        return made
-    threads = [threading.Thread(target=make, args=(n,), daemon=True) for n in names]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join()
-    missing = [n for n in names if n not in made]
-    if missing:          # a thread's exception was printed by the thread; name what failed
-        raise RuntimeError(f"CasADi could not make the NLP's {', '.join(missing)}")
+    for value in made.values():
+        if isinstance(value, BaseException):
+            raise value
     return made
 
 
