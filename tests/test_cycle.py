@@ -216,14 +216,15 @@ def _record_curve():
 
 def test_the_cycle_command_returns_the_power_curves_optimum_at_10_m_s(tmp_path, capsys):
     # issue 20: the single-cycle command gave the lemniscate family (8.86 kW) while the curve
-    # holds 10.29 kW. It starts from the shipped curve's optimum at that speed (9 s in all,
-    # measured 2026-12-18, against 125 s for the family search) and re-solves it: the curve's
-    # power, to the solver's tolerance
+    # holds 10.29 kW. It starts from the shipped curve's optimum at that speed, its primal and
+    # dual point (0.8.0), and re-solves it: IPOPT ends at once, on the curve's very optimum
+    # (28 iterations from the primal point alone, to the solver's tolerance)
     curve = _record_curve()
     assert main(["cycle", "--wind", "10", "--out", str(tmp_path), "--no-plots"]) == 0
     doc = json.loads((tmp_path / "cycle.json").read_text())
     assert doc["status"] == "verified" and doc["guess"] == "seed 10 m/s"
-    assert doc["average_power_electrical_W"] == pytest.approx(curve[10.0], rel=1e-4)
+    assert doc["average_power_electrical_W"] == pytest.approx(curve[10.0], rel=1e-12)
+    assert sum(step["iterations"] for step in doc["steps"]) <= 2
     assert doc["others"] == {}
     assert "from the optima at 10 m/s of the ap2 curve" in capsys.readouterr().err
     # between two of the curve's speeds, from an earlier run's folder (--curve): a warm solve

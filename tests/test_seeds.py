@@ -3,6 +3,8 @@ recorded curve's optima, it is used for its own system only, files round-trip ex
 that is not a seed file is refused in one line, and a seeded start is one warm solve that keeps
 its family."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -11,6 +13,7 @@ from awesopt.config import dump, replace
 from awesopt.cycle.seeds import (
     Seeds,
     folder_seeds,
+    numerics_key,
     read_seeds,
     shipped_seeds,
     system_key,
@@ -74,6 +77,28 @@ def test_a_seed_file_round_trips_to_the_last_bit(shipped, tmp_path):
         for n in CONTROLS:
             np.testing.assert_array_equal(a.controls[n], b.controls[n])
         np.testing.assert_array_equal(a.algebraic["lambda"], b.algebraic["lambda"])
+        for x, y in zip(a.multipliers, b.multipliers):
+            np.testing.assert_array_equal(x, y)
+    assert again.numerics == shipped.numerics == numerics_key(AP2.numerics)
+    # cycles without multipliers (read from disk): a file without them, read back so
+    plain = read_seeds(write_seeds([dataclasses.replace(c, multipliers=None)
+                                    for c in shipped.cycles], AP2, tmp_path / "p.npz", "plain"))
+    assert plain.numerics == "" and all(c.multipliers is None for c in plain.cycles)
+
+
+def test_a_seeds_multipliers_start_only_its_own_speed_on_its_own_numerics(shipped):
+    from awesopt.config import Numerics
+
+    # the shipped seeds keep IPOPT's multipliers of the record run, one per variable and
+    # constraint of the default NLP (40 x 4: 4425 variables, 4824 constraints)
+    lam_x, lam_g = shipped.cycles[0].multipliers
+    assert (lam_x.size, lam_g.size) == (4425, 4824) and np.count_nonzero(lam_g) > 1000
+    (at,) = shipped.starts(10.0, AP2.numerics)
+    assert at.multipliers is not None and at.wind_speed_reference == 10.0
+    assert all(c.multipliers is None for c in shipped.starts(10.3, AP2.numerics))  # 10 and 11
+    other = dataclasses.replace(AP2.numerics, tolerance=1e-8)
+    assert isinstance(other, Numerics) and shipped.starts(10.0, other)[0].multipliers is None
+    assert shipped.neighbours(10.0)[0].multipliers is not None   # neighbours: as stored
 
 
 def test_a_file_that_is_not_a_seed_file_is_refused_and_runs_nothing(tmp_path):

@@ -329,7 +329,7 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
         return solver.warm(wind_speed_reference, warm_start)
     if guess is not None:
         return best_start(solver, wind_speed_reference, [guess], progress)
-    starts = seeds.neighbours(wind_speed_reference) if seeds is not None else []
+    starts = seeds.starts(wind_speed_reference, solver.numerics) if seeds is not None else []
     if starts and not search:
         result = best_start(solver, wind_speed_reference, starts, progress, workers=workers)
         if result.verified:
@@ -402,8 +402,16 @@ STEP_ITERATIONS = 250
 
 def seeded(solver: CycleSolver, wind_speed_reference: float, seed: CycleResult) -> CycleResult:
     """The optimum at ``wind_speed_reference`` [m/s] from a seed (a verified optimum of a
-    curve, at this speed or a neighbouring one), named by :func:`seed_name`; failed where the
-    warm solve fails (no homotopy: the search is the caller's fallback)."""
+    curve, at this speed or a neighbouring one), named by :func:`seed_name`: from its primal
+    and dual point where it has its multipliers (:meth:`~awesopt.cycle.seeds.Seeds.starts`: at
+    its own speed, on its own numerics), from its primal point otherwise or where that does not
+    verify; failed where the warm solve fails (no homotopy: the search is the caller's
+    fallback)."""
+    if seed.multipliers is not None:
+        result = solver.warm(wind_speed_reference, seed, fallback=False, multipliers=True,
+                             max_iterations=STEP_ITERATIONS)
+        if result.verified:
+            return dataclasses.replace(result, guess=seed_name(seed))
     result = solver.warm(wind_speed_reference, seed, fallback=False,
                          max_iterations=STEP_ITERATIONS)
     return dataclasses.replace(result, guess=seed_name(seed))
