@@ -51,6 +51,11 @@ SETTINGS = {
     "watchdog-off": {"watchdog_shortened_iter_trigger": 0},
     "no-scaling": {"nlp_scaling_method": "none"},
     "soc-none-no-scaling": {"max_soc": 0, "nlp_scaling_method": "none"},
+    # MUMPS's own scaling of the KKT matrix (0.8.0; about 2800 delayed pivots a factorisation
+    # with the defaults): none, the row and column iterative one, and no permuting scaling
+    "mumps-scaling-0": {"mumps_scaling": 0},
+    "mumps-scaling-8": {"mumps_scaling": 8},
+    "mumps-permuting-0": {"mumps_permuting_scaling": 0},
 }
 
 
