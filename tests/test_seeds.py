@@ -151,3 +151,29 @@ def test_a_seeded_start_is_one_warm_solve_in_the_seeds_family():
     # in two worker processes: the same answer
     two = best_start(stub, 10.4, seeds.neighbours(10.4), workers=2)
     assert (two.guess, two.average_power) == (best.guess, best.average_power)
+
+
+def test_multipliers_that_do_not_fit_the_nlp_are_not_used():
+    from types import SimpleNamespace
+
+    from stubs import FamilySolver
+
+    from awesopt.cycle.solver import seeded
+
+    # a seed file's multipliers are data: of another size than the NLP's (a file edited or of
+    # another grid under the same numerics' name), the start is the primal point alone
+    class Recording(FamilySolver):
+        ocp = SimpleNamespace(n_variables=3, n_constraints=2)
+
+        def warm(self, wind, start, fallback=True, multipliers=False, max_iterations=None):
+            self.duals.append(multipliers)
+            return super().warm(wind, start, fallback, multipliers, max_iterations)
+
+    stub = Recording()
+    stub.duals = []
+    seed = stub.cold(10.0)
+    fitting = dataclasses.replace(seed, multipliers=(np.zeros(3), np.zeros(2)))
+    assert seeded(stub, 10.0, fitting).verified and stub.duals == [True]
+    stub.duals.clear()
+    other = dataclasses.replace(seed, multipliers=(np.zeros(4), np.zeros(2)))
+    assert seeded(stub, 10.0, other).guess == "seed 10 m/s" and stub.duals == [False]

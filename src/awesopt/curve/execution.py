@@ -132,8 +132,6 @@ class StoredOnly(futures.Executor):
         return future
 
 
-
-
 def dask_client(scheduler: str | None, workers: int | None = None,
                 dashboard: str = DASHBOARD_ADDRESS):
     """A Dask client of the scheduler at ``scheduler`` (``tcp://host:8786``), or of a new local

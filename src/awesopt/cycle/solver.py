@@ -407,7 +407,9 @@ def seeded(solver: CycleSolver, wind_speed_reference: float, seed: CycleResult) 
     its own speed, on its own numerics), from its primal point otherwise or where that does not
     verify; failed where the warm solve fails (no homotopy: the search is the caller's
     fallback)."""
-    if seed.multipliers is not None:
+    ocp = getattr(solver, "ocp", None)
+    if seed.multipliers is not None and ocp is not None and tuple(
+            np.size(m) for m in seed.multipliers) == (ocp.n_variables, ocp.n_constraints):
         result = solver.warm(wind_speed_reference, seed, fallback=False, multipliers=True,
                              max_iterations=STEP_ITERATIONS)
         if result.verified:

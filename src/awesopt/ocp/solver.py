@@ -156,8 +156,9 @@ class IpoptSolver:
     """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``): up to three instances of it with
     their own options (cold solves, primal-dual warm starts, warm steps), each built on first
     use and kept. The NLP's derivatives are made once for all three
-    (:func:`nlp_derivatives`): on the default grid 3.6 s for the first instance and 0.7 s for
-    each further one, against 5.9 s each when every instance made its own (docs/tuning.md).
+    (:func:`nlp_derivatives`): on the default grid 5.0 s for the first instance and 0.7 s for
+    each further one, against 7.1 s each when every instance made its own (measured
+    2026-12-21 with ``benchmarks/solver_build.py``, docs/tuning.md).
 
     Parameters
     ----------
