@@ -16,6 +16,7 @@ from awesopt.cycle.result import CycleResult
 from awesopt.cycle.solver import CycleSolver
 from awesopt.errors import InputError
 from awesopt.ocp.guess import GUESSES
+from awesopt.runtime import limit_blas_threads
 
 #: Seconds to reach a Dask scheduler given by address.
 CONNECT_TIMEOUT = 10
@@ -80,8 +81,10 @@ def solve_request(configuration: Configuration, request: Request) -> CycleResult
     """Run one solve in this process, with the configuration's solver from :data:`SOLVERS`.
 
     This is what a worker executes; it is a plain module-level function of picklable
-    arguments, so any :class:`concurrent.futures.Executor` can run it.
+    arguments, so any :class:`concurrent.futures.Executor` can run it (a Dask worker started
+    by hand gets one BLAS thread here, before its first solver loads OpenBLAS).
     """
+    limit_blas_threads()
     solver = SOLVERS.get(configuration)
     if request.intervals:
         solver = solver.refined(request.intervals)
