@@ -20,7 +20,6 @@ import argparse
 import concurrent.futures as futures
 import json
 import shutil
-import tempfile
 import time
 from pathlib import Path
 
@@ -29,6 +28,7 @@ from awesopt.curve import sweep as sweep_module
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import relative_interval_errors
 from awesopt.runtime import limit_blas_threads
+from sweep_work import store_copy
 
 
 class Asleep:
@@ -41,11 +41,7 @@ class Asleep:
 def replay(store: Path, preset: str, workers: int, scale: float):
     """The sweep on a copy of ``store`` with each solve read back taking its stored seconds times
     ``scale`` on one of ``workers`` threads: (wall seconds / scale, the curve, solves timed)."""
-    key = json.loads(next(store.glob("*/inputs.json")).read_text())["fingerprint"]
-    copy = Path(tempfile.mkdtemp(prefix="curve-scaling-")) / "store"
-    shutil.copytree(store, copy)
-    for lock in copy.glob("*/lock"):
-        lock.unlink()
+    key, copy = store_copy(store, "curve-scaling-")
     config = load_preset(preset)
     classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
     Sweep = sweep_module.Sweep
@@ -77,12 +73,11 @@ def replay(store: Path, preset: str, workers: int, scale: float):
         self._searching.clear()
         self._search_ends.clear()
         for guess, anchor in self.starts:
-            saved = originals["_load"](self, f"search-{guess}", anchor)
+            saved = self._load(f"search-{guess}", anchor)
             future = pool.submit(sleep, Asleep(saved.point.seconds, saved.cycle))
             future.add_done_callback(lambda _: self._search_ends.append(time.perf_counter()))
             self._searching[(guess, anchor)] = future
 
-    originals["_load"] = Sweep._load
     Sweep._warm, Sweep._submit, Sweep.search = warm, submit, search
     sweep_module.fingerprint = lambda configuration, plan: key      # the store's own key
     try:
@@ -92,8 +87,7 @@ def replay(store: Path, preset: str, workers: int, scale: float):
         wall = time.perf_counter() - start
     finally:
         for name, value in originals.items():
-            if name != "_load":
-                setattr(Sweep, name, value)
+            setattr(Sweep, name, value)
         sweep_module.fingerprint = fingerprint
         pool.shutdown()
         shutil.rmtree(copy.parent, ignore_errors=True)

@@ -56,14 +56,21 @@ def work_table(rows, title):
     print(f"| all | {n} | {iterations} | {seconds:.1f} |")
 
 
-def replay(store: Path, preset: str, workers: int):
-    """The sweep of this checkout on a copy of ``store`` under its key: (curve, solves read,
-    solves made) with each solve's (section, wind, iterations, seconds)."""
+def store_copy(store: Path, prefix: str) -> tuple[str, Path]:
+    """A stored sweep's key and an unlocked copy of it in a new temporary folder (a replay
+    writes there, never into ``store``; remove ``copy.parent`` after)."""
     key = json.loads(next(store.glob("*/inputs.json")).read_text())["fingerprint"]
-    copy = Path(tempfile.mkdtemp(prefix="sweep-work-")) / "store"
+    copy = Path(tempfile.mkdtemp(prefix=prefix)) / "store"
     shutil.copytree(store, copy)
     for lock in copy.glob("*/lock"):
         lock.unlink()
+    return key, copy
+
+
+def replay(store: Path, preset: str, workers: int):
+    """The sweep of this checkout on a copy of ``store`` under its key: (curve, solves read,
+    solves made) with each solve's (section, wind, iterations, seconds)."""
+    key, copy = store_copy(store, "sweep-work-")
     config = load_preset(preset)
     classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
     read, made = [], []
