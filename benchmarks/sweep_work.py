@@ -10,13 +10,18 @@ counted at their stored cost, the ones it needs beyond them are solved for real 
 theirs, and the curve is compared with the stored one point by point. A replay with the rules
 the store was solved with reads every solve back and solves nothing.
 
-Run: python benchmarks/sweep_work.py STORE [--preset ap2] [--workers 2]
-It prints the replay's solver seconds as a ratio to the store's (the baseline: the rules the
-store was solved with).
+Run: python benchmarks/sweep_work.py STORE [--preset ap2] [--workers 2] [--set FIELD=VALUE ...]
+                                         [--wind-speeds W ...]
+--wind-speeds replays from another first grid (the infill still adds what it asks for).
+--set replays with a field of the sweep's policy changed (``awesopt.curve.policy.SweepPolicy``,
+e.g. ``--set max_branches=1``; a tuple as a Python literal). It prints the replay's solver
+seconds as a ratio to the store's (the baseline: the rules the store was solved with).
 """
 
 import argparse
+import ast
 import collections
+import dataclasses
 import json
 import shutil
 import sys
@@ -26,6 +31,7 @@ from pathlib import Path
 
 from awesopt import load_preset
 from awesopt.curve import sweep as sweep_module
+from awesopt.curve.policy import SweepPolicy
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import relative_interval_errors
 from awesopt.runtime import limit_blas_threads
@@ -67,9 +73,22 @@ def store_copy(store: Path, prefix: str) -> tuple[str, Path]:
     return key, copy
 
 
-def replay(store: Path, preset: str, workers: int):
-    """The sweep of this checkout on a copy of ``store`` under its key: (curve, solves read,
-    solves made) with each solve's (section, wind, iterations, seconds)."""
+def policy_with(settings: list[str]) -> SweepPolicy:
+    """The default policy with ``FIELD=VALUE`` settings (a value as a Python literal)."""
+    fields = {f.name for f in dataclasses.fields(SweepPolicy)}
+    changes = {}
+    for setting in settings:
+        name, _, value = setting.partition("=")
+        if name not in fields:
+            sys.exit(f"--set {setting}: {name!r} is not a field of SweepPolicy")
+        changes[name] = ast.literal_eval(value)
+    return dataclasses.replace(SweepPolicy(), **changes)
+
+
+def replay(store: Path, preset: str, workers: int, policy: SweepPolicy = SweepPolicy(),
+           wind_speeds=None):
+    """The sweep of this checkout, with ``policy``, on a copy of ``store`` under its key: (curve,
+    solves read, solves made) with each solve's (section, wind, iterations, seconds)."""
     key, copy = store_copy(store, "sweep-work-")
     config = load_preset(preset)
     classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
@@ -90,7 +109,8 @@ def replay(store: Path, preset: str, workers: int):
     sweep_module.fingerprint = lambda configuration, plan: key
     sweep_module.Sweep._load, sweep_module.Sweep._save = counted_load, counted_save
     try:
-        curve = sweep_module.sweep(config, store=copy, workers=workers,
+        curve = sweep_module.sweep(config, wind_speeds, store=copy, workers=workers,
+                                   policy=policy,
                                    interval_errors=relative_interval_errors(classes))
     finally:
         sweep_module.Sweep._load, sweep_module.Sweep._save = load, save
@@ -103,18 +123,26 @@ def main():
     parser.add_argument("store", type=Path)
     parser.add_argument("--preset", default="ap2", help="the preset the store was solved for")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
+                        help="replay with these fields of the sweep's policy changed")
+    parser.add_argument("--wind-speeds", type=float, nargs="+", default=None,
+                        help="the first grid [m/s] (default: the sweep's)")
     args = parser.parse_args()
+    policy = policy_with(args.set)
     rows = records(args.store)
     if not rows:
         sys.exit(f"{args.store}: no stored points")
     work_table(rows, f"{args.store}: every stored solve")
     t = time.perf_counter()
-    curve, read, made = replay(args.store, args.preset, args.workers)
+    curve, read, made = replay(args.store, args.preset, args.workers, policy,
+                                 args.wind_speeds)
     elapsed = time.perf_counter() - t
     stored = {(s, w): p for s, w, p, _ in rows}
     used = {(s, w) for s, w, _, _ in read}
     unused = [p for k, p in stored.items() if k not in used]
-    print(f"\nreplay with this checkout's rules ({elapsed:.0f} s): {len(read)} solves read "
+    changed = f", {', '.join(args.set)}" if args.set else ""
+    changed += " from the grid given" if args.wind_speeds else ""
+    print(f"\nreplay with this checkout's rules{changed} ({elapsed:.0f} s): {len(read)} solves read "
           f"({sum(r[2] for r in read)} iterations, {sum(r[3] for r in read):.1f} solver s), "
           f"{len(made)} solved anew ({sum(m[2] for m in made)} iterations, "
           f"{sum(m[3] for m in made):.1f} s), {len(unused)} stored solves not needed "
