@@ -102,13 +102,16 @@ def main():
     shared = sorted(set(a) & set(b))
     print(f"speeds verified: cold {len(a)}, from base {len(b)}, both {len(shared)}; only cold: "
           f"{sorted(set(a) - set(b))}; only from base: {sorted(set(b) - set(a))}")
-    worst = min(shared, key=lambda w: b[w] / a[w])
-    print(f"from base against cold at the shared speeds: worst "
-          f"{100 * (b[worst] / a[worst] - 1):+.2f} % at {worst:g} m/s; best "
-          f"{100 * max(b[w] / a[w] - 1 for w in shared):+.2f} %")
+    def gain(w):        # relative to the cold power's size: more power is positive, below 0 W too
+        return (b[w] - a[w]) / abs(a[w])
+
+    worst = min(shared, key=gain)
+    print(f"from base against cold at the shared speeds (more power positive): worst "
+          f"{100 * gain(worst):+.2f} % at {worst:g} m/s; best "
+          f"{100 * max(map(gain, shared)):+.2f} %")
     for w in shared:
         print(f"  {w:5.2f}  cold {a[w] / 1e3:7.3f} kW  from base {b[w] / 1e3:7.3f} kW "
-              f"{100 * (b[w] / a[w] - 1):+6.2f} %")
+              f"{100 * gain(w):+6.2f} %")
 
 
 if __name__ == "__main__":

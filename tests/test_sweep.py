@@ -396,6 +396,9 @@ def test_a_curve_from_a_base_starts_every_speed_from_the_base_and_searches_nothi
         assert p.provenance.family == f"the base case at {p.wind_speed_reference:g} m/s"
     assert set(curve.meta.phases_s) == {"base", "consistency", "refinement"}
     assert curve.meta.families == []
+    # the base phase's solves are all: between two points from the base's neighbouring cycles
+    # the consistency pass warm-starts nothing (the base's curve was its fixed point)
+    assert sorted(stub.calls) == [(float(w), "B") for w in speeds]
     stub.calls.clear()                        # the base is part of the store's key: a rerun
     again = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points",
                   base=_base_cycles(speeds))
@@ -403,6 +406,49 @@ def test_a_curve_from_a_base_starts_every_speed_from_the_base_and_searches_nothi
     cold = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points")
     assert any(tag.startswith("cold") for _, tag in stub.calls)     # another key: solved
     assert cold.points[0].power == pytest.approx(8000)
+
+
+def test_from_a_base_an_adaptive_grid_begins_with_the_bases_speeds_solved_from_the_base():
+    # issue 22: the base's infill midpoints (here 9, 10.5, 11, 11.5 m/s) are solved in the
+    # base phase, at once with the rest, each from the base's own cycle there; the case's infill
+    # then has nothing left to add, where without them it adds exactly those
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import relative_interval_errors
+
+    errors = relative_interval_errors([wr.rayleigh(8.0)])
+    coarse = [4, 6, 8, 10, 12, 14, 16, 18]
+    base = _base_cycles(coarse + [9.0, 10.5, 11.0, 11.5, 25.0])   # 25 m/s: beyond the grid
+    stub = FamilySolver(factor=knee)
+    curve = sweep(CONFIG, coarse, solver=stub, interval_errors=errors, base=base)
+    points = by_speed(curve)
+    assert sorted(points) == sorted(coarse + [9.0, 10.5, 11.0, 11.5])
+    for w, p in points.items():
+        assert p.verified and p.provenance.phase == "base" and p.provenance.origin == w
+        assert p.power == pytest.approx(1000 * w * knee("B", w))
+    assert curve.meta.asked == tuple(map(float, coarse))
+    assert 25.0 not in {w for w, _ in stub.calls}
+    stub = FamilySolver(factor=knee)
+    alone = by_speed(sweep(CONFIG, coarse, solver=stub, interval_errors=errors,
+                           base=_base_cycles(coarse)))
+    assert sorted(set(alone) - set(coarse)) == [9.0, 10.5, 11.0, 11.5]
+    assert all(alone[w].provenance.phase == "infill" for w in (9.0, 10.5, 11.0, 11.5))
+    # the first round's midpoints (9 and 11 m/s) lie between points from the base's
+    # neighbouring cycles, one family though each is named after its speed: each is solved
+    # once, from the neighbour of more power (10.5 m/s, between 10 m/s and the infill's 11, is
+    # solved from both)
+    midpoints = [w for w, _ in stub.calls if w in (9.0, 10.5, 11.0, 11.5)]
+    assert midpoints.count(9.0) == midpoints.count(11.0) == 1 and midpoints.count(10.5) == 2
+    # a speed only the base brought is left out where its base solve fails: no repair, no
+    # fallback search; here the infill asks for it again (and fails: every warm start at
+    # 10.5 m/s runs past its limit), and the refinement solves it
+    stub = FamilySolver(factor=knee, slow=lambda w: w == 10.5)
+    curve = sweep(CONFIG, coarse, solver=stub, interval_errors=errors, base=base)
+    assert not any(tag.startswith("cold") for _, tag in stub.calls)
+    assert "continuation" not in curve.meta.phases_s
+    assert by_speed(curve)[10.5].provenance.phase == "refinement"
+    # an exact grid is solved as given: the base's other speeds do not join it
+    exact = sweep(CONFIG, coarse, solver=FamilySolver(factor=knee), base=base)
+    assert [p.wind_speed_reference for p in exact.points] == coarse
 
 
 def test_from_a_base_a_failed_speed_is_filled_by_its_neighbour_or_by_the_cases_own_sweep():
@@ -413,6 +459,12 @@ def test_from_a_base_a_failed_speed_is_filled_by_its_neighbour_or_by_the_cases_o
     assert all(p.verified for p in curve.points)
     assert points[10].provenance.phase == "continuation"     # from 9 m/s, 2 m/s from the base
     assert points[10].provenance.origin == 9
+    # 9 and 11 m/s started from the base's cycles at 8 and 12 m/s, not their own, and 10 m/s
+    # from 9 m/s: the consistency pass warm-starts each point from its neighbours on the curve
+    # (after the 5 base solves and 10 m/s from 9; 11 m/s from 10 and from 12; 9 from 10 is
+    # the step back along the plain step 9 -> 10)
+    assert len(stub.calls) == 12
+    assert sorted(w for w, _ in stub.calls[6:]) == [8.0, 9.0, 10.0, 11.0, 11.0, 12.0]
     assert "search" not in curve.meta.phases_s
     # steps over 0.5 m/s fail: 9 to 11 m/s fail from the base, and the neighbours' steps are
     # subdivided (8 -> 8.5 -> 9, ...)

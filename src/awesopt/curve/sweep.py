@@ -40,11 +40,15 @@ whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curv
 From a ``base`` (the verified cycles of another system's curve: a study case from its base
 case's), phases 1 and 2 give way to one, **base**: every feasible speed is a warm solve from the
 base's cycle at that speed or the nearest, all at once (a continuation in the design, not in
-the wind: every point is independent). A speed that fails is continued from its nearest
-converged neighbour below, then above (subdivided steps), and the consistency pass follows;
-only where a speed within the base's verified range has still failed (neither converged nor
-proved infeasible by IPOPT) do the search and the continuation run, and the curve takes the
-better at each speed (:meth:`Sweep.from_base`).
+the wind: every point is independent); on an adaptive grid the base's own speeds (its infill's
+midpoints) join the grid first, so the case's infill begins where the base's ended (one of
+them that does not converge is left out). A speed that fails is continued from its nearest
+converged neighbour below, then above (subdivided steps), and the consistency pass follows,
+where a point is not from the base's cycle at its speed (between two points continued from
+neighbouring cycles of the base, the base's curve being a fixed point, it warm-starts
+nothing); only where a speed within the base's verified range has still failed (neither
+converged nor proved infeasible by IPOPT) do the search and the continuation run, and the
+curve takes the better at each speed (:meth:`Sweep.from_base`).
 
 Determinism: the two passes of a phase never read each other's results (a pass's own
 independent solves run at once, and it decides only when all are back), every decision depends
@@ -171,7 +175,8 @@ class Sweep:
     asked : numpy.ndarray
         The grid given [m/s] (part of the store key).
     speeds : numpy.ndarray
-        The curve's speeds [m/s]: the grid given and, after :meth:`run`, the infill's.
+        The curve's speeds [m/s]: the grid given (from a ``base``, with ``interval_errors``,
+        and the base's speeds within it) and, after :meth:`run`, the infill's.
     feasible : list of float
         The speeds of :attr:`speeds` where a cycle may exist [m/s].
     anchors : list of float
@@ -194,6 +199,13 @@ class Sweep:
         self.asked = self.speeds = wind_speed_grid(speeds)
         self.interval_errors = interval_errors
         self.system = configuration.system
+        self.base = {float(w): outcome_of(float(w), c, Provenance("base", "given", family=(
+            f"the base case at {float(w):g} m/s")), Cost())
+            for w, c in sorted((base or {}).items()) if c.verified}
+        if self.base and interval_errors is not None:
+            # an adaptive grid from a base begins with the base's own (its infill's midpoints)
+            inside = [w for w in self.base if self.asked[0] < w < self.asked[-1]]
+            self.speeds = wind_speed_grid(sorted(set(self.asked.tolist()) | set(inside)))
         self.feasible = [float(w) for w in self.speeds if infeasibility(self.system, w) is None]
         self.anchors = sorted(anchor_speeds(self.feasible, policy).values())
         self.starts = placed_starts(self.feasible, policy)
@@ -214,9 +226,6 @@ class Sweep:
         self._searching: dict[tuple[str, float], futures.Future] = {}   # cold starts submitted
         self._search_ends: list[float] = []          # when each ended [perf_counter s]
         self._tally = _Tally()
-        self.base = {float(w): outcome_of(float(w), c, Provenance("base", "given", family=(
-            f"the base case at {float(w):g} m/s")), Cost())
-            for w, c in sorted((base or {}).items()) if c.verified}
 
     @property
     def plan(self) -> dict:
@@ -284,11 +293,20 @@ class Sweep:
         continued from their neighbours (:meth:`_repair_pass`), the consistency pass, and the
         search and the continuation where a speed within the base's verified range has failed
         after it (a point that converged, or that IPOPT proved infeasible, as a higher altitude
-        floor makes the lowest speeds, asks for no fallback). Returns the curve and the
-        consistency rounds run."""
+        floor makes the lowest speeds, asks for no fallback). A speed that is not on the grid
+        asked for (one of the base's own, on an adaptive grid) is left out where its base solve
+        did not converge: it is neither continued nor a reason for the fallback. Returns the
+        curve and the consistency rounds run."""
         self._tally.begin("base", len(self.feasible))
         passes = self._timed("base", self._drive, {"base": self._base_pass()})
         curve = {w: passes["base"].get(w) or self._unattempted(w) for w in map(float, self.speeds)}
+        asked = set(self.asked.tolist())
+        # a speed only the base brought stays where it converged (else the infill decides)
+        dropped = {w for w in self.feasible if w not in asked and not curve[w].converged}
+        if dropped:
+            curve = {w: o for w, o in curve.items() if w not in dropped}
+            self.speeds = wind_speed_grid(sorted(curve))
+            self.feasible = [w for w in self.feasible if w not in dropped]
         failed = [w for w in self.feasible if curve[w].point.status == "failed"]
         if failed:
             self._tally.begin("continuation", len(failed))
@@ -472,7 +490,8 @@ class Sweep:
         """The infill's solves (a generator of requests, see :meth:`_drive`), all midpoints at
         once: each from its neighbours when they are of two families, otherwise from the
         neighbour of more power and, only where that fails, then from the other."""
-        firsts = [_infill_starts(below, above) for _, below, above in midpoints]
+        firsts = [_infill_starts(below, above, self._base_neighbours(below, above))
+                  for _, below, above in midpoints]
         solved = yield from _together([self._warm(o, mid, "infill")
                                        for (mid, _, _), starts in zip(midpoints, firsts)
                                        for o in starts])
@@ -583,12 +602,14 @@ class Sweep:
                           ) -> Generator[list[Request], list[CycleResult], dict[float, Outcome]]:
         """One branch over ``order``: at each speed the candidates are the curve's point and the
         warm start from the pass's previous point (not repeated where the curve's point is a
-        regular continuation step of that previous point: :func:`continues`)."""
+        regular continuation step of that previous point, :func:`continues`, nor between two
+        of the base phase's points that were neighbours in the base, :meth:`_base_neighbours`)."""
         results: dict[float, Outcome] = {}
         branches: list[Outcome] = []
         for w in order:
             steps = [self._warm(b, w, "consistency") for b in branches
-                     if not continues(b, curve[w], self.policy)]
+                     if not continues(b, curve[w], self.policy)
+                     and not self._base_neighbours(b, curve[w])]
             solved = yield from _together(steps)
             best = results[w] = self._best([curve[w]] + solved)
             self._report(best, "kept" if not solved else (
@@ -596,6 +617,21 @@ class Sweep:
                 bool(solved) and all(o.resumed for o in solved))
             branches = [best] if best.converged else []
         return results
+
+    def _base_neighbours(self, neighbour: Outcome, point: Outcome) -> bool:
+        """Whether a verified ``point`` and its converged ``neighbour`` both come from the base
+        phase, each from the base's own cycle at its speed, and those two cycles are neighbours
+        on the base's curve: the base's curve was a fixed point of the consistency pass, and
+        the consistency pass skips the warm start between the two (on the AP2 with a 130 m
+        altitude floor, 45 of its 47 warm starts were such, 396 solver seconds, and one of them
+        improved a point, by 0.16 %: docs/tuning.md)."""
+        a, b = neighbour.point, point.point
+        if not (a.provenance.phase == b.provenance.phase == "base" and point.verified
+                and neighbour.converged and a.provenance.origin == a.wind_speed_reference
+                and b.provenance.origin == b.wind_speed_reference):
+            return False
+        low, high = sorted((a.wind_speed_reference, b.wind_speed_reference))
+        return not any(low < w < high for w in self.base)
 
     def _warm(self, start: Outcome, w: float, phase: str, intervals: int = 0,
               subdivided: bool = True):
@@ -762,11 +798,13 @@ class Sweep:
                                         outcome.point, word, resumed))
 
 
-def _infill_starts(below: Outcome, above: Outcome) -> list[Outcome]:
+def _infill_starts(below: Outcome, above: Outcome, one_family: bool = False) -> list[Outcome]:
     """An infill midpoint's first warm starts: both neighbours when their families differ;
     otherwise the one of more power (where the curve rises, the upper), whose step measured
-    within 0.03 % of the better of both at about a third of their cost (docs/tuning.md)."""
-    if below.point.provenance.family != above.point.provenance.family:
+    within 0.03 % of the better of both at about a third of their cost (docs/tuning.md).
+    ``one_family``: the two are of one family whatever their names (two points from the base's
+    neighbouring cycles, each named after its own speed)."""
+    if not one_family and below.point.provenance.family != above.point.provenance.family:
         return [below, above]
     return [above if above.point.power >= below.point.power else below]
 
