@@ -16,9 +16,11 @@ configuration's one-line errors naming the field. With ``from_base = true`` ever
 starts each wind speed from the base case's verified cycle there, once the base is solved: a
 continuation in the design instead of the case's own family search
 (:meth:`awesopt.curve.sweep.Sweep.from_base`). Measured on the AP2's 130 m altitude floor
-(2026-12-18, ``benchmarks/from_base.py``): 379 s against 506 s cold, the AEP 0.3 % higher (the
-base's families, up to 1.1 % more power at 5 to 8 and 16 to 19 m/s) but 1.7 % less at 20 m/s;
-so it is not the default. Each case is one Dask task
+(0.9.0, 2026-12-22, ``benchmarks/from_base.py``): 172 s against 612 s cold, the same AEP to
+0.005 %, 32 points verified against 28, none more than 0.03 % below the cold curve above
+cut-in and up to 1.1 % above it (the base's family at 17 to 19 m/s); below cut-in the negative
+powers differ by tens of watts. One case measured so far, so it is not the default. Each case
+is one Dask task
 (:func:`run_case`: the case's assessment, its sweep in the worker's one process, its points saved
 in the study's store as they are solved, so a task retried after its worker died resumes). By
 default the cases run on a :class:`distributed.LocalCluster` of one single-threaded worker
