@@ -98,7 +98,7 @@ def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
     """The cycle behind each point of ``curve`` in ``out/cycles/w_XX.XX/`` (``cycle.json``,
     ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``, the
     ``envelope``'s bounds on it; ``figure_speeds``: figures at these speeds only [m/s], about
-    3 s a cycle saved); the folders of an earlier run's points that this curve does not have are
+    1.2 s a cycle saved); the folders of an earlier run's points that this curve does not have are
     removed. Returns the files."""
     out = Path(out)
     written = []
@@ -190,8 +190,8 @@ def write_quasi_steady(result: QuasiSteadyAssessment, out: str | Path) -> list[P
 # --------------------------------------------------------------------------------------------
 
 def write_study_case(result: studies.CaseResult, folder: Path) -> list[Path]:
-    """A finished case's assessment, with the figures of the cycles its report shows (3 s a
-    cycle figure)."""
+    """A finished case's assessment, with the figures of the cycles its report shows (about 1.2 s
+    a cycle)."""
     return write_assessment(result.assessment, folder, every_cycle_figure=False)
 
 
