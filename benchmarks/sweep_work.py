@@ -142,7 +142,8 @@ def main():
     unused = [p for k, p in stored.items() if k not in used]
     changed = f", {', '.join(args.set)}" if args.set else ""
     changed += " from the grid given" if args.wind_speeds else ""
-    print(f"\nreplay with this checkout's rules{changed} ({elapsed:.0f} s): {len(read)} solves read "
+    print(f"\nreplay with this checkout's rules{changed} ({elapsed:.0f} s): {len(read)} solves "
+          f"read "
           f"({sum(r[2] for r in read)} iterations, {sum(r[3] for r in read):.1f} solver s), "
           f"{len(made)} solved anew ({sum(m[2] for m in made)} iterations, "
           f"{sum(m[3] for m in made):.1f} s), {len(unused)} stored solves not needed "

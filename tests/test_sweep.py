@@ -446,6 +446,10 @@ def test_from_a_base_an_adaptive_grid_begins_with_the_bases_speeds_solved_from_t
     assert not any(tag.startswith("cold") for _, tag in stub.calls)
     assert "continuation" not in curve.meta.phases_s
     assert by_speed(curve)[10.5].provenance.phase == "refinement"
+    # nor does a speed of the base that the case's envelope rules out (here above 21 m/s)
+    beyond = sweep(CONFIG, coarse + [22.0, 24.0], solver=FamilySolver(factor=knee),
+                   interval_errors=errors, base=_base_cycles(coarse + [23.0]))
+    assert [p.wind_speed_reference for p in beyond.points][-2:] == [22.0, 24.0]
     # an exact grid is solved as given: the base's other speeds do not join it
     exact = sweep(CONFIG, coarse, solver=FamilySolver(factor=knee), base=base)
     assert [p.wind_speed_reference for p in exact.points] == coarse

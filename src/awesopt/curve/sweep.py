@@ -204,7 +204,8 @@ class Sweep:
             for w, c in sorted((base or {}).items()) if c.verified}
         if self.base and interval_errors is not None:
             # an adaptive grid from a base begins with the base's own (its infill's midpoints)
-            inside = [w for w in self.base if self.asked[0] < w < self.asked[-1]]
+            inside = [w for w in self.base if self.asked[0] < w < self.asked[-1]
+                      and infeasibility(self.system, w) is None]
             self.speeds = wind_speed_grid(sorted(set(self.asked.tolist()) | set(inside)))
         self.feasible = [float(w) for w in self.speeds if infeasibility(self.system, w) is None]
         self.anchors = sorted(anchor_speeds(self.feasible, policy).values())

@@ -98,8 +98,8 @@ def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
     """The cycle behind each point of ``curve`` in ``out/cycles/w_XX.XX/`` (``cycle.json``,
     ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``, the
     ``envelope``'s bounds on it; ``figure_speeds``: figures at these speeds only [m/s], about
-    1.2 s a cycle saved); the folders of an earlier run's points that this curve does not have are
-    removed. Returns the files."""
+    1.2 s a cycle saved); the folders of an earlier run's points that this curve does not have
+    are removed. Returns the files."""
     out = Path(out)
     written = []
     for wind, cycle in sorted(curve.cycles.items()):
