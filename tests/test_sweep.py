@@ -465,8 +465,8 @@ def test_from_a_base_a_failed_speed_is_filled_by_its_neighbour_or_by_the_cases_o
     assert points[10].provenance.origin == 9
     # 9 and 11 m/s started from the base's cycles at 8 and 12 m/s, not their own, and 10 m/s
     # from 9 m/s: the consistency pass warm-starts each point from its neighbours on the curve
-    # (after the 5 base solves and 10 m/s from 9; 11 m/s from 10 and from 12; 9 from 10 is
-    # the step back along the plain step 9 -> 10)
+    # (after the 5 base solves and 10 m/s from 9: 11 m/s from 10 and from 12; 9 from 10 is
+    # skipped, the step back along the plain step 9 -> 10)
     assert len(stub.calls) == 12
     assert sorted(w for w, _ in stub.calls[6:]) == [8.0, 9.0, 10.0, 11.0, 11.0, 12.0]
     assert "search" not in curve.meta.phases_s
