@@ -133,6 +133,7 @@ def extrapolated(earlier: CycleResult, later: CycleResult, wind_speed_reference:
         algebraic=line(earlier.algebraic, later.algebraic), outputs={}, summary=summary,
         checks=None, grid=later.grid)
 
+
 def predicted_steps(records):
     """The plain continuation and infill steps whose start is itself a stored step's cycle,
     from a predecessor on the same grid: (start, target wind, stored point, prediction)."""
