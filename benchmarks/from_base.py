@@ -102,6 +102,7 @@ def main():
     shared = sorted(set(a) & set(b))
     print(f"speeds verified: cold {len(a)}, from base {len(b)}, both {len(shared)}; only cold: "
           f"{sorted(set(a) - set(b))}; only from base: {sorted(set(b) - set(a))}")
+
     def gain(w):        # relative to the cold power's size: more power is positive, below 0 W too
         return (b[w] - a[w]) / abs(a[w])
 

@@ -81,7 +81,10 @@ def policy_with(settings: list[str]) -> SweepPolicy:
         name, _, value = setting.partition("=")
         if name not in fields:
             sys.exit(f"--set {setting}: {name!r} is not a field of SweepPolicy")
-        changes[name] = ast.literal_eval(value)
+        try:
+            changes[name] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            sys.exit(f"--set {setting}: {value!r} is not a Python literal")
     return dataclasses.replace(SweepPolicy(), **changes)
 
 
@@ -143,8 +146,7 @@ def main():
     changed = f", {', '.join(args.set)}" if args.set else ""
     changed += " from the grid given" if args.wind_speeds else ""
     print(f"\nreplay with this checkout's rules{changed} ({elapsed:.0f} s): {len(read)} solves "
-          f"read "
-          f"({sum(r[2] for r in read)} iterations, {sum(r[3] for r in read):.1f} solver s), "
+          f"read ({sum(r[2] for r in read)} iterations, {sum(r[3] for r in read):.1f} solver s), "
           f"{len(made)} solved anew ({sum(m[2] for m in made)} iterations, "
           f"{sum(m[3] for m in made):.1f} s), {len(unused)} stored solves not needed "
           f"({sum(p['iterations'] for p in unused)} iterations, "
