@@ -1,6 +1,6 @@
 """Benchmark of building the IPOPT instances of one NLP: each instance making its own
 derivatives (CasADi's default) against the derivatives made once and shared
-(:func:`awesopt.ocp.solver.nlp_derivatives`, the Jacobian and the Hessian in two threads), for
+(:func:`awesopt.ocp.solver.nlp_derivatives`), for
 the three instances a sweep's worker uses (cold solves, warm steps, primal-dual warm starts),
 alternately, in one process; and one warm step solved on both, which must agree to the bit.
 

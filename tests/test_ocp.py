@@ -143,11 +143,6 @@ def test_the_shared_derivatives_give_casadis_own_iterates_to_the_bit(monkeypatch
     shared = ca.nlpsol("shared", "ipopt", nlp, {**options, **nlp_derivatives(nlp)})(**args)
     for key in ("x", "lam_g", "lam_x", "f"):
         assert np.array_equal(np.asarray(own[key]), np.asarray(shared[key])), key
-    # made one after the other (a CasADi without thread-safe symbolics): the same again
-    monkeypatch.setattr(solver_module, "threadsafe_symbolics", lambda: False)
-    serial = ca.nlpsol("serial", "ipopt", nlp, {**options, **nlp_derivatives(nlp)})(**args)
-    assert np.array_equal(np.asarray(own["x"]), np.asarray(serial["x"]))
-    monkeypatch.undo()
     # the first constraint is active: the optimum is off the unconstrained one at (1, 1, 0)
     assert float(shared["g"][0]) == pytest.approx(1.5, abs=1e-6)
     assert float(shared["x"][0]) == pytest.approx(0.911035, abs=1e-5)

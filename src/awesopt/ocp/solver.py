@@ -4,7 +4,6 @@ solve to the next, interrupts that stop a solve at its next iteration, and the t
 
 from __future__ import annotations
 
-import threading
 import time
 from dataclasses import dataclass
 
@@ -112,43 +111,21 @@ DERIVATIVES = {
 }
 
 
-def threadsafe_symbolics() -> bool:
-    """Whether this CasADi was built for symbolic work in several threads at once (atomic
-    reference counts; the wheels of 3.8 are)."""
-    return "CASADI_WITH_THREADSAFE_SYMBOLICS" in ca.CasadiMeta.compiler_flags()
-
-
 def nlp_derivatives(nlp: dict, hessian: bool = True) -> dict:
     """The objective's gradient, the constraints' Jacobian and (with ``hessian``) the
     Lagrangian's Hessian of ``nlp`` (CasADi's ``{"x", "p", "f", "g"}``), as CasADi's options
     ``grad_f``, ``jac_g`` and ``hess_lag`` of an IPOPT instance: the functions its interface
     would make from the NLP (:data:`DERIVATIVES`), so the same iterates to the bit, made once
-    for any number of instances. The Jacobian and the Hessian are made at once in two threads
-    where CasADi allows it (:func:`threadsafe_symbolics`; its symbolic work releases the GIL)."""
+    for any number of instances. They are made one after the other: the Jacobian and the
+    Hessian made at once in two threads (0.8.0) crashed the process in CasADi's ``factory``
+    (a segmentation fault in CI, 2026-12-22), even with CasADi 3.8's thread-safe reference
+    counts."""
     oracle = ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"],
                          ["f", "g"])
-    names = [n for n in DERIVATIVES if hessian or n != "hess_lag"]
-    made: dict = {}
-
-    def make(option):
-        name, inputs, outputs, aux = DERIVATIVES[option]
-        try:
+    made = {}
+    for option, (name, inputs, outputs, aux) in DERIVATIVES.items():
+        if hessian or option != "hess_lag":
             made[option] = oracle.factory(name, inputs, outputs, aux)
-        except BaseException as exc:          # raised again by the caller, not by the thread
-            made[option] = exc
-
-    if threadsafe_symbolics():
-        threads = [threading.Thread(target=make, args=(n,), daemon=True) for n in names]
-        for thread in threads:
-            thread.start()
-        for thread in threads:
-            thread.join()
-    else:
-        for option in names:
-            make(option)
-    for value in made.values():
-        if isinstance(value, BaseException):
-            raise value
     return made
 
 
@@ -156,9 +133,9 @@ class IpoptSolver:
     """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``): up to three instances of it with
     their own options (cold solves, primal-dual warm starts, warm steps), each built on first
     use and kept. The NLP's derivatives are made once for all three
-    (:func:`nlp_derivatives`): on the default grid 5.0 s for the first instance and 0.7 s for
-    each further one, against 7.1 s each when every instance made its own (measured
-    2026-12-21 with ``benchmarks/solver_build.py``, docs/tuning.md).
+    (:func:`nlp_derivatives`): on the default grid all three in 7.1 s against 16.9 s when
+    every instance makes its own, the first in 5.8 s against 5.4 s (measured 2026-12-22 with
+    ``benchmarks/solver_build.py``, docs/tuning.md).
 
     Parameters
     ----------
