@@ -1,11 +1,15 @@
 """What an entry point sets (runtime.py)."""
 
 import os
+import platform
+import subprocess
+import sys
 import warnings
 
 import pytest
 
-from awesopt import runtime
+from awesopt import load_preset, runtime
+from awesopt.cycle.solver import CycleSolver
 from awesopt.errors import AwesoptWarning
 
 
@@ -26,3 +30,41 @@ def test_a_solver_build_warns_when_nothing_limited_the_threads(monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         runtime.warn_if_blas_threads_unset()
+
+
+CHURN = """
+import resource, sys
+from awesopt import runtime
+set_ = runtime.reuse_freed_memory() if sys.argv[1] == "reuse" else False
+def churn():                  # 32 MB in 64 kB blocks from the heap, written, freed, ten times
+    for _ in range(10):
+        blocks = [bytearray(64 * 2**10) for _ in range(500)]
+        del blocks
+churn()
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+churn()
+print(set_, resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="M_TOP_PAD is glibc's")
+def test_freed_memory_is_reused_instead_of_faulted_back_in():
+    def faults(mode):
+        out = subprocess.run([sys.executable, "-c", CHURN, mode], capture_output=True,
+                             text=True, check=True).stdout.split()
+        return out[0] == "True", int(out[1])
+    assert faults("default") == (False, pytest.approx(80000, rel=0.2))  # 8192 pages x 10
+    set_, reused = faults("reuse")
+    assert set_ and reused < 100
+
+
+def test_a_solver_build_keeps_freed_memory(monkeypatch):
+    calls = []
+    monkeypatch.setattr("awesopt.cycle.solver.reuse_freed_memory", lambda: calls.append(1))
+
+    def stop(*args, **kwargs):                     # before the model: nothing more to build
+        raise LookupError("stopped")
+    monkeypatch.setattr("awesopt.cycle.solver.TetheredAircraft", stop)
+    with pytest.raises(LookupError, match="stopped"):
+        CycleSolver(load_preset("ap2"))
+    assert calls == [1]

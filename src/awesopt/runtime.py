@@ -3,7 +3,8 @@ the benchmarks, the test suite) call :func:`limit_blas_threads` before the first
 and the CLI turns SIGINT and SIGTERM into :class:`Interrupted` (:func:`interrupts_raise`); a
 long build runs where a signal can reach it (:func:`interruptible`); solves spread over worker
 processes that die with their parent (:func:`process_pool`). The library itself changes nothing
-in the process at import.
+in the process at import; building a solver keeps the C library's freed memory for reuse
+(:func:`reuse_freed_memory`).
 """
 
 from __future__ import annotations
@@ -11,6 +12,8 @@ from __future__ import annotations
 import atexit
 import concurrent.futures as futures
 import contextlib
+import ctypes
+import functools
 import multiprocessing
 import os
 import signal
@@ -22,6 +25,8 @@ from awesopt.errors import AwesoptWarning
 
 #: The variable that sets the threads of the OpenBLAS bundled with CasADi (an OpenMP build).
 BLAS_THREADS = "OMP_NUM_THREADS"
+#: glibc's ``mallopt`` parameter M_TOP_PAD, and the padding :func:`reuse_freed_memory` sets [B].
+_M_TOP_PAD, TOP_PAD = -2, 128 * 2**20
 
 
 def limit_blas_threads() -> None:
@@ -34,6 +39,26 @@ def limit_blas_threads() -> None:
     OpenBLAS reads the variable once, when the first solver loads it: call this before that.
     """
     os.environ.setdefault(BLAS_THREADS, "1")
+
+
+@functools.cache
+def reuse_freed_memory() -> bool:
+    """Keep freed memory in this process for reuse rather than give it back to the system at
+    once (glibc's M_TOP_PAD, :data:`TOP_PAD`), where the C library is glibc; returns whether
+    it was set. Each :class:`~awesopt.cycle.solver.CycleSolver` calls it when built (once a
+    process: a forked worker inherits it).
+
+    Every factorisation of IPOPT's KKT matrix allocates MUMPS's work arrays anew and frees them;
+    glibc returned that memory to the system each time and the next factorisation faulted it
+    back in, page by page: about 0.8 s of system time in a 7 s warm step (10 -> 11 m/s, 81
+    iterations), none with the padding, for about 20 MB more resident memory
+    (``benchmarks/memory_reuse.py``, docs/tuning.md). The iterates are the same to the bit.
+    """
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):               # not glibc (macOS, Windows)
+        return False
+    return bool(mallopt(_M_TOP_PAD, TOP_PAD))
 
 
 def warn_if_blas_threads_unset() -> None:

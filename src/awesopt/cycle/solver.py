@@ -22,7 +22,7 @@ from awesopt.ocp import homotopy
 from awesopt.ocp.guess import GUESSES
 from awesopt.ocp.solver import Solution
 from awesopt.ocp.transcription import TRACKED_STATES, Parameters, PeriodicOCP
-from awesopt.runtime import process_pool, warn_if_blas_threads_unset
+from awesopt.runtime import process_pool, reuse_freed_memory, warn_if_blas_threads_unset
 
 
 class Solver(Protocol):
@@ -58,6 +58,7 @@ class CycleSolver:
         self.system = system
         self.numerics = numerics or Numerics()
         warn_if_blas_threads_unset()
+        reuse_freed_memory()                  # 11 % of a solve was faulting pages back in
         start = time.perf_counter()
         self.model = TetheredAircraft(system, self.numerics.orthonormality_gain)
         self.ocp = PeriodicOCP(self.model, self.numerics, ipopt_options)
