@@ -553,3 +553,36 @@ def test_a_curve_on_a_dask_clusters_executor_is_the_curve_solved_in_this_process
     assert [(p.power, p.source, p.provenance.family) for p in curve.points] == \
         [(p.power, p.source, p.provenance.family) for p in reference.points]
     assert len({p.provenance.family for p in curve.points}) >= 2     # it changes family
+
+
+def falling(c_factor):
+    """Flat at 10 kW up to 12 m/s, then a concave fall (8 kW at 13, 2 kW at 14 m/s); family C
+    (a long step up lands there) has ``c_factor`` of the power."""
+    def factor(f, w):
+        power = 10000.0 if w <= 12 else 10000.0 * (1 - 0.2 * (w - 12) ** 2)
+        return power / (1000 * w) * (c_factor if f == "C" else 1.0)
+    return factor
+
+
+def test_an_infill_step_into_another_family_on_a_steep_fall_is_a_jump_only_below_the_reading():
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import relative_interval_errors
+
+    errors = relative_interval_errors([wr.rayleigh(8.0)])
+    policy = SweepPolicy(anchors=(10, 14), starts=(("lemniscate", 0), ("lemniscate", 1)))
+    # the midpoint 13.5 m/s starts from 13 m/s (8 kW), and its half step up lands in C, 0.5 %
+    # below A's 5.5 kW there: 31 % below its start, but above the curve's reading (5.6 kW
+    # between 13 and 14 m/s) less 3 %: the natural fall, accepted without retries
+    stub = FamilySolver(factor=falling(0.995), jump_beyond=0.3)
+    points = by_speed(sweep(CONFIG, [10, 12, 13, 14], policy=policy, solver=stub,
+                            interval_errors=errors))
+    assert points[13.5].provenance.phase == "infill" and points[13.5].provenance.via == ()
+    assert points[13.5].power == pytest.approx(0.995 * 5500)
+    assert [w for w, tag in stub.calls if 13 < w < 13.5] == []
+    # 5 % below A is below the reading less 3 %: a jump, retried through 13.25 m/s, where A's
+    # half steps keep to A
+    stub = FamilySolver(factor=falling(0.95), jump_beyond=0.3)
+    points = by_speed(sweep(CONFIG, [10, 12, 13, 14], policy=policy, solver=stub,
+                            interval_errors=errors))
+    assert points[13.5].provenance.via == (13.25,)
+    assert points[13.5].power == pytest.approx(5500)

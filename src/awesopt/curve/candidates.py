@@ -5,7 +5,11 @@ one step jumped to a worse family."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import PchipInterpolator
 
 from awesopt.curve.policy import SweepPolicy
 from awesopt.curve.power_curve import PowerCurvePoint, Provenance
@@ -106,15 +110,33 @@ def same_optimum(a: Outcome, b: Outcome) -> bool:
             and features(a.cycle).same_family(features(b.cycle)))
 
 
-def jumped(start: CycleResult, result: CycleResult, policy: SweepPolicy) -> bool:
+def jumped(start: CycleResult, result: CycleResult, policy: SweepPolicy,
+           reading: Callable[[float], float] | None = None) -> bool:
     """Whether a verified warm step up in wind landed in another family with less power than
-    its start by more than the policy's ``jump_drop``: a jump to a worse family, which a smaller
+    expected by more than the policy's ``jump_drop``: a jump to a worse family, which a smaller
     step may avoid (docs/tuning.md). Power falls naturally with the wind below rated, and a
-    family's features drift at low wind, so only this case is retried."""
+    family's features drift at low wind, so only this case is retried.
+
+    The power expected is the start's, or where the curve around the speed is known (an
+    infill midpoint: ``reading``, the curve read between its points, :func:`curve_reading`) the
+    lower of the start's and the reading's: where the curve falls steeply (before cut-out) it
+    falls between its points too. (The AP2's infill at 20.5 m/s, 12 % below its start at 20
+    m/s and 5 % above the reading, took 249 iterations of retries to return to the same
+    optimum, docs/tuning.md.)"""
+    expected = start.average_power
+    if reading is not None:
+        expected = min(expected, float(reading(result.wind_speed_reference)))
     return (result.wind_speed_reference > start.wind_speed_reference
-            and result.average_power < start.average_power
-            - policy.jump_drop * abs(start.average_power)
+            and result.average_power < expected - policy.jump_drop * abs(expected)
             and not features(result).same_family(features(start)))
+
+
+def curve_reading(points: list[PowerCurvePoint]) -> Callable[[float], float]:
+    """The curve of the verified ``points`` read between them [m/s -> W]: the shape-preserving
+    cubic (monotone between monotone points, no overshoot at a knee or before cut-out), the one
+    the AEP reads a curve with (:data:`awesopt.energy.aep.INTERPOLATIONS`)."""
+    verified = sorted((p.wind_speed_reference, p.power) for p in points if p.verified)
+    return PchipInterpolator(*np.array(verified).T)
 
 
 def continues(neighbour: Outcome, point: Outcome, policy: SweepPolicy) -> bool:

@@ -82,6 +82,7 @@ from awesopt.curve.candidates import (
     Outcome,
     best_of,
     continues,
+    curve_reading,
     jumped,
     outcome_of,
     runners_up,
@@ -490,10 +491,13 @@ class Sweep:
     def _infill_pass(self, midpoints, curve):
         """The infill's solves (a generator of requests, see :meth:`_drive`), all midpoints at
         once: each from its neighbours when they are of two families, otherwise from the
-        neighbour of more power and, only where that fails, then from the other."""
+        neighbour of more power and, only where that fails, then from the other. A step that
+        lands in another family is a jump only below the curve's reading there as well
+        (:func:`~awesopt.curve.candidates.jumped`)."""
         firsts = [_infill_starts(below, above, self._base_neighbours(below, above))
                   for _, below, above in midpoints]
-        solved = yield from _together([self._warm(o, mid, "infill")
+        reading = curve_reading([o.point for o in curve.values()])   # for the jump test
+        solved = yield from _together([self._warm(o, mid, "infill", reading=reading)
                                        for (mid, _, _), starts in zip(midpoints, firsts)
                                        for o in starts])
         outcomes, k = [], 0
@@ -506,7 +510,8 @@ class Sweep:
         for i in retry:                         # the neighbour not tried first
             _, below, above = midpoints[i]
             others.append(below if firsts[i][0] is above else above)
-        second = yield from _together([self._warm(o, midpoints[i][0], "infill")
+        second = yield from _together([self._warm(o, midpoints[i][0], "infill",
+                                                  reading=reading)
                                        for i, o in zip(retry, others)])
         for i, outcome in zip(retry, second):
             outcomes[i] = [*outcomes[i], outcome]
@@ -635,14 +640,16 @@ class Sweep:
         return not any(low < w < high for w in self.base)
 
     def _warm(self, start: Outcome, w: float, phase: str, intervals: int = 0,
-              subdivided: bool = True):
+              subdivided: bool = True, reading=None):
         """The warm solve at ``w`` from ``start``'s cycle: from the memo when that exact start
         was solved at ``w`` (on the same grid) before, in any phase or run. In the continuation
         and the infill a step stops after ``continuation_iterations`` and a failed one is
         subdivided (:meth:`_step`), unless ``subdivided`` is false (a continuation pass's
         runner-up branch: on the AP2 curve the one such rescue cost 68 s and the branch never
         became the curve, docs/tuning.md); in the other phases not, and a consistency warm start
-        stops after ``consistency_iterations``. ``intervals``: another grid."""
+        stops after ``consistency_iterations``. ``intervals``: another grid. ``reading``: the
+        curve read between its points, where it is known around ``w`` (an infill midpoint),
+        for the jump test (:func:`~awesopt.curve.candidates.jumped`)."""
         digest = cycle_digest(start.cycle)
         stepping = phase in ("continuation", "infill")
         once = stepping and not subdivided           # its own record: it may end otherwise
@@ -659,7 +666,8 @@ class Sweep:
                       "base": self.policy.continuation_iterations}.get(phase))
             result, via = yield from self._step(
                 start.cycle, w, cost, depth=self.policy.max_halvings if once or not stepping
-                else 0, request=Request(w, intervals=intervals, max_iterations=limit))
+                else 0, request=Request(w, intervals=intervals, max_iterations=limit),
+                reading=reading)
             outcome = outcome_of(w, result, Provenance(
                 phase, "warm", start.point.wind_speed_reference, digest, via,
                 start.point.provenance.family, intervals), cost)
@@ -668,27 +676,30 @@ class Sweep:
         return outcome
 
     def _step(self, start: CycleResult, target: float, cost: Cost, depth: int = 0,
-              request: Request | None = None):
+              request: Request | None = None, reading=None):
         """Warm step from ``start`` to ``target``. Where it fails, or jumps
         (:func:`~awesopt.curve.candidates.jumped`), it is retried through the midpoint
         (recursively, ``max_halvings`` deep), and the better of the two routes is kept. A solve
         made before in this run (the same start, speed, grid and limit) is not repeated.
         ``request``: the grid and iteration limit of the solves (their speed and start are set
-        here). Returns the result and the intermediate speeds of its route."""
+        here); ``reading``: see :meth:`_warm`. Returns the result and the intermediate speeds
+        of its route."""
         request = request or Request(target)
         key = (target, cycle_digest(start), request.intervals, request.max_iterations)
         result = self._solves.get(key)
         if result is None:
             result = self._solves[key] = yield replace(request, wind=target, warm_start=start)
         cost.add(result)
-        if ((result.verified and not jumped(start, result, self.policy))
+        if ((result.verified and not jumped(start, result, self.policy, reading))
                 or depth >= self.policy.max_halvings):
             return result, ()
         mid = round(0.5 * (start.wind_speed_reference + target), self.policy.midpoint_decimals)
-        bridge, via_bridge = yield from self._step(start, mid, cost, depth + 1, request)
+        bridge, via_bridge = yield from self._step(start, mid, cost, depth + 1, request,
+                                                   reading)
         if not bridge.verified:
             return result, ()
-        retry, via_retry = yield from self._step(bridge, target, cost, depth + 1, request)
+        retry, via_retry = yield from self._step(bridge, target, cost, depth + 1, request,
+                                                 reading)
         if retry.verified and (not result.verified or retry.average_power > result.average_power
                                + self.policy.improvement * abs(result.average_power)):
             return retry, (*via_bridge, mid, *via_retry)
