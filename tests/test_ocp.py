@@ -124,6 +124,41 @@ def test_a_warm_step_starts_ipopt_from_a_smaller_barrier_and_extra_options_still
     assert diagnostic.options_with(WARM_STEP_OPTIONS)["ipopt.mu_init"] == 0.1
 
 
+def test_a_primal_dual_start_at_an_optimum_is_accepted_without_the_hessian(monkeypatch):
+    # the constrained Rosenbrock of the test below: from its optimum's primal-dual point the
+    # test instance (no Hessian, no iteration) returns that point; from another one it fails
+    # and the warm-start instance, built with the Hessian, solves from it
+    import casadi as ca
+
+    from awesopt.config import Numerics
+    from awesopt.ocp import solver as solver_module
+    from awesopt.ocp.solver import IpoptSolver, nlp_derivatives
+
+    x, p = ca.SX.sym("x", 3), ca.SX.sym("p")
+    nlp = {"x": x, "p": p, "f": (1 - x[0]) ** 2 + p * (x[1] - x[0] ** 2) ** 2 + x[2] ** 2,
+           "g": ca.vertcat(x[0] ** 2 + x[1] ** 2 + ca.sin(x[2]), x[0] * x[1] * x[2])}
+    args = lambda x0: dict(x0=x0, p=100.0, lbx=-5, ubx=5,  # noqa: E731
+                           lbg=[-ca.inf, -1.0], ubg=[1.5, 1.0])
+    made = []
+    monkeypatch.setattr(solver_module, "nlp_derivatives",
+                        lambda *a, **k: made.append(k.get("hessian", True)) or
+                        nlp_derivatives(*a, **k))
+    solver = IpoptSolver(nlp, Numerics())
+    optimum = solver.solve(args([-1.2, 1.0, 0.5]))
+    assert optimum.success and optimum.iterations > 10 and made == [True]
+    made.clear()
+    fresh = IpoptSolver(nlp, Numerics())
+    again = fresh.solve(args(optimum.w), multipliers=(optimum.lam_x, optimum.lam_g))
+    assert again.success and again.iterations == 0
+    assert np.array_equal(again.w, optimum.w)
+    assert made == [False] and fresh._warm_solver is None       # no Hessian made or used
+    # away from the optimum: the test fails, the warm-start instance solves, with the Hessian
+    moved = fresh.solve(args(optimum.w + 0.05), multipliers=(optimum.lam_x, optimum.lam_g))
+    assert moved.success and moved.iterations > 0 and made == [False, True]
+    assert fresh._warm_solver is not None
+    assert moved.w == pytest.approx(optimum.w, abs=1e-6)
+
+
 def test_the_shared_derivatives_give_casadis_own_iterates_to_the_bit(monkeypatch):
     # a constrained Rosenbrock with a parameter: IPOPT on the derivatives made once
     # (nlp_derivatives) takes the same iterates as an instance that made its own, to the last

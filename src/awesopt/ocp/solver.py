@@ -78,6 +78,11 @@ class Solution:
 WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
                       "ipopt.warm_start_slack_bound_push": 1e-9,
                       "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6}
+#: ... and of the test whether that point is an optimum already: IPOPT's convergence test at
+#: iteration 0 needs the gradient and the Jacobian, not the Hessian, whose making is most of an
+#: instance's build (3.2 of 5.8 s on the default grid).
+ACCEPT_OPTIONS = {**WARM_START_OPTIONS, "ipopt.hessian_approximation": "limited-memory",
+                  "ipopt.max_iter": 0}
 
 
 #: IPOPT options of a warm step: a solve from a neighbouring wind speed's primal optimum. On the
@@ -111,7 +116,7 @@ DERIVATIVES = {
 }
 
 
-def nlp_derivatives(nlp: dict, hessian: bool = True) -> dict:
+def nlp_derivatives(nlp: dict, hessian: bool = True, skip=frozenset()) -> dict:
     """The objective's gradient, the constraints' Jacobian and (with ``hessian``) the
     Lagrangian's Hessian of ``nlp`` (CasADi's ``{"x", "p", "f", "g"}``), as CasADi's options
     ``grad_f``, ``jac_g`` and ``hess_lag`` of an IPOPT instance: the functions its interface
@@ -119,20 +124,20 @@ def nlp_derivatives(nlp: dict, hessian: bool = True) -> dict:
     for any number of instances. They are made one after the other: the Jacobian and the
     Hessian made at once in two threads (0.8.0) crashed the process in CasADi's ``factory``
     (a segmentation fault in CI, 2026-12-22), even with CasADi 3.8's thread-safe reference
-    counts."""
+    counts. ``skip``: the options of those made before."""
     oracle = ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"],
                          ["f", "g"])
     made = {}
     for option, (name, inputs, outputs, aux) in DERIVATIVES.items():
-        if hessian or option != "hess_lag":
+        if (hessian or option != "hess_lag") and option not in skip:
             made[option] = oracle.factory(name, inputs, outputs, aux)
     return made
 
 
 class IpoptSolver:
-    """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``): up to three instances of it with
-    their own options (cold solves, primal-dual warm starts, warm steps), each built on first
-    use and kept. The NLP's derivatives are made once for all three
+    """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``): up to four instances of it with
+    their own options (cold solves, primal-dual warm starts and the test that accepts such a
+    start as it is, warm steps), each built on first use and kept. The NLP's derivatives are made once for all three
     (:func:`nlp_derivatives`): on the default grid all three in 7.1 s against 16.9 s when
     every instance makes its own, the first in 5.8 s against 5.4 s (measured 2026-12-22 with
     ``benchmarks/solver_build.py``, docs/tuning.md).
@@ -156,7 +161,8 @@ class IpoptSolver:
         self._cold_solver = None
         self._warm_solver = None
         self._step_solver = None
-        self._derivatives: dict | None = None
+        self._accept_solver = None
+        self._derivatives: dict = {}
         #: Seconds spent building the instances so far.
         self.build_seconds = 0.0
 
@@ -176,20 +182,23 @@ class IpoptSolver:
         return getattr(self, name)
 
     def _build(self, name: str, options: dict):
-        """An IPOPT instance with ``options``, on the derivatives made for the first."""
-        if self._derivatives is None:
-            exact = options.get("ipopt.hessian_approximation", "exact") == "exact"
-            self._derivatives = nlp_derivatives(self.nlp, hessian=exact)
-        return ca.nlpsol(f"periodic_ocp{name}", "ipopt", self.nlp,
-                         {**options, **self._derivatives})
+        """An IPOPT instance with ``options``, on the derivatives made for the instances before
+        (the Hessian made for the first that needs it)."""
+        exact = options.get("ipopt.hessian_approximation", "exact") == "exact"
+        if not self._derivatives or (exact and "hess_lag" not in self._derivatives):
+            made = nlp_derivatives(self.nlp, hessian=exact, skip=set(self._derivatives))
+            self._derivatives.update(made)
+        derivatives = {k: v for k, v in self._derivatives.items() if exact or k != "hess_lag"}
+        return ca.nlpsol(f"periodic_ocp{name}", "ipopt", self.nlp, {**options, **derivatives})
 
     def solve(self, args: dict, multipliers=None, max_iterations: int | None = None,
               step: bool = False) -> Solution:
         """One solve with CasADi's solver ``args`` (x0, p, lbx, ubx, lbg, ubg).
 
         With ``multipliers`` (``lam_x``, ``lam_g`` of a previous solution) the solve starts from
-        that primal-dual point with :data:`WARM_START_OPTIONS` (a second solver of the same
-        NLP); with ``step`` (a warm step from a neighbour's primal optimum), with
+        that primal-dual point: accepted at once where it is an optimum already (an instance
+        with :data:`ACCEPT_OPTIONS`, built without the Hessian), otherwise solved with
+        :data:`WARM_START_OPTIONS` (a second solver of the same NLP); with ``step`` (a warm step from a neighbour's primal optimum), with
         :data:`WARM_STEP_OPTIONS` (a third). Each instance is built on its first solve
         (:attr:`build_seconds`). ``max_iterations``: stop after that many iterations (status
         ``User_Requested_Stop``) if it is below the numerics' ``max_iterations``.
@@ -201,12 +210,19 @@ class IpoptSolver:
             its next iteration and the solve counts for nothing.
         """
         if multipliers is not None:
-            solver = self._built("_warm_solver", WARM_START_OPTIONS)
             args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
+            accepted = self._run(self._built("_accept_solver", ACCEPT_OPTIONS), args, None)
+            if accepted.success:                 # an optimum already: no Hessian was needed
+                return accepted
+            solver = self._built("_warm_solver", WARM_START_OPTIONS)
         elif step:
             solver = self._built("_step_solver", WARM_STEP_OPTIONS)
         else:
             solver = self._built("_cold_solver", {})
+        return self._run(solver, args, max_iterations)
+
+    def _run(self, solver, args: dict, max_iterations: int | None) -> Solution:
+        """One call of the instance ``solver`` (see :meth:`solve`)."""
         self.limit.reset(max_iterations)
         try:
             with interrupts_deferred():
