@@ -1,8 +1,9 @@
 """Benchmark: the system time of IPOPT's factorisations with and without
 :func:`awesopt.runtime.reuse_freed_memory` (glibc's M_TOP_PAD, which every solver sets when built;
-"default" here keeps it from doing so), on one warm step from the shipped seed at 10 m/s, each
-solve in a fresh process, alternating, so that the machine's drift falls on both alike. Prints, per run, the solve's wall, user and system seconds (the process's own, around
-the solve only), its iterations and power, and the medians.
+"default" here keeps it from doing so), on one warm step from the shipped seed at 10 m/s, each solve
+in a fresh process, alternating, so that the machine's drift falls on both alike. Prints, per run,
+the solve's wall, user and system seconds (the process's own, around the solve only), its iterations
+and power, and the medians.
 
 Run: python benchmarks/memory_reuse.py [--runs 3] [--target 11]
 """

@@ -24,18 +24,18 @@ What it measures, on the default grid (40 x 4) at 10 m/s:
    iteration, power; the shooting optimum's collocation states are recovered and its cycle
    verified by the project's verification like any other.
 
-Measured on 2026-12-22 (2 cores, CasADi 3.8, 40 x 4, ``--repeat 5``, two runs): the shooting
-NLP has 1145 variables against 4425 and converges from the same start to the same optimum
-(10.314 kW, verified, all checks passed) in 44 iterations against 48, but at 1.22 and 1.51 s an
-iteration against 0.10 and 0.13 s. One evaluation of its objective, gradient, constraints,
-Jacobian and Hessian takes 1215 to 1280 ms against 20 to 21 ms (each interval's Newton solve and its first- and second-order sensitivities,
-in CasADi's MX virtual machine). Even without that overhead its floor is not lower: each
-interval's Newton step factors the 96 x 96 collocation Jacobian (2/3 96^3 = 0.6 Mflop), 40
-intervals and two Newton steps at least make 47 Mflop an evaluation, about what MUMPS spends on
-the whole KKT matrix of today's transcription (70 to 107 Mflop a factorisation, issue 22). A
-Riccati solver (Fatrop) would factor only 29-dimensional stages, but it would call the same
-functions, whose evaluation alone costs 12 times today's whole iteration: no 3x to be had, and
-the form is not adopted (docs/tuning.md).
+Measured on 2026-12-22 (2 cores, CasADi 3.8, 40 x 4, ``--repeat 5``, two runs): the shooting NLP has
+1145 variables against 4425 and converges from the same start to the same optimum (10.314 kW,
+verified, all checks passed) in 44 iterations against 48, but at 1.22 and 1.51 s an iteration
+against 0.10 and 0.13 s. One evaluation of its objective, gradient, constraints, Jacobian and
+Hessian takes 1215 to 1280 ms against 20 to 21 ms (each interval's Newton solve and its first- and
+second-order sensitivities, in CasADi's MX virtual machine). Even without that overhead its floor is
+not lower: each interval's Newton step factors the 96 x 96 collocation Jacobian (2/3 96^3 = 0.6
+Mflop), 40 intervals and two Newton steps at least make 47 Mflop an evaluation, about what MUMPS
+spends on the whole KKT matrix of today's transcription (70 to 107 Mflop a factorisation, issue 22).
+A Riccati solver (Fatrop) would factor only 29-dimensional stages, but it would call the same
+functions, whose evaluation alone costs 12 times today's whole iteration: no 3x to be had, and the
+form is not adopted (docs/tuning.md).
 
 Run: python benchmarks/shooting.py [--repeat 20] [--target 10.5] [--newton-iterations 30]
 """

@@ -137,8 +137,9 @@ def nlp_derivatives(nlp: dict, hessian: bool = True, skip=frozenset()) -> dict:
 class IpoptSolver:
     """IPOPT on one NLP (CasADi's ``{"x", "p", "f", "g"}``): up to four instances of it with
     their own options (cold solves, primal-dual warm starts and the test that accepts such a
-    start as it is, warm steps), each built on first use and kept. The NLP's derivatives are made once for all three
-    (:func:`nlp_derivatives`): on the default grid all three in 7.1 s against 16.9 s when
+    start as it is, warm steps), each built on first use and kept. The NLP's derivatives are
+    made once for all of them (:func:`nlp_derivatives`; the Hessian for the first that needs
+    it): on the default grid three instances in 7.1 s against 16.9 s when
     every instance makes its own, the first in 5.8 s against 5.4 s (measured 2026-12-22 with
     ``benchmarks/solver_build.py``, docs/tuning.md).
 
@@ -196,12 +197,13 @@ class IpoptSolver:
         """One solve with CasADi's solver ``args`` (x0, p, lbx, ubx, lbg, ubg).
 
         With ``multipliers`` (``lam_x``, ``lam_g`` of a previous solution) the solve starts from
-        that primal-dual point: accepted at once where it is an optimum already (an instance
-        with :data:`ACCEPT_OPTIONS`, built without the Hessian), otherwise solved with
-        :data:`WARM_START_OPTIONS` (a second solver of the same NLP); with ``step`` (a warm step from a neighbour's primal optimum), with
-        :data:`WARM_STEP_OPTIONS` (a third). Each instance is built on its first solve
-        (:attr:`build_seconds`). ``max_iterations``: stop after that many iterations (status
-        ``User_Requested_Stop``) if it is below the numerics' ``max_iterations``.
+        that primal-dual point: accepted at once where it is an optimum already (an instance with
+        :data:`ACCEPT_OPTIONS`, built without the Hessian), otherwise solved with
+        :data:`WARM_START_OPTIONS` (a second solver of the same NLP); with ``step`` (a warm step
+        from a neighbour's primal optimum), with :data:`WARM_STEP_OPTIONS` (a third). Each instance
+        is built on its first solve (:attr:`build_seconds`). ``max_iterations``: stop after that
+        many iterations (status ``User_Requested_Stop``) if it is below the numerics'
+        ``max_iterations``.
 
         Raises
         ------
@@ -212,7 +214,7 @@ class IpoptSolver:
         if multipliers is not None:
             args.update(lam_x0=multipliers[0], lam_g0=multipliers[1])
             accepted = self._run(self._built("_accept_solver", ACCEPT_OPTIONS), args, None)
-            if accepted.success:                 # an optimum already: no Hessian was needed
+            if accepted.success and accepted.iterations == 0:    # an optimum already
                 return accepted
             solver = self._built("_warm_solver", WARM_START_OPTIONS)
         elif step:
