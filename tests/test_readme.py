@@ -63,6 +63,9 @@ def test_the_readme_states_the_run_time_the_last_benchmark_measured():
     record = json.loads((ROOT / "benchmarks" / "records" / "power_curve.json").read_text())
     text = README.read_text()
     quick_start = text[text.index("## Quick start"):text.index("## Python API")]
-    assert f"about {round(record['seconds'] / 60)} minutes" in quick_start
+    # the whole job: the curve, and the outputs at the README's time a point
+    per_point = float(re.search(r"add about ([\d.]+) s a point", quick_start).group(1))
+    job = record["seconds"] + per_point * record["points"]["verified"]
+    assert f"about {round(job / 60)} minutes" in quick_start
     assert f"{record['seconds']:.0f} s in\n`benchmarks/power_curve.py`" in quick_start
     assert record["preset"] == "ap2" and record["workers"] == 2 and record["cores"] == 2
