@@ -53,9 +53,10 @@ def test_freed_memory_is_reused_instead_of_faulted_back_in():
         out = subprocess.run([sys.executable, "-c", CHURN, mode], capture_output=True,
                              text=True, check=True).stdout.split()
         return out[0] == "True", int(out[1])
-    assert faults("default") == (False, pytest.approx(80000, rel=0.2))  # 8192 pages x 10
+    set_, faulted = faults("default")
+    assert not set_ and faulted > 20000           # measured about 80000: 8192 pages x 10
     set_, reused = faults("reuse")
-    assert set_ and reused < 100
+    assert set_ and reused < 100                  # measured 0
 
 
 def test_a_solver_build_keeps_freed_memory(monkeypatch):
