@@ -251,6 +251,7 @@ def main():
               f"{today.average_power / 1e3:.3f} kW today; checks: "
               f"{'; '.join(result.checks.failures) or 'all passed'}")
 
+
 if __name__ == "__main__":
     limit_blas_threads()
     main()

@@ -46,11 +46,11 @@ def main():
         sys.exit(f"no stored {args.phase} point at {args.target:g} m/s from {args.origin:g} m/s")
     point, start = step
     low, high = sorted((args.origin, args.target))
-    best = {}
+    best = {}                                    # the best verified point at each speed
     for (_, w), (p, _) in records.items():
-        if p.verified and not low <= w <= high and p.power > best.get(w, (None, -1e18))[1]:
-            best[w] = (p, p.power)
-    reading = curve_reading([p for p, _ in best.values()]) if args.reading else None
+        if p.verified and not low <= w <= high and (w not in best or p.power > best[w].power):
+            best[w] = p
+    reading = curve_reading(list(best.values())) if args.reading else None
     config = load_preset(args.preset)
     policy = SweepPolicy()
     solver = CycleSolver(config)
