@@ -1,5 +1,6 @@
 """Benchmark: one warm step of a stored power curve replayed leg by leg with the checkout's rule
-(``Sweep._step`` itself: the step, and where it fails or jumps its retries through midpoints),
+(``Sweep._step`` itself: the step, and where it fails or jumps its retries through midpoints;
+near the envelope's wind limit the midpoint first, ``Sweep.closing``),
 each leg solved for real; prints every leg (speeds, status, iterations, power, whether it counts
 as a jump) and the route's total, to see what a rule of the subdivision costs where.
 
@@ -59,15 +60,18 @@ def main():
                         Request(args.target, max_iterations=policy.continuation_iterations),
                         reading)
     total, result = 0, None
+    closing = sweep.closing(args.origin, args.target)    # its route has no jump test
     print(f"stored: {point.status} {point.power:.1f} W, {point.iterations} iterations, via "
-          f"{list(point.provenance.via)}")
+          f"{list(point.provenance.via)}; the envelope's wind limit {sweep._limit:.2f} m/s"
+          f"{' (closing: the midpoint first, no jump test)' if closing else ''}")
     try:
         request = next(route)
         while True:
             result = solver.warm(request.wind, request.warm_start, fallback=False,
                                  max_iterations=request.max_iterations)
             total += result.iterations
-            jump = result.verified and jumped(request.warm_start, result, policy, reading)
+            jump = (result.verified and not closing
+                    and jumped(request.warm_start, result, policy, reading))
             print(f"  {request.warm_start.wind_speed_reference:g} -> {request.wind:g} m/s: "
                   f"{result.status}, {result.iterations} iterations, "
                   f"{result.average_power:.4f} W{', a jump' if jump else ''}", flush=True)

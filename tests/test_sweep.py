@@ -261,9 +261,34 @@ def test_speeds_above_the_envelope_are_classified_without_a_solve():
     status = {p.wind_speed_reference: p.status for p in curve.points}
     assert status[22] == status[23] == "infeasible"
     assert by_speed(curve)[22].provenance.phase == "envelope"
-    assert {w for w, _ in stub.calls} <= {20, 21}
+    assert {w for w, _ in stub.calls} <= {20, 20.5, 21}       # 21 m/s through 20.5 (below)
     assert math.isnan(by_speed(curve)[23].power)
     assert np.isfinite(by_speed(curve)[21].power)
+
+
+
+def test_a_step_up_that_ends_near_the_envelopes_wind_limit_goes_through_its_midpoint_first():
+    # the AP2's proved limit is 21.33 m/s: the step 20 -> 21 m/s ends 0.33 m/s from it, closer
+    # than it is long. It goes through 20.5 m/s first, and the direct step is never solved;
+    # on that route the jump test is off: each leg lands in C, 20 % below A, and is kept
+    policy = SweepPolicy(anchors=(20,), starts=(("lemniscate", 0),))
+    stub = FamilySolver(factor=lambda f, w: 0.8 if f == "C" else 1.0, jump_beyond=0.3)
+    points = by_speed(sweep(CONFIG, [20, 21], policy=policy, solver=stub))
+    assert points[21].provenance.via == (20.5,)
+    assert points[21].power == pytest.approx(0.8 * 21000)
+    assert [(w, tag) for w, tag in stub.calls if w > 20] == [(20.5, "A"), (21, "C")]
+    # far from the limit the same fall is a jump, retried through the midpoint and avoided
+    stub = FamilySolver(factor=lambda f, w: 0.8 if f == "C" else 1.0, jump_beyond=0.3)
+    points = by_speed(sweep(CONFIG, [18, 19], policy=SweepPolicy(
+        anchors=(18,), starts=(("lemniscate", 0),)), solver=stub))
+    assert points[19].power == pytest.approx(19000) and points[19].provenance.via != ()
+    assert stub.calls[1] == (19, "A") and (18.5, "A") in stub.calls    # the direct step first
+    # where the route through the midpoint fails (its leg subdivided in turn), the direct step
+    # is solved
+    stub = FamilySolver(fails=lambda w: w == 20.5)
+    points = by_speed(sweep(CONFIG, [20, 21], policy=policy, solver=stub))
+    assert points[21].verified and points[21].provenance.via == ()
+    assert [w for w, _ in stub.calls if w > 20] == [20.5, 20.25, 20.5, 21]
 
 
 # ---- the infill (an adaptive grid) -------------------------------------------------------------

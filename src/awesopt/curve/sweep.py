@@ -15,7 +15,9 @@ whose knobs (the names in ``code`` below) are those of one :class:`~awesopt.curv
    anchor the search's optima join as candidates, and each point of a pass keeps the best
    verified candidate (the chain's warm step or an anchor's cold optimum). A failed warm step is
    stopped at ``continuation_iterations`` and subdivided (halfway, up to ``max_halvings``
-   times) before it counts as a miss; after
+   times) before it counts as a miss; a step up that ends closer to the envelope's proved
+   wind limit than it is long goes through its midpoint first, without the jump test (where
+   the envelope closes the optimum falls steeply: :meth:`Sweep.closing`). After
    ``give_up_after`` consecutive misses a pass stops. A pass also follows runner-up families
    (``max_branches``), whose failed steps are not subdivided: the branch ends there. The curve
    takes, at each speed, the better of the two passes.
@@ -107,7 +109,7 @@ from awesopt.curve.store import PointStore, fingerprint
 from awesopt.cycle.result import CycleResult, cycle_digest
 from awesopt.cycle.solver import CycleSolver
 from awesopt.cycle.summary import Grid
-from awesopt.model.feasibility import infeasibility
+from awesopt.model.feasibility import highest_feasible_wind_speed, infeasibility
 from awesopt.ocp.guess import GUESSES
 from awesopt.runtime import process_pool
 
@@ -209,6 +211,7 @@ class Sweep:
                       and infeasibility(self.system, w) is None]
             self.speeds = wind_speed_grid(sorted(set(self.asked.tolist()) | set(inside)))
         self.feasible = [float(w) for w in self.speeds if infeasibility(self.system, w) is None]
+        self._limit = highest_feasible_wind_speed(self.system)
         self.anchors = sorted(anchor_speeds(self.feasible, policy).values())
         self.starts = placed_starts(self.feasible, policy)
         if self.feasible and not self.starts:
@@ -676,34 +679,72 @@ class Sweep:
         return outcome
 
     def _step(self, start: CycleResult, target: float, cost: Cost, depth: int = 0,
-              request: Request | None = None, reading=None):
+              request: Request | None = None, reading=None, closing: bool | None = None):
         """Warm step from ``start`` to ``target``. Where it fails, or jumps
         (:func:`~awesopt.curve.candidates.jumped`), it is retried through the midpoint
         (recursively, ``max_halvings`` deep), and the better of the two routes is kept. A solve
         made before in this run (the same start, speed, grid and limit) is not repeated.
+
+        A step up that ends closer to the envelope's proved wind limit than it is long
+        (:meth:`closing`) goes through its midpoint first, and is solved directly only if that
+        route fails; on its route the jump test is off. Where the envelope closes, the optimum
+        changes fast and its power falls steeply: on the AP2 the step 20 -> 21 m/s (limit 21.33
+        m/s) failed after its 250 iterations, and its legs through 20.5 m/s, which fall 11 and
+        37 %, counted as jumps, whose retries (381 iterations) came back to the same optimum
+        (914 iterations in all, against 285 for the two legs: docs/tuning.md).
+
         ``request``: the grid and iteration limit of the solves (their speed and start are set
-        here); ``reading``: see :meth:`_warm`. Returns the result and the intermediate speeds
-        of its route."""
+        here); ``reading``: see :meth:`_warm`; ``closing``: set by a route's first step for its
+        legs. Returns the result and the intermediate speeds of its route."""
         request = request or Request(target)
+        if closing is None:
+            closing = self.closing(start.wind_speed_reference, target)
+        halving = depth < self.policy.max_halvings
+        if closing and halving and depth == 0:          # the midpoint's route first
+            routed = yield from self._halves(start, target, cost, depth, request, reading,
+                                             closing, None)
+            if routed is not None:
+                return routed
+        result = yield from self._solved(start, target, cost, request)
+        if (result.verified and (closing or not jumped(start, result, self.policy, reading))
+                or not halving or (closing and depth == 0)):
+            return result, ()
+        routed = yield from self._halves(start, target, cost, depth, request, reading, closing,
+                                         result)
+        return routed or (result, ())
+
+    def _solved(self, start: CycleResult, target: float, cost: Cost, request: Request):
+        """One warm solve of a step (see :meth:`_step`), from this run's solves if it was made."""
         key = (target, cycle_digest(start), request.intervals, request.max_iterations)
         result = self._solves.get(key)
         if result is None:
             result = self._solves[key] = yield replace(request, wind=target, warm_start=start)
         cost.add(result)
-        if ((result.verified and not jumped(start, result, self.policy, reading))
-                or depth >= self.policy.max_halvings):
-            return result, ()
+        return result
+
+    def _halves(self, start: CycleResult, target: float, cost: Cost, depth: int,
+                request: Request, reading, closing: bool, result: CycleResult | None):
+        """The route of a step through its midpoint (:meth:`_step`): the result and its
+        intermediate speeds where both legs are verified and it beats the direct ``result``
+        (None: not solved) by more than ``improvement``; otherwise None."""
         mid = round(0.5 * (start.wind_speed_reference + target), self.policy.midpoint_decimals)
         bridge, via_bridge = yield from self._step(start, mid, cost, depth + 1, request,
-                                                   reading)
+                                                   reading, closing)
         if not bridge.verified:
-            return result, ()
+            return None
         retry, via_retry = yield from self._step(bridge, target, cost, depth + 1, request,
-                                                 reading)
-        if retry.verified and (not result.verified or retry.average_power > result.average_power
+                                                 reading, closing)
+        if retry.verified and (result is None or not result.verified or retry.average_power
+                               > result.average_power
                                + self.policy.improvement * abs(result.average_power)):
             return retry, (*via_bridge, mid, *via_retry)
-        return result, ()
+        return None
+
+    def closing(self, origin: float, target: float) -> bool:
+        """Whether a step from ``origin`` up to ``target`` [m/s] ends closer to the envelope's
+        proved wind limit (:func:`~awesopt.model.feasibility.highest_feasible_wind_speed`) than
+        it is long: where the envelope closes (:meth:`_step`)."""
+        return target > origin and self._limit - target < target - origin
 
     def _drive(self, passes: dict[str, Generator]) -> dict[str, dict[float, Outcome]]:
         """Run the passes at once on the executor. A pass yields a list of solve requests (its
