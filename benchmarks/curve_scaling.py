@@ -6,7 +6,9 @@ own schedule (which solves wait for which: the search's cold starts at their anc
 passes' chains, the branches, the consistency rounds, the infill) and only the solves' lengths
 are the stored ones. A replay with the store's own worker count should come out near the
 stored run's wall time; with more workers it says what a cluster could gain, and with
-unlimited workers the critical path.
+unlimited workers the critical path. The solves a real run makes ahead where a worker would
+idle (since 0.11.0: infill midpoints during the continuation's last chain) are not made ahead in
+the replay, so on few workers it comes out above the run.
 
 The store is a default ``awesopt assess`` sweep's (``benchmarks/power_curve.py --out DIR``
 writes ``DIR/run1``).
@@ -45,7 +47,10 @@ def replay(store: Path, preset: str, workers: int, scale: float):
     config = load_preset(preset)
     classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
     Sweep = sweep_module.Sweep
-    originals = {name: getattr(Sweep, name) for name in ("_warm", "_submit", "search")}
+    # the solves a real run makes ahead on an idle worker (Sweep._speculated) are the infill's
+    # in the store, and a replay cannot make one the store does not hold: none is made ahead
+    originals = {name: getattr(Sweep, name) for name in ("_warm", "_submit", "search",
+                                                         "_speculated")}
     fingerprint = sweep_module.fingerprint
     pool = futures.ThreadPoolExecutor(max_workers=workers)
     timed: set = set()
@@ -60,8 +65,9 @@ def replay(store: Path, preset: str, workers: int, scale: float):
         raise RuntimeError(f"the replay needs a solve the store does not hold ({request.wind:g} "
                            "m/s): replay a store of this checkout's rules")
 
-    def warm(self, start, w, phase, intervals=0, subdivided=True):
-        outcome = yield from originals["_warm"](self, start, w, phase, intervals, subdivided)
+    def warm(self, start, w, phase, intervals=0, subdivided=True, reading=None):
+        outcome = yield from originals["_warm"](self, start, w, phase, intervals, subdivided,
+                                                reading)
         if outcome.resumed and id(outcome) not in timed:      # read back: it takes its time
             timed.add(id(outcome))
             yield Asleep(outcome.point.seconds)
@@ -79,6 +85,7 @@ def replay(store: Path, preset: str, workers: int, scale: float):
             self._searching[(guess, anchor)] = future
 
     Sweep._warm, Sweep._submit, Sweep.search = warm, submit, search
+    Sweep._speculated = lambda self: None
     sweep_module.fingerprint = lambda configuration, plan: key      # the store's own key
     try:
         start = time.perf_counter()

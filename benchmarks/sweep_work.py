@@ -111,12 +111,15 @@ def replay(store: Path, preset: str, workers: int, policy: SweepPolicy = SweepPo
 
     sweep_module.fingerprint = lambda configuration, plan: key
     sweep_module.Sweep._load, sweep_module.Sweep._save = counted_load, counted_save
+    speculated = sweep_module.Sweep._speculated       # no solve made ahead: the work is the rules'
+    sweep_module.Sweep._speculated = lambda self: None
     try:
         curve = sweep_module.sweep(config, wind_speeds, store=copy, workers=workers,
                                    policy=policy,
                                    interval_errors=relative_interval_errors(classes))
     finally:
         sweep_module.Sweep._load, sweep_module.Sweep._save = load, save
+        sweep_module.Sweep._speculated = speculated
     shutil.rmtree(copy.parent)
     return curve, read, made
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from awesopt import load_preset
@@ -23,7 +25,8 @@ class FamilySolver:
     holds, a converged solve fails a check; on a refined grid (:meth:`refined`) it fails where
     ``unverified_refined(w)`` holds. A warm start that ``slow(w)`` marks needs 300 iterations:
     it fails under a lower ``max_iterations``. A warm start of family ``f`` fails at ``w`` where
-    ``family_fails(f, w)`` holds.
+    ``family_fails(f, w)`` holds. A warm start to ``w`` from a start at ``w0`` takes
+    ``delay(w0, w)`` seconds.
 
     ``calls`` lists (wind, family of the warm start or "cold:<guess>"); ``log``, a file, also
     collects the calls made in forked worker processes.
@@ -36,12 +39,13 @@ class FamilySolver:
     def __init__(self, factor=lambda f, w: 1.0, cold=lambda g, w: "A", fails=lambda w: False,
                  max_step=10.0, log=None, jump_beyond=None, unverified=lambda w: False,
                  unverified_refined=lambda w: False, slow=lambda w: False,
-                 family_fails=lambda f, w: False):
+                 family_fails=lambda f, w: False, delay=lambda w0, w: 0.0):
         self.factor, self.cold_family, self.fails = factor, cold, fails
         self.max_step = max_step
         self.jump_beyond, self.unverified = jump_beyond, unverified
         self.unverified_refined, self.slow = unverified_refined, slow
         self.family_fails = family_fails
+        self.delay = delay
         self.calls = []
         self.limits = []                 # (wind, max_iterations) of each warm start
         self.log = log
@@ -74,6 +78,8 @@ class FamilySolver:
             if self.jump_beyond is not None and wind - warm_start.wind_speed_reference > self.jump_beyond:
                 family = "C"                 # a long step up lands in family C
         self.calls.append((wind, tag))
+        if warm_start is not None:
+            time.sleep(self.delay(warm_start.wind_speed_reference, wind))
         if warm_start is not None:
             self.limits.append((wind, max_iterations))
         if self.log is not None:

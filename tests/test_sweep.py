@@ -396,6 +396,29 @@ def test_the_infill_makes_the_same_curve_with_two_workers(tmp_path):
     assert one == two and len(one) == 12
 
 
+def test_a_worker_the_continuation_leaves_idle_solves_infill_midpoints_ahead(tmp_path):
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import relative_interval_errors
+
+    # the down pass's steps below 8 m/s are slow: the up pass (10 -> 18 m/s) ends first, and
+    # its idle worker solves the midpoint 11 m/s of the knee ahead, from 12 m/s, as the infill
+    # will ask for it; the infill takes that very solve, and the curve is the one-worker curve
+    errors = relative_interval_errors([wr.rayleigh(8.0)])
+    speeds, policy = [4, 6, 8, 10, 12, 14, 16, 18], SweepPolicy(anchors=(10,))
+    slow = lambda w0, w: 0.4 if w < 8 else 0.0  # noqa: E731
+    log = tmp_path / "calls.txt"
+    two = sweep(CONFIG, speeds, policy=policy, solver=FamilySolver(factor=knee, log=log,
+                                                                    delay=slow),
+                interval_errors=errors, workers=2)
+    one = sweep(CONFIG, speeds, policy=policy, solver=FamilySolver(factor=knee),
+                interval_errors=errors)
+    assert ([(p.wind_speed_reference, p.status, p.power, p.source) for p in two.points]
+            == [(p.wind_speed_reference, p.status, p.power, p.source) for p in one.points])
+    calls = log.read_text().split()[::2]
+    assert calls.count("11.0") == 1 and by_speed(two)[11].provenance.origin == 12
+    assert calls.index("11.0") < calls.index("4.0")        # before the down pass's last step
+
+
 def _base_cycles(speeds, family="B"):
     """A base case's verified cycles of ``family`` at ``speeds`` (the stand-in keeps a warm
     start's family by its message)."""

@@ -225,7 +225,11 @@ class Sweep:
         self._memo: dict[tuple, Outcome] = {}   # (speed, start digest, grid, once) -> warm solve
         # (speed, start digest, grid, iteration limit) -> one solve, a subdivided step's too: the
         # infill's midpoint from a neighbour is often a bridge the continuation already solved
-        self._solves: dict[tuple, CycleResult] = {}
+        self._solves: dict[tuple, CycleResult | futures.Future] = {}
+        # each continuation pass's point at each speed it has passed (for the infill's
+        # speculative solves, :meth:`_speculated`), and the keys of solves already looked for
+        self._passed: dict[str, dict[float, Outcome]] = {}
+        self._looked: set[tuple] = set()
         self._all: dict[float, list[Outcome]] = {}   # every outcome at each speed
         self.found: dict[tuple[str, float], Outcome] = {}
         self._searching: dict[tuple[str, float], futures.Future] = {}   # cold starts submitted
@@ -421,8 +425,10 @@ class Sweep:
         if not self.anchors:                   # no feasible speed: nothing to continue
             return {float(w): self._unattempted(float(w)) for w in self.speeds}
         up, down = self._pass_speeds()
-        passes = self._drive({"up": self._continuation_pass(up),
-                              "down": self._continuation_pass(down)})
+        self._passed = {"up": {}, "down": {}}
+        passes = self._drive({"up": self._continuation_pass(up, self._passed["up"]),
+                              "down": self._continuation_pass(down, self._passed["down"])},
+                             speculate=self._speculated)
         for start in self.starts:              # a start at an anchor no pass reached
             if start not in self.found:
                 self._take(start, self._searching[start].result())
@@ -574,7 +580,7 @@ class Sweep:
 
 
     # ---- the passes --------------------------------------------------------------------------
-    def _continuation_pass(self, order: list[float]
+    def _continuation_pass(self, order: list[float], passed: dict[float, Outcome] | None = None
                            ) -> Generator[list[Request], list[CycleResult], dict[float, Outcome]]:
         """A chain of warm starts over ``order``, as a generator of solve requests (see
         :meth:`_drive`); returns the pass's point at each speed.
@@ -585,8 +591,10 @@ class Sweep:
         another family within ``branch_margin`` of it stays a branch (so a family that loses at
         an anchor but wins further on is not dropped there). After ``give_up_after`` speeds in a
         row without a converged optimum the pass stops. An unverified optimum carries the
-        chain: a check of its accuracy failed, not the solve (docs/tuning.md)."""
+        chain: a check of its accuracy failed, not the solve (docs/tuning.md). ``passed``
+        receives the pass's point at each speed as it is decided."""
         results: dict[float, Outcome] = {}
+        passed = {} if passed is None else passed
         branches: list[Outcome] = []
         misses = 0
         for w in order:
@@ -594,11 +602,11 @@ class Sweep:
                                            for i, b in enumerate(branches)])
             candidates = solved + (yield from self._searched(w))
             if not candidates:
-                results[w] = self._unattempted(w)
+                results[w] = passed[w] = self._unattempted(w)
                 self._report(results[w], results[w].point.status, False)
                 misses += 1
                 continue
-            best = results[w] = self._best(candidates)
+            best = results[w] = passed[w] = self._best(candidates)
             self._report(best, best.point.status, bool(solved) and all(o.resumed for o in solved))
             misses = 0 if best.converged else misses + 1
             if misses >= self.policy.give_up_after:
@@ -718,7 +726,10 @@ class Sweep:
         key = (target, cycle_digest(start), request.intervals, request.max_iterations)
         result = self._solves.get(key)
         if result is None:
-            result = self._solves[key] = yield replace(request, wind=target, warm_start=start)
+            result = yield replace(request, wind=target, warm_start=start)
+        elif isinstance(result, futures.Future):      # submitted ahead (:meth:`_speculated`)
+            result = yield result
+        self._solves[key] = result
         cost.add(result)
         return result
 
@@ -740,21 +751,81 @@ class Sweep:
             return retry, (*via_bridge, mid, *via_retry)
         return None
 
+    def _speculated(self) -> tuple[tuple, Request] | None:
+        """The next solve to make ahead on a worker that the continuation leaves idle (its last
+        pass's chain, :meth:`_drive`): the first warm solve of an infill midpoint
+        (:meth:`_infill_pass`: from the neighbour of more power, from both where their families
+        differ) on each stretch of speeds that both passes have passed, read as the infill
+        will read the curve. None: none (more).
+
+        Such a solve is wasted where the consistency pass then changes a neighbour, never
+        wrong: a solve is a function of its start, speed, grid and iteration limit alone, and
+        the infill takes it only as the very solve it asks for, so the curve is the one made
+        without it. On the AP2 the last pass's chain (4 m/s down to 1) runs alone for about a
+        minute, the infill's midpoints at 4.5 to 9.5 m/s fit in it (docs/tuning.md)."""
+        if self.interval_errors is None or not self._passed:
+            return None
+        up, down = self._pass_speeds()
+        stretches: list[list[tuple[float, Outcome]]] = [[]]
+        for w in self.feasible:
+            names = [name for name, speeds in (("up", up), ("down", down)) if w in speeds]
+            if names and all(w in self._passed[name] for name in names):
+                point = self._best([self._passed[name][w] for name in names])
+                if point.verified:
+                    stretches[-1].append((w, point))
+            elif stretches[-1]:
+                stretches.append([])
+        limit = self.policy.continuation_iterations
+        for stretch in stretches:
+            w = np.array([v for v, _ in stretch])
+            p = np.array([o.point.power for _, o in stretch])
+            for i in intervals_to_fill(w, p, self.interval_errors, self.policy):
+                mid = round(float(0.5 * (w[i] + w[i + 1])), 2)
+                if mid in self.speeds or infeasibility(self.system, mid) is not None:
+                    continue
+                below, above = stretch[i][1], stretch[i + 1][1]
+                for start in _infill_starts(below, above, self._base_neighbours(below, above)):
+                    digest = cycle_digest(start.cycle)
+                    key = (mid, digest, 0, limit)
+                    if (key in self._solves or key in self._looked
+                            or self.closing(start.point.wind_speed_reference, mid)):
+                        continue
+                    self._looked.add(key)
+                    if self.store is None or self.store.load(mid, f"warm-from-{digest}") is None:
+                        return key, Request(mid, start.cycle, max_iterations=limit)
+        return None
+
     def closing(self, origin: float, target: float) -> bool:
         """Whether a step from ``origin`` up to ``target`` [m/s] ends closer to the envelope's
         proved wind limit (:func:`~awesopt.model.feasibility.highest_feasible_wind_speed`) than
         it is long: where the envelope closes (:meth:`_step`)."""
         return target > origin and self._limit - target < target - origin
 
-    def _drive(self, passes: dict[str, Generator]) -> dict[str, dict[float, Outcome]]:
+    def _drive(self, passes: dict[str, Generator], speculate: Callable | None = None
+               ) -> dict[str, dict[float, Outcome]]:
         """Run the passes at once on the executor. A pass yields a list of solve requests (its
         independent solves, e.g. one per branch), or futures of solves already submitted (the
         search's, which two passes may wait for), and receives their results in the same order,
         once all are done; each receives its own results only, so their order of completion
-        changes nothing."""
+        changes nothing. ``speculate``: where a worker would idle (the passes' solves and the
+        search's fewer than the workers), it names a solve to make ahead, (key, request), or
+        None; the solve joins this run's solves under its key (:meth:`_speculated`)."""
         results: dict[str, dict] = {}
         flight: dict[futures.Future, list[tuple[str, int]]] = {}
         waiting: dict[str, list] = {}
+        ahead: set[futures.Future] = set()
+
+        def top_up():
+            while speculate is not None and self._workers > 1:
+                searching = {f for f in self._searching.values() if not f.done()}
+                if len(searching | ahead | set(flight)) >= self._workers:
+                    return
+                made = speculate()
+                if made is None:
+                    return
+                key, request = made
+                self._solves[key] = future = self._submit(request)
+                ahead.add(future)
 
         def advance(name, value):
             try:
@@ -770,14 +841,17 @@ class Sweep:
 
         for name in passes:
             advance(name, None)
+        top_up()
         while flight:
-            done, _ = futures.wait(list(flight), return_when=futures.FIRST_COMPLETED)
-            ready = sorted(((slot, future) for future in done for slot in flight.pop(future)),
-                           key=lambda entry: entry[0])
+            done, _ = futures.wait([*flight, *ahead], return_when=futures.FIRST_COMPLETED)
+            ahead -= done
+            ready = sorted(((slot, future) for future in done if future in flight
+                            for slot in flight.pop(future)), key=lambda entry: entry[0])
             for (name, i), future in ready:
                 waiting[name][i] = future.result()
                 if all(r is not None for r in waiting[name]):
                     advance(name, waiting.pop(name))
+            top_up()
         return results
 
     # ---- points ------------------------------------------------------------------------------
