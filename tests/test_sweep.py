@@ -400,11 +400,12 @@ def test_a_worker_the_continuation_leaves_idle_solves_infill_midpoints_ahead(tmp
     from awesopt.energy import wind_resource as wr
     from awesopt.energy.aep import relative_interval_errors
 
-    # the down pass's steps below 8 m/s are slow: the up pass (10 -> 18 m/s) ends first, and
-    # its idle worker solves the midpoint 11 m/s of the knee ahead, from 12 m/s, as the infill
-    # will ask for it; the infill takes that very solve, and the curve is the one-worker curve
+    # the down pass's steps below 8 m/s are slow: the up pass (8 -> 18 m/s) ends first, and
+    # its idle worker solves the midpoint 11 m/s of the knee ahead (between speeds both passes
+    # reach), from 12 m/s, as the infill will ask for it; the infill takes that very solve, and
+    # the curve is the one-worker curve
     errors = relative_interval_errors([wr.rayleigh(8.0)])
-    speeds, policy = [4, 6, 8, 10, 12, 14, 16, 18], SweepPolicy(anchors=(10,))
+    speeds, policy = [4, 6, 8, 10, 12, 14, 16, 18], SweepPolicy(anchors=(8, 14))
     slow = lambda w0, w: 0.4 if w < 8 else 0.0  # noqa: E731
     log = tmp_path / "calls.txt"
     two = sweep(CONFIG, speeds, policy=policy, solver=FamilySolver(factor=knee, log=log,

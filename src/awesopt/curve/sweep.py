@@ -761,16 +761,18 @@ class Sweep:
         Such a solve is wasted where the consistency pass then changes a neighbour, never
         wrong: a solve is a function of its start, speed, grid and iteration limit alone, and
         the infill takes it only as the very solve it asks for, so the curve is the one made
-        without it. On the AP2 the last pass's chain (4 m/s down to 1) runs alone for about a
-        minute, the infill's midpoints at 4.5 to 9.5 m/s fit in it (docs/tuning.md)."""
+        without it. Only the speeds that both passes reach count (the better of two chains'
+        optima): on the AP2 the consistency pass changed none of them, but four of the five it
+        reaches from the up pass alone (17 to 20 m/s). There the last pass's chain (4 m/s down
+        to 1) runs alone for about a minute, and the infill's midpoints at 4.5 to 9.5 m/s fit in
+        it (docs/tuning.md)."""
         if self.interval_errors is None or not self._passed:
             return None
         up, down = self._pass_speeds()
         stretches: list[list[tuple[float, Outcome]]] = [[]]
         for w in self.feasible:
-            names = [name for name, speeds in (("up", up), ("down", down)) if w in speeds]
-            if names and all(w in self._passed[name] for name in names):
-                point = self._best([self._passed[name][w] for name in names])
+            if w in up and w in down and w in self._passed["up"] and w in self._passed["down"]:
+                point = self._best([self._passed["up"][w], self._passed["down"][w]])
                 if point.verified:
                     stretches[-1].append((w, point))
             elif stretches[-1]:
