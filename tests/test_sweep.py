@@ -406,7 +406,7 @@ def test_a_worker_the_continuation_leaves_idle_solves_infill_midpoints_ahead(tmp
     # the curve is the one-worker curve
     errors = relative_interval_errors([wr.rayleigh(8.0)])
     speeds, policy = [4, 6, 8, 10, 12, 14, 16, 18], SweepPolicy(anchors=(8, 14))
-    slow = lambda w0, w: 0.4 if w < 8 else 0.0  # noqa: E731
+    slow = lambda w0, w: 1.0 if w < 8 else 0.0  # noqa: E731
     log = tmp_path / "calls.txt"
     two = sweep(CONFIG, speeds, policy=policy, solver=FamilySolver(factor=knee, log=log,
                                                                     delay=slow),

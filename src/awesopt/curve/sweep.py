@@ -697,8 +697,8 @@ class Sweep:
         (:meth:`closing`) goes through its midpoint first, and is solved directly only if that
         route fails; on its route the jump test is off. Where the envelope closes, the optimum
         changes fast and its power falls steeply: on the AP2 the step 20 -> 21 m/s (limit 21.33
-        m/s) failed after its 250 iterations, and its legs through 20.5 m/s, which fall 11 and
-        37 %, counted as jumps, whose retries (381 iterations) came back to the same optimum
+        m/s) failed after its 250 iterations, and its legs through 20.5 m/s, which fall 12 and
+        36 %, counted as jumps, whose retries (381 iterations) came back to the same optimum
         (914 iterations in all, against 285 for the two legs: docs/tuning.md).
 
         ``request``: the grid and iteration limit of the solves (their speed and start are set
