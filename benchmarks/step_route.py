@@ -23,6 +23,7 @@ from awesopt.curve.policy import SweepPolicy
 from awesopt.curve.sweep import Sweep
 from awesopt.cycle.result import cycle_digest
 from awesopt.cycle.solver import CycleSolver
+from awesopt.model.feasibility import highest_feasible_wind_speed
 from awesopt.runtime import limit_blas_threads
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -62,7 +63,8 @@ def main():
     total, result = 0, None
     closing = sweep.closing(args.origin, args.target)    # its route has no jump test
     print(f"stored: {point.status} {point.power:.1f} W, {point.iterations} iterations, via "
-          f"{list(point.provenance.via)}; the envelope's wind limit {sweep._limit:.2f} m/s"
+          f"{list(point.provenance.via)}; the envelope's wind limit "
+          f"{highest_feasible_wind_speed(config.system):.2f} m/s"
           f"{' (closing: the midpoint first, no jump test)' if closing else ''}")
     try:
         request = next(route)

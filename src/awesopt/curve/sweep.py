@@ -667,8 +667,7 @@ class Sweep:
         key = (w, digest, intervals, once)
         if key in self._memo:
             return self._memo[key]
-        section = (f"warm-from-{digest}" + (f"-on-{intervals}" if intervals else "")
-                   + ("-once" if once else ""))
+        section = _warm_section(digest, intervals, once)
         outcome = self._load(section, w)
         if outcome is None:
             cost = Cost()
@@ -723,7 +722,7 @@ class Sweep:
 
     def _solved(self, start: CycleResult, target: float, cost: Cost, request: Request):
         """One warm solve of a step (see :meth:`_step`), from this run's solves if it was made."""
-        key = (target, cycle_digest(start), request.intervals, request.max_iterations)
+        key = _solve_key(target, start, request)
         result = self._solves.get(key)
         if result is None:
             result = yield replace(request, wind=target, warm_start=start)
@@ -769,32 +768,24 @@ class Sweep:
         if self.interval_errors is None or not self._passed:
             return None
         up, down = self._pass_speeds()
-        stretches: list[list[tuple[float, Outcome]]] = [[]]
+        stretches: list[dict[float, Outcome]] = [{}]
         for w in self.feasible:
             if w in up and w in down and w in self._passed["up"] and w in self._passed["down"]:
-                point = self._best([self._passed["up"][w], self._passed["down"][w]])
-                if point.verified:
-                    stretches[-1].append((w, point))
+                stretches[-1][w] = self._best([self._passed["up"][w], self._passed["down"][w]])
             elif stretches[-1]:
-                stretches.append([])
-        limit = self.policy.continuation_iterations
+                stretches.append({})
+        request = Request(0.0, max_iterations=self.policy.continuation_iterations)  # the infill's
         for stretch in stretches:
-            w = np.array([v for v, _ in stretch])
-            p = np.array([o.point.power for _, o in stretch])
-            for i in intervals_to_fill(w, p, self.interval_errors, self.policy):
-                mid = round(float(0.5 * (w[i] + w[i + 1])), 2)
-                if mid in self.speeds or infeasibility(self.system, mid) is not None:
-                    continue
-                below, above = stretch[i][1], stretch[i + 1][1]
+            for mid, below, above in self.midpoints(stretch):
                 for start in _infill_starts(below, above, self._base_neighbours(below, above)):
-                    digest = cycle_digest(start.cycle)
-                    key = (mid, digest, 0, limit)
+                    key = _solve_key(mid, start.cycle, request)
                     if (key in self._solves or key in self._looked
                             or self.closing(start.point.wind_speed_reference, mid)):
                         continue
                     self._looked.add(key)
-                    if self.store is None or self.store.load(mid, f"warm-from-{digest}") is None:
-                        return key, Request(mid, start.cycle, max_iterations=limit)
+                    if self.store is None or self.store.load(
+                            mid, _warm_section(cycle_digest(start.cycle))) is None:
+                        return key, replace(request, wind=mid, warm_start=start.cycle)
         return None
 
     def closing(self, origin: float, target: float) -> bool:
@@ -925,6 +916,18 @@ class Sweep:
         if self.progress is not None:
             self.progress(SweepProgress(phase, done, total, t.finished, t.planned,
                                         outcome.point, word, resumed))
+
+
+def _solve_key(target: float, start: CycleResult, request: Request) -> tuple:
+    """The key of a run's warm solve (:meth:`Sweep._solved`): speed, start, grid and limit."""
+    return (target, cycle_digest(start), request.intervals, request.max_iterations)
+
+
+def _warm_section(digest: str, intervals: int = 0, once: bool = False) -> str:
+    """The store's section of a warm solve's outcome from the cycle of ``digest``
+    (:meth:`Sweep._warm`)."""
+    return (f"warm-from-{digest}" + (f"-on-{intervals}" if intervals else "")
+            + ("-once" if once else ""))
 
 
 def _infill_starts(below: Outcome, above: Outcome, one_family: bool = False) -> list[Outcome]:
