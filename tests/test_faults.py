@@ -246,7 +246,8 @@ def test_a_study_whose_every_case_failed_writes_its_table_and_figures(tmp_path):
                                                           for c in spec.cases})
     written = write_study(failed)
     assert {p.name for p in written} == {"study.csv", "study_aep.png", "study_power_curves.png",
-                                         "study.html", "config.toml", "manifest.json"}
+                                         "study.html", "plotly.min.js", "config.toml",
+                                         "manifest.json"}
     table = failed.table
     assert list(table["case"]) == ["base", "envelope.altitude_min = 130"]
     assert list(table["envelope.altitude_min"]) == [100.0, 130.0]
@@ -501,7 +502,7 @@ def test_names_with_dollar_signs_are_drawn_as_written(tmp_path):
     spec = study_module.loads('base = "ap2"\n[one_at_a_time]\ndescription = ["$\\\\foo$"]\n')
     results = [study_module.CaseResult(c, stub_study(), 1.0) for c in spec.cases]
     written = write_study(study_module.StudyResult(spec, results, tmp_path))
-    assert (tmp_path / "study_power_curves.png").stat().st_size > 0 and len(written) == 6
+    assert (tmp_path / "study_power_curves.png").stat().st_size > 0 and len(written) == 7
 
 
 # ---- the file system -------------------------------------------------------------------------
@@ -618,16 +619,19 @@ def test_a_hand_edited_record_is_detected_and_solved_again(tmp_path):
     assert [p.power for p in again.points] == [p.power for p in first.points]
 
 
-def test_a_run_removes_the_outputs_of_an_earlier_run_it_does_not_write(tmp_path, capsys):
+def test_a_run_removes_the_outputs_of_its_own_earlier_run_it_does_not_write(tmp_path, capsys):
     out = tmp_path / "out"
     out.mkdir()
-    for name in ("assessment.png", "report.html", "power_curve.png"):
-        (out / name).write_text("an earlier run's")
+    for name in ("assessment.png", "report.html"):        # not a power-curve run's: untouched
+        (out / name).write_text("the user's")
     (out / "notes.txt").write_text("the user's own")
+    code, _, err = run(capsys, "power-curve", "--wind-speeds", 22, 23, 0.5, "--out", out)
+    assert code == 1 and (out / "power_curve.png").stat().st_size > 0
     code, _, err = run(capsys, "power-curve", "--wind-speeds", 22, 23, 0.5, "--no-plots",
                        "--out", out)
     assert code == 1
-    assert sorted(p.name for p in out.iterdir()) == ["config.toml", "families.csv", "manifest.json",
-                                                      "notes.txt", "points", "power_curve.csv"]
-    assert (f"awesopt: warning: {out}: removed assessment.png, report.html, power_curve.png, the "
-            "outputs of an earlier run that this run does not write") in err
+    assert sorted(p.name for p in out.iterdir()) == [
+        ".awesopt.lock", "assessment.png", "config.toml", "families.csv", "manifest.json",
+        "notes.txt", "points", "power_curve.csv", "report.html"]
+    assert all((out / n).read_text().startswith("the user's")
+               for n in ("assessment.png", "report.html", "notes.txt"))

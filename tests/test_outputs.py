@@ -19,8 +19,8 @@ def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
     written = write_assessment(study, out)
     assert {p.name for p in written if p.parent == out} == {
         "power_curve.csv", "families.csv", "summary.json", "power_curve.awesio.yml",
-        "operational_constraints.awesio.yml", "assessment.png", "report.html", "config.toml",
-        "manifest.json"}
+        "operational_constraints.awesio.yml", "assessment.png", "report.html", "plotly.min.js",
+        "config.toml", "manifest.json"}
     # the cycle behind each point, found by its wind speed, and named in power_curve.csv
     cycles = {p.relative_to(out).as_posix() for p in written if p.parent != out}
     assert cycles == {f"cycles/w_{w:05.2f}/{n}" for w in STUDY_SPEEDS
@@ -115,7 +115,7 @@ def test_an_adaptive_assessment_is_read_back_with_its_infill_and_says_so(tmp_pat
     assert first["interpolation_error_J"] == pytest.approx(study.yields[0].interpolation_error)
     assert 0 < first["interpolation_error_MWh"] < 0.01 * first["annual_energy_MWh"]
     (tmp_path / "f.png").write_bytes(b"")
-    page = write_report(study, tmp_path / "r.html", tmp_path / "f.png").read_text()
+    page = write_report(study, tmp_path / "r.html", tmp_path / "f.png")[0].read_text()
     assert "adaptive grid" in page and "interpolation error [MWh]" in page
     again = Assessment.load(tmp_path)                      # the same decisions, solving nothing
     assert again.power_curve.to_frame().equals(curve.to_frame())

@@ -13,7 +13,7 @@ PNG = b"\x89PNG\r\n\x1a\n" + b"stand-in"
 def test_the_report_holds_the_yields_the_points_and_the_figure_inline(tmp_path):
     study = stub_study()
     (tmp_path / "f.png").write_bytes(PNG)
-    text = write_report(study, tmp_path / "r.html", tmp_path / "f.png").read_text()
+    text = write_report(study, tmp_path / "r.html", tmp_path / "f.png")[0].read_text()
     assert f"<td>{study.yields[0].annual_energy / MWH:.1f}</td>" in text
     assert base64.b64encode(PNG).decode() in text                  # embedded, not linked
     assert text.count('<td class="">verified</td>') == 4                # the points table
@@ -23,7 +23,7 @@ def test_the_report_holds_the_yields_the_points_and_the_figure_inline(tmp_path):
 def test_a_report_without_yield_says_why(tmp_path):
     study = stub_study(fails=lambda w: w > 10, speeds=[10.0, 11.0])
     (tmp_path / "f.png").write_bytes(PNG)
-    text = write_report(study, tmp_path / "r.html", tmp_path / "f.png", study.problem).read_text()
+    text = write_report(study, tmp_path / "r.html", tmp_path / "f.png", study.problem)[0].read_text()
     assert "No energy yield" in text and "1 of 2 wind speeds" in text
 
 
@@ -39,11 +39,16 @@ def test_the_report_shows_the_cycles_in_3d_offline_with_their_figures_and_the_co
     write_assessment(study, tmp_path)
     text = (tmp_path / "report.html").read_text()
     assert text.count("Plotly.newPlot(") == 3                 # one 3-D view a shown speed
-    assert text.count("* plotly.js v") == 1                   # the library once, inline
+    # the library once, beside the page (a study's cases share one copy), nothing to fetch
+    assert "* plotly.js v" not in text and text.count('<script src="plotly.min.js">') == 1
+    assert "* plotly.js v" in (tmp_path / "plotly.min.js").read_text()
     assert not re.search(r'<script[^>]+src="http', text)      # nothing to fetch: opens offline
+    assert (tmp_path / "report.html").stat().st_size < 1 << 20
     for w in (6, 10, 12):
         assert f"<h3>{w} m/s</h3>" in text
         assert f'alt="path.png at {w} m/s"' in text and f'alt="timeseries.png at {w} m/s"' in text
+        assert f'src="cycles/w_{w:05.2f}/path.png"' in text
+        assert (tmp_path / f"cycles/w_{w:05.2f}/path.png").stat().st_size > 0
         assert f"<code>cycles/w_{w:05.2f}/</code>" in text
     for name in ('"reel-out"', '"reel-in"', '"tether"', '"ground station"', '"wind"',
                  '"aspectmode":"data"'):

@@ -265,7 +265,8 @@ def test_the_table_figures_and_report_of_each_kind_of_study(text, tmp_path, monk
         assert set(lines) == {r.case.name for r in results} | {"PC2017 Fig. 8 (digitized)"}
         np.testing.assert_allclose(lines["PC2017 Fig. 8 (digitized)"].get_ydata(), pp / 1e3)
     assert {p.name for p in written} == {"study.csv", "study_aep.png", "study_power_curves.png",
-                                         "study.html", "config.toml", "manifest.json"}
+                                         "study.html", "plotly.min.js", "config.toml",
+                                         "manifest.json"}
     table = done.table
     assert list(table.columns[:1 + len(spec.fields)]) == ["case", *spec.fields]
     assert len(table) == len(spec.cases) and table["aep_class_I_MWh"].gt(0).all()

@@ -109,6 +109,23 @@ def _output_folder(path: str) -> Path:
     return folder
 
 
+def _results(args, kind: str, configuration: cfg.Configuration):
+    """The --out folder as this run's results folder, to be entered before any expensive work:
+    locked, refused when it holds another run's results (unless --force moves them aside)."""
+    from awesopt.outputs.write import open_results
+
+    return open_results(_output_folder(args.out), kind, configuration,
+                        force=getattr(args, "force", False))
+
+
+def _add_force_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--force", action="store_true",
+                        help="into a folder of another run's results (another command or "
+                             "configuration) or holding files of an output's name that no run "
+                             "wrote: move those aside into superseded-<time>/ (nothing is "
+                             "deleted) instead of refusing")
+
+
 # ------------------------------------------------------------------------------------------------
 def _preset_list(args) -> None:
     for name in cfg.preset_names():
@@ -134,11 +151,7 @@ def _model_info(args) -> None:
 
 def _cycle(args) -> None:
     from awesopt.cycle.seeds import folder_seeds, shipped_seeds
-    from awesopt.cycle.serialization import save_cycle, summary_table
-    from awesopt.cycle.solver import DESCENT, solve_cycle
     from awesopt.model.feasibility import infeasibility
-    from awesopt.ocp.guess import GUESSES
-    from awesopt.outputs.write import remove_stale, write_provenance
 
     configuration = _numerics_configuration(args)
     reason = infeasibility(configuration.system, args.wind)
@@ -148,7 +161,17 @@ def _cycle(args) -> None:
     if args.guess is None:
         seeds = (folder_seeds(args.curve, configuration) if args.curve
                  else shipped_seeds(configuration))
-    out = _output_folder(args.out)
+    with _results(args, "cycle", configuration) as folder:
+        _solve_and_write_cycle(args, configuration, seeds, folder)
+
+
+def _solve_and_write_cycle(args, configuration, seeds, folder) -> None:
+    """``awesopt cycle`` in its held results folder."""
+    from awesopt.cycle.serialization import summary_table
+    from awesopt.cycle.solver import DESCENT, solve_cycle
+    from awesopt.ocp.guess import GUESSES
+    from awesopt.outputs.write import write_cycle
+
     grid = (f"{configuration.numerics.intervals} intervals, degree "
             f"{configuration.numerics.degree}")
     starts = seeds.neighbours(args.wind) if seeds is not None else []
@@ -174,13 +197,7 @@ def _cycle(args) -> None:
     result = solve_cycle(configuration, args.wind, guess=args.guess, progress=report,
                          workers=args.workers, seeds=seeds or False, search=args.search)
     print(summary_table(result))
-    paths = list(save_cycle(result, out))
-    if not args.no_plots:
-        from awesopt.outputs.plots import save_cycle_figures
-
-        paths += save_cycle_figures(result, out, configuration.system.envelope)
-    paths += write_provenance(out, configuration)
-    remove_stale(out, paths)
+    paths = write_cycle(result, folder, configuration, not args.no_plots)
     print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     if not result.verified:
         raise SolveFailure(f"the cycle at {args.wind:g} m/s is {result.status}: {result.message}"
@@ -273,6 +290,7 @@ def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
                              "solves (its cold starts, passes and branches), and --workers is "
                              "unused; the curve is the same")
     _add_numerics_options(parser)
+    _add_force_option(parser)
 
 
 @contextlib.contextmanager
@@ -325,12 +343,10 @@ def _print_yields(yields) -> None:
 def _power_curve(args) -> None:
     from awesopt.curve.sweep import sweep
     from awesopt.outputs.progress import progress_display
-    from awesopt.outputs.write import remove_stale, write_cycles, write_provenance
+    from awesopt.outputs.write import write_power_curve
 
     configuration = _numerics_configuration(args)
     speeds = _wind_speeds(args)
-    out = _output_folder(args.out)
-    display = progress_display(sys.stderr)
     errors = None
     if speeds is None:                      # adaptive, for the resources assess uses by default
         from awesopt.energy.aep import relative_interval_errors
@@ -338,21 +354,17 @@ def _power_curve(args) -> None:
 
         site = configuration.system.site
         errors = relative_interval_errors([iec_class(c, site=site) for c in DEFAULT_CLASSES])
-    try:
-        with _sweep_executor(args) as executor:
-            curve = sweep(configuration, speeds, store=out / "points", progress=display,
-                          workers=args.workers, interval_errors=errors, executor=executor)
-    finally:
-        display.close()
-    written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
-               *write_provenance(out, configuration)]
-    if not args.no_plots:
-        from awesopt.outputs.plots import save_power_curve_figure
-
-        written.append(save_power_curve_figure(curve, out / "power_curve.png",
-                                               configuration.system.site.reference_height))
-    remove_stale(out, written)
-    write_cycles(curve, out, not args.no_plots, configuration.system.envelope)
+    with _results(args, "power-curve", configuration) as folder:
+        display = progress_display(sys.stderr)
+        try:
+            with _sweep_executor(args) as executor:
+                curve = sweep(configuration, speeds, store=folder.path / "points",
+                              progress=display, workers=args.workers, interval_errors=errors,
+                              executor=executor)
+        finally:
+            display.close()
+        write_power_curve(curve, folder, configuration, not args.no_plots)
+    out = folder.path
     print(f"wrote {out / 'power_curve.csv'}", file=sys.stderr)
     counts = curve.status_counts
     if counts["verified"] == 0:
@@ -383,24 +395,27 @@ def _assess(args) -> None:
     resources = _resources(args, configuration.system.site, DEFAULT_CLASSES)
     check_household_energy(args.household_kwh * KWH)
     speeds = _wind_speeds(args)
-    out = _output_folder(args.out)
     if args.model == "quasi-steady":
         if args.scheduler:
             raise UsageError("--scheduler: the quasi-steady model runs in this process "
                              "(seconds); a cluster serves the optimal-control curve")
-        return _assess_quasi_steady(args, configuration, resources, speeds, out)
-    display = progress_display(sys.stderr)
-    try:
-        with _sweep_executor(args) as executor:
-            print(f"assessing {configuration.name}: power curve, then AEP for "
-                  + "; ".join(r.name for r in resources), file=sys.stderr)
-            study = assess(configuration, resources, store=out / "points", wind_speeds=speeds,
-                           progress=display, rated_power=args.rated_power,
-                           household_energy=args.household_kwh * KWH, workers=args.workers,
-                           executor=executor)
-    finally:
-        display.close()
-    write_assessment(study, out)
+        with _results(args, "quasi-steady", configuration) as folder:
+            return _assess_quasi_steady(args, configuration, resources, speeds, folder)
+    with _results(args, "assess", configuration) as folder:
+        out = folder.path
+        display = progress_display(sys.stderr)
+        try:
+            with _sweep_executor(args) as executor:
+                print(f"assessing {configuration.name}: power curve, then AEP for "
+                      + "; ".join(r.name for r in resources), file=sys.stderr)
+                study = assess(configuration, resources, store=out / "points",
+                               wind_speeds=speeds, progress=display,
+                               rated_power=args.rated_power,
+                               household_energy=args.household_kwh * KWH, workers=args.workers,
+                               executor=executor)
+        finally:
+            display.close()
+        write_assessment(study, folder)
     if study.problem:
         raise SolveFailure(f"no energy yield: {study.problem}; the points and their reasons are "
                            f"in {out / 'power_curve.csv'} and {out / 'report.html'}")
@@ -410,19 +425,16 @@ def _assess(args) -> None:
           + (f" (interpolated across {', '.join(f'{w:g}' for w in pc.gaps)} m/s: not verified)"
              if pc.gaps else ""))
     _print_sweep(pc)
-    # the ratio near zero power says nothing: the range over the points above a quarter of P_max
-    power = {p.wind_speed_reference: p.power for p in pc.points}
-    ratio = {w: r for w, r in study.quasi_steady_ratio().items()
-             if power[w] >= 0.25 * pc.rated_power}
-    if ratio:
-        low, high = min(ratio, key=ratio.get), max(ratio, key=ratio.get)
-        print(f"power / quasi-steady: {ratio[low]:.2f} at {low:g} m/s to "
-              f"{ratio[high]:.2f} at {high:g} m/s (points over P_max / 4; each in the report)")
+    span = study.quasi_steady_range()
+    if span is not None:
+        (low_w, low), (high_w, high) = span
+        print(f"power / quasi-steady: {low:.2f} at {low_w:g} m/s to {high:.2f} at {high_w:g} m/s "
+              "(points over P_max / 4; each in the report)")
     _print_yields(study.yields)
     print(f"report: {Path(args.out) / 'report.html'}")
 
 
-def _assess_quasi_steady(args, configuration, resources, speeds, out) -> None:
+def _assess_quasi_steady(args, configuration, resources, speeds, folder) -> None:
     """``awesopt assess --model quasi-steady``: the quasi-steady curve and its yields."""
     import time
 
@@ -434,7 +446,7 @@ def _assess_quasi_steady(args, configuration, resources, speeds, out) -> None:
           "wing, no gravity, no transitions; not verified cycles)", file=sys.stderr)
     result = assess_quasi_steady(configuration, resources, speeds, rated_power=args.rated_power,
                                  household_energy=args.household_kwh * KWH)
-    paths = write_quasi_steady(result, out)
+    paths = write_quasi_steady(result, folder)
     if result.problem:
         raise SolveFailure(f"no energy yield: {result.problem}; see {paths[0]}")
     w, p = result.curve()
@@ -468,6 +480,7 @@ def _add_cycle_command(sub) -> None:
                        help="processes of the search's starts, the same result for any number "
                             f"(default {DEFAULT_WORKERS})")
     cycle.add_argument("--no-plots", action="store_true", help="skip the figures")
+    _add_force_option(cycle)
     cycle.set_defaults(func=_cycle)
 
 
@@ -536,6 +549,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "the network, unauthenticated)")
     study.add_argument("--max-cases", type=_at_least_one, default=None, metavar="N",
                        help="run a study of more cases than the limit (default 200)")
+    _add_force_option(study)
     study.set_defaults(func=_study)
     return parser
 
@@ -545,12 +559,14 @@ def _study(args) -> None:
     from awesopt.outputs.write import run_study
 
     spec = study_module.load(args.file, args.max_cases or study_module.MAX_CASES)
-    out = _output_folder(args.out)                # every case validated before any work
-    try:
-        result = run_study(spec, out, scheduler=args.scheduler, workers=args.workers,
-                           dashboard=args.dashboard or study_module.DASHBOARD_ADDRESS)
-    except study_module.StudyIncomplete as exc:
-        raise SolveFailure(str(exc)) from None
+    # every case validated before any work
+    with _results(args, "study", spec.cases[0].configuration) as folder:
+        out = folder.path
+        try:
+            result = run_study(spec, folder, scheduler=args.scheduler, workers=args.workers,
+                               dashboard=args.dashboard or study_module.DASHBOARD_ADDRESS)
+        except study_module.StudyIncomplete as exc:
+            raise SolveFailure(str(exc)) from None
     table = result.table
     aep = [c for c in table.columns if c.startswith("aep_")]
     for _, row in table.iterrows():

@@ -169,6 +169,7 @@ class PointStore:
 
     def __init__(self, directory: str | Path, key: str, point_type: type, plan: dict | None = None):
         self.root = Path(directory) / key[:16]
+        _refuse_link(self.root)
         self.root.mkdir(parents=True, exist_ok=True)
         self.point_type = point_type
         manifest = self.root / "inputs.json"
@@ -280,6 +281,7 @@ class PointStore:
         """Write a point: its cycle files first (under names of their digests), its record last;
         then remove the files no record names."""
         folder = self._dir(point.wind_speed_reference, section)
+        _refuse_link(folder, below=self.root)
         folder.mkdir(parents=True, exist_ok=True)
         files = {}
         if cycle is not None:
@@ -294,6 +296,25 @@ class PointStore:
         for stale in folder.iterdir():
             if stale.name != RECORD and stale.name not in files:
                 stale.unlink(missing_ok=True)
+
+
+class LinkInStore(InputError):
+    """A folder of the store that is a symbolic link: the store writes and removes files in its
+    folders, and never follows a link out of them."""
+
+
+def _refuse_link(folder: Path, below: Path | None = None) -> None:
+    """Raise :class:`LinkInStore` where ``folder``, or a folder between ``below`` (default: its
+    parent) and it, is a symbolic link."""
+    path, top = folder, below if below is not None else folder.parent
+    while True:
+        if path.is_symlink():
+            raise LinkInStore(f"{path}: a symbolic link in the point store; awesopt writes and "
+                              "removes files only inside its own folders: replace the link by "
+                              "a folder")
+        if path == top or path.parent == path:
+            return
+        path = path.parent
 
 
 def _name_earlier_stores(directory: Path) -> None:

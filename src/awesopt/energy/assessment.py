@@ -51,13 +51,24 @@ class Assessment:
     quasi_steady: dict[float, float] = field(default_factory=dict)
 
     def quasi_steady_ratio(self) -> dict[float, float]:
-        """Each verified point's power over the quasi-steady model's at its wind speed [-]: on
-        the AP2 0.53 at 3 m/s, 0.77 at 5, 0.81 to 0.85 from 7 to 18 m/s and above 1 from 19.5
-        m/s (tests/test_qsm.py; measured 2026-12-18); a point far outside its neighbours' ratios
-        deserves a look."""
+        """Each verified point's power over the quasi-steady model's at its wind speed [-]
+        (docs/results.md gives the AP2's); a point far outside its neighbours' ratios deserves
+        a look."""
         return {p.wind_speed_reference: p.power / self.quasi_steady[p.wind_speed_reference]
                 for p in self.power_curve.points
                 if p.verified and self.quasi_steady.get(p.wind_speed_reference, 0.0) > 0}
+
+    def quasi_steady_range(self) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """The lowest and the highest :meth:`quasi_steady_ratio`, each as (wind speed [m/s],
+        ratio [-]), over the points above a quarter of the rated power (near zero power the
+        ratio says nothing); None where no such point has one."""
+        power = {p.wind_speed_reference: p.power for p in self.power_curve.points}
+        ratio = {w: r for w, r in self.quasi_steady_ratio().items()
+                 if power[w] >= 0.25 * self.power_curve.rated_power}
+        if not ratio:
+            return None
+        low, high = min(ratio, key=ratio.get), max(ratio, key=ratio.get)
+        return (low, ratio[low]), (high, ratio[high])
 
     @classmethod
     def load(cls, folder: str | Path) -> "Assessment":

@@ -168,9 +168,18 @@ def save_cycle_figures(result, directory, envelope=None) -> list[Path]:
     return paths
 
 
-def plot_power_curve(power_curve, ax=None, paper=True, reference_height=None):
+def is_paper_system(system) -> bool:
+    """Whether ``system`` is the reference paper's AP2 (the ``ap2`` preset's system): the only
+    one whose figures show the paper's Fig. 8 curve beside awesopt's."""
+    from awesopt.config import load_preset
+
+    return system == load_preset("ap2").system
+
+
+def plot_power_curve(power_curve, ax=None, paper=False, reference_height=None):
     """Power curve [kW] against the reference wind speed, by point status, with cut-in, rated
-    and cut-out marked; optionally the reference paper's Fig. 8 curve beside it.
+    and cut-out marked; with ``paper``, the reference paper's Fig. 8 curve beside it (for the
+    paper's system only: :func:`is_paper_system`).
     ``reference_height`` [m]: named in the wind axis' label."""
     if ax is None:
         _, ax = _subplots(figsize=(7, 3.5))
@@ -243,13 +252,14 @@ def save_assessment_figure(study, path) -> Path:
     """The three panels of Fig. 8: power curve, wind densities, annual energy per bin (the power
     curve alone, with the status of each point, when there is no energy yield)."""
     height = study.configuration.system.site.reference_height
+    paper = is_paper_system(study.configuration.system)
     if not study.yields:
         fig, ax = _subplots(figsize=(7.5, 3.5))
-        plot_power_curve(study.power_curve, ax, reference_height=height)
+        plot_power_curve(study.power_curve, ax, paper, reference_height=height)
     else:
         fig, axes = _subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
         resources = [y.resource for y in study.yields]
-        plot_power_curve(study.power_curve, axes[0], reference_height=height)
+        plot_power_curve(study.power_curve, axes[0], paper, reference_height=height)
         plot_wind_densities(resources, axes[0].get_xlim()[1], axes[1], height)
         plot_energy_per_bin(study.power_curve, resources, axes[2], height)
         for ax in axes[:-1]:
@@ -260,9 +270,9 @@ def save_assessment_figure(study, path) -> Path:
 
 
 @_plain_text
-def save_power_curve_figure(power_curve, path, reference_height=None) -> Path:
-    """The power curve alone, with the reference paper's beside it."""
-    ax = plot_power_curve(power_curve, reference_height=reference_height)
+def save_power_curve_figure(power_curve, path, reference_height=None, paper=False) -> Path:
+    """The power curve alone (with ``paper``, the reference paper's beside it)."""
+    ax = plot_power_curve(power_curve, paper=paper, reference_height=reference_height)
     ax.figure.tight_layout()
     _save(ax.figure, path, dpi=120)
     return Path(path)
@@ -281,7 +291,7 @@ def save_study_figures(result, folder) -> list[Path]:
     """A study's figures: ``study_aep.png`` (AEP per resource against each varied field, the
     base marked; for a scaling study also the rated power against the span factor) and
     ``study_power_curves.png`` (the power curves of each field's cases overlaid, with the
-    reference paper's Fig. 8 curve as in the assessment's figure)."""
+    reference paper's Fig. 8 curve where the base is the paper's system)."""
     from awesopt.data import paper_power_curve
 
     folder = Path(folder)
@@ -316,13 +326,15 @@ def save_study_figures(result, folder) -> list[Path]:
     fig.tight_layout()
     paths = [_save(fig, folder / "study_aep.png", dpi=110)]
     fig, axes = _subplots(len(fields), 1, figsize=(7, 3.2 * len(fields)), squeeze=False)
+    paper = is_paper_system(result.study.cases[0].configuration.system)
     for ax, field in zip(axes[:, 0], fields):
         for r in _cases_of_field(result, field):
             w, p = r.assessment.power_curve.verified_curve()
             ax.plot(w, p / 1e3, "o-", ms=2, label=r.case.name,
                     color="k" if not r.case.values else None)
-        wp, pp = paper_power_curve()
-        ax.plot(wp, pp / 1e3, "--", color="0.4", label="PC2017 Fig. 8 (digitized)")
+        if paper:
+            wp, pp = paper_power_curve()
+            ax.plot(wp, pp / 1e3, "--", color="0.4", label="PC2017 Fig. 8 (digitized)")
         ax.set_xlabel(_wind_label(result.study.cases[0].configuration.system.site.reference_height))
         ax.set_ylabel("average electrical power [kW]")
         ax.set_title(field)

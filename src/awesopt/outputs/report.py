@@ -1,4 +1,5 @@
-"""A self-contained HTML report of a study: summary table, figures (embedded), assumptions."""
+"""The HTML report of an assessment (summary table, figures, assumptions) and of a study; each opens
+offline, with plotly.js once per results folder or study (:data:`PLOTLY_SCRIPT`) beside it."""
 
 from __future__ import annotations
 
@@ -15,6 +16,9 @@ from awesopt.model.units import KWH, MWH
 if TYPE_CHECKING:                            # annotations only: the study is computed elsewhere
     from awesopt.energy.assessment import Assessment
     from awesopt.study.result import StudyResult
+
+#: The file of plotly.js that the reports' 3-D views load (about 4 MB; one copy a folder or study).
+PLOTLY_SCRIPT = "plotly.min.js"
 
 _STYLE = """body{font-family:sans-serif;max-width:60em;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.3em .6em;text-align:right}
@@ -77,24 +81,34 @@ def flight_path_3d(cycle) -> "object":
     return figure
 
 
+def write_plotly_script(folder: str | Path) -> Path:
+    """plotly.js as :data:`PLOTLY_SCRIPT` in ``folder``, the copy that the reports there load
+    (offline); not written again where it is the same."""
+    from plotly.offline import get_plotlyjs
+
+    path = Path(folder) / PLOTLY_SCRIPT
+    text = get_plotlyjs()
+    if path.is_file() and not path.is_symlink() and path.stat().st_size == len(text.encode()):
+        return path
+    return write_atomically(path, text)
+
+
 def _cycles_section(curve, folder: Path | None) -> str:
-    """The report's cycles: for each :func:`shown_speeds`, its interactive 3-D path and its two
-    figures from ``folder/cycles/`` (plotly.js once, inline: the page opens offline)."""
+    """The report's cycles: for each :func:`shown_speeds`, its interactive 3-D path (plotly.js
+    from the page's script) and its two figures in ``folder/cycles/``, linked."""
     speeds = shown_speeds(curve)
     if not speeds:
         return "<p>No verified cycle to show.</p>"
     from awesopt.curve.power_curve import cycle_folder
 
     parts = []
-    for i, w in enumerate(speeds):
-        view = flight_path_3d(curve.cycles[w]).to_html(full_html=False,
-                                                       include_plotlyjs=(i == 0))
+    for w in speeds:
+        view = flight_path_3d(curve.cycles[w]).to_html(full_html=False, include_plotlyjs=False)
         images = ""
         if folder is not None:
             images = "".join(
-                f'<img alt="{name} at {w:g} m/s" style="max-width:49%" src="data:image/png;'
-                f'base64,{base64.b64encode((folder / cycle_folder(w) / name).read_bytes()).decode()}">'
-                for name in ("path.png", "timeseries.png")
+                f'<img alt="{name} at {w:g} m/s" style="max-width:49%" '
+                f'src="{cycle_folder(w)}/{name}">' for name in ("path.png", "timeseries.png")
                 if (folder / cycle_folder(w) / name).is_file())
         parts.append(f'<h3>{w:g} m/s</h3><div class="cycle3d">{view}</div>{images}'
                      f'<p>All files of this cycle: <code>{cycle_folder(w)}/</code>.</p>')
@@ -149,11 +163,34 @@ def _points_rows(study: Assessment) -> str:
         for p in study.power_curve.points)
 
 
+def _yield_rows(study: Assessment) -> str:
+    """The rows of the report's table of energy yields, one per wind resource."""
+    return "".join(
+        f"<tr><td>{html.escape(y.resource.name)}</td><td>{_fmt(y.annual_energy / MWH, 1)}</td>"
+        f"<td>&plusmn;{_fmt(y.interpolation_error / MWH, 2)}</td>"
+        f"<td>{_fmt(y.annual_energy_bins / MWH, 1)}</td><td>{_fmt(100 * y.capacity_factor, 1)}</td>"
+        f"<td>{_fmt(y.rated_power / 1e3)}</td><td>{int(y.households)}</td></tr>" for y in study.yields)
+
+
+def _quasi_steady_line(study: Assessment) -> str:
+    """What the report says of the ratios to the quasi-steady model: this system's range."""
+    span = study.quasi_steady_range()
+    if span is None:
+        return "No point above a quarter of the maximum power has a quasi-steady cycle to compare."
+    (low_w, low), (high_w, high) = span
+    return (f"For {html.escape(study.configuration.name)} the ratio runs from {low:.2f} at "
+            f"{low_w:g} m/s to {high:.2f} at {high_w:g} m/s over the points above a quarter of "
+            "the maximum power.")
+
+
 def write_report(study: Assessment, path: str | Path, figure: str | Path,
-                 problem: str | None = None, cycles: str | Path | None = None) -> Path:
-    """Write ``report.html`` with the figures embedded (a single file to send to anybody, that
-    opens offline); ``problem`` says why there is no energy yield, if there is none;
-    ``cycles``: the results folder whose ``cycles/`` hold the shown cycles' figures."""
+                 problem: str | None = None, cycles: str | Path | None = None,
+                 script: str | None = None) -> list[Path]:
+    """Write ``report.html``, the power-curve figure embedded, the shown cycles' figures linked
+    from ``cycles`` (the results folder whose ``cycles/`` hold them); ``problem`` says why there
+    is no energy yield, if there is none. The page loads plotly.js from ``script`` (a relative
+    URL whose file the caller writes: a study's one copy), or by default from
+    :data:`PLOTLY_SCRIPT` written beside it. Returns the files written."""
     from datetime import datetime, timezone
 
     from awesopt.config import dumps
@@ -161,11 +198,7 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
     cfg, pc = study.configuration, study.power_curve
     s = study.summary()
     image = base64.b64encode(Path(figure).read_bytes()).decode()
-    rows = "".join(
-        f"<tr><td>{html.escape(y.resource.name)}</td><td>{_fmt(y.annual_energy / MWH, 1)}</td>"
-        f"<td>&plusmn;{_fmt(y.interpolation_error / MWH, 2)}</td>"
-        f"<td>{_fmt(y.annual_energy_bins / MWH, 1)}</td><td>{_fmt(100 * y.capacity_factor, 1)}</td>"
-        f"<td>{_fmt(y.rated_power / 1e3)}</td><td>{int(y.households)}</td></tr>" for y in study.yields)
+    rows = _yield_rows(study)
     points = _points_rows(study)
     families = "".join(
         f"<tr><td>{html.escape(f['family'])}</td><td>{html.escape(f['status'])}</td>"
@@ -181,7 +214,8 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
     notice = (f'<p class="bad"><b>No energy yield:</b> {html.escape(problem)}</p>' if problem
               else "")
     text = f"""<!DOCTYPE html><html><head><meta charset="utf-8">
-<title>awesopt assessment: {html.escape(cfg.name)}</title><style>{_STYLE}</style></head><body>
+<title>awesopt assessment: {html.escape(cfg.name)}</title><style>{_STYLE}</style>
+<script src="{html.escape(script or PLOTLY_SCRIPT)}"></script></head><body>
 <h1>Viability assessment: {html.escape(cfg.name)}</h1>
 <p>{html.escape(cfg.description)}. awesopt {s['awesopt_version']}, written
 {datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}.</p>{notice}
@@ -213,8 +247,7 @@ point's cycle is in <code>cycles/</code>).</p>
 <h2>Points</h2>
 <p>P / quasi-steady: the point's power over that of the quasi-steady model at its speed (a
 massless wing in steady reel-out and reel-in, the same aerodynamics, tether and envelope;
-<code>awesopt.qsm</code>), a second opinion in seconds: on the AP2 0.53 at 3 m/s, 0.81 to 0.85
-from 7 to 18 m/s, and above 1 from 19.5 m/s (1.6 at 21 m/s; measured 2026-12-18). A point far
+<code>awesopt.qsm</code>), a second opinion in seconds. {_quasi_steady_line(study)} A point far
 from its neighbours' ratio deserves a look.</p>
 <table><tr><th>w<sub>ref</sub> [m/s]</th><th>status</th><th>P [kW]</th>
 <th>P / quasi-steady</th><th>T [s]</th>
@@ -225,12 +258,16 @@ runs it again):</p>
 <pre>{html.escape(dumps(cfg))}</pre>
 </body></html>
 """
-    return write_atomically(path, text)
+    written = [write_atomically(path, text)]
+    if script is None:
+        written.append(write_plotly_script(Path(path).parent))
+    return written
 
 
 def write_study_report(result: StudyResult, path: str | Path, figures: list[Path]) -> Path:
-    """Write ``study.html``: the table of cases, the study's figures embedded, and a link to
-    each case's own report (in ``cases/<key>/``)."""
+    """Write ``study.html`` (the table of cases, the study's figures embedded, and a link to
+    each case's own report in ``cases/<key>/``) and the one copy of plotly.js that the cases'
+    reports load; returns both."""
     table = result.table
     header = "".join(f"<th>{html.escape(str(c))}</th>" for c in table.columns)
 
@@ -254,4 +291,4 @@ def write_study_report(result: StudyResult, path: str | Path, figures: list[Path
 <table><tr>{header}</tr>{rows}</table>{images}
 <h2>Cases</h2><ul>{links}</ul></body></html>
 """
-    return write_atomically(path, text)
+    return [write_atomically(path, text), write_plotly_script(Path(path).parent)]

@@ -6,15 +6,14 @@ study (``study.csv``, its figures, ``study.html``, each case's assessment)."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import platform
 import shlex
-import shutil
 import subprocess
 import sys
-import warnings
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -23,29 +22,23 @@ from awesopt.study.run import run as run_cases
 from awesopt.config import Configuration, dumps
 from awesopt.curve.power_curve import PowerCurve, cycle_folder
 from awesopt.curve.store import solver_identity
-from awesopt.cycle.serialization import save_cycle
+from awesopt.cycle.serialization import CYCLE_JSON, TRAJECTORY_CSV, save_cycle
 from awesopt.energy.assessment import Assessment, resource_record
 from awesopt.energy.quasi_steady import MODEL, QuasiSteadyAssessment
-from awesopt.errors import AwesoptWarning
 from awesopt.files import write_atomically
 from awesopt.model.units import MWH, column_name
 from awesopt.outputs import plots, report
 from awesopt.outputs.awesio import write_awesio, write_operational_constraints
+from awesopt.outputs.folder import ResultsFolder, owner_of
 
-#: Every file an awesopt command writes into its output folder (``points/`` aside): a run's
-#: outputs are one set, and those of an earlier run that this one does not write are removed
-#: (:func:`remove_stale`), so no figure of another configuration stays beside new tables.
-OUTPUT_FILES = ("power_curve.csv", "families.csv", "power_curve.awesio.yml",
-                "operational_constraints.awesio.yml", "summary.json",
-                "assessment.png", "report.html", "power_curve.png", "cycle.json",
-                "trajectory.csv", "path.png", "timeseries.png", "study.csv", "study_aep.png",
-                "study_power_curves.png", "study.html", "config.toml", "manifest.json")
+#: The figures of a cycle (:func:`awesopt.outputs.plots.save_cycle_figures`).
+CYCLE_FIGURES = ("path.png", "timeseries.png")
 
 
 def manifest() -> dict:
     """What made a results folder: the versions that decide a result (awesopt, its solving
     code's digest, CasADi, IPOPT, NumPy, SciPy), awesopt's git commit where it runs from a
-    checkout, Python, the platform, the date (UTC) and the command line."""
+    checkout of its own source, Python, the platform, the date (UTC) and the command line."""
     return {**solver_identity(), "git_commit": _git_commit(),
             "python": platform.python_version(), "platform": platform.platform(),
             "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
@@ -53,44 +46,52 @@ def manifest() -> dict:
 
 
 def _git_commit() -> str | None:
-    """The commit of the checkout awesopt runs from (``+dirty`` with changes), or None (an
-    installed package, or no git)."""
-    folder = str(Path(__file__).resolve().parents[1])   # the package
+    """The commit of the checkout awesopt runs from (``+dirty`` with changes to the package),
+    or None: an installed package (its files are not those of any checkout that encloses it,
+    such as a clone whose ``.venv`` holds it), or no git."""
+    package = Path(__file__).resolve().parents[1]
     try:
-        head = subprocess.run(["git", "-C", folder, "rev-parse", "HEAD"], capture_output=True,
-                              text=True, timeout=10)
+        tracked = subprocess.run(["git", "-C", str(package), "ls-files", "--error-unmatch",
+                                  "__init__.py"], capture_output=True, text=True, timeout=10)
+        if tracked.returncode != 0:                  # not this checkout's own source
+            return None
+        head = subprocess.run(["git", "-C", str(package), "rev-parse", "HEAD"],
+                              capture_output=True, text=True, timeout=10)
         if head.returncode != 0:
             return None
-        changes = subprocess.run(["git", "-C", folder, "status", "--porcelain", "--", "."],
+        changes = subprocess.run(["git", "-C", str(package), "status", "--porcelain", "--", "."],
                                  capture_output=True, text=True, timeout=10)
     except (OSError, subprocess.SubprocessError):
         return None
     return head.stdout.strip() + ("+dirty" if changes.stdout.strip() else "")
 
 
-def write_provenance(folder: str | Path, configuration: Configuration) -> list[Path]:
-    """``config.toml`` (the configuration, loadable with ``--config``) and ``manifest.json``
-    (:func:`manifest`) in ``folder``."""
-    folder = Path(folder)
-    return [write_atomically(folder / "config.toml", dumps(configuration)),
-            write_atomically(folder / "manifest.json", json.dumps(manifest(), indent=2) + "\n")]
+def open_results(out: str | Path, kind: str, configuration: Configuration,
+                 force: bool = False) -> ResultsFolder:
+    """The results folder ``out`` for a run of ``kind`` on ``configuration``, to be entered
+    (``with``): locked, checked and claimed (:class:`~awesopt.outputs.folder.ResultsFolder`)."""
+    return ResultsFolder(out, owner_of(kind, configuration), force, provenance=manifest())
 
 
-def remove_stale(folder: str | Path, written: list[Path]) -> list[Path]:
-    """Remove from ``folder`` the files of :data:`OUTPUT_FILES` that are not in ``written``
-    (an earlier run's), saying so in a warning; return what was removed."""
-    folder = Path(folder)
-    kept = {Path(p).name for p in written if Path(p).parent == folder}
-    removed = []
-    for name in OUTPUT_FILES:
-        path = folder / name
-        if name not in kept and path.is_file():
-            path.unlink()
-            removed.append(path)
-    if removed:
-        warnings.warn(f"{folder}: removed {', '.join(p.name for p in removed)}, the outputs of "
-                      "an earlier run that this run does not write", AwesoptWarning, stacklevel=2)
-    return removed
+@contextlib.contextmanager
+def _held(out, kind: str, configuration: Configuration):
+    """``out`` as a held results folder: as it is if the caller holds it, else held for the
+    block."""
+    if isinstance(out, ResultsFolder):
+        yield out
+        return
+    with open_results(out, kind, configuration) as folder:
+        yield folder
+
+
+def _cycle_names(curve: PowerCurve, figures: bool, figure_speeds) -> list[str]:
+    """The files :func:`write_cycles` writes, relative to the results folder."""
+    names = []
+    for wind in sorted(curve.cycles):
+        names += [f"{cycle_folder(wind)}/{n}" for n in (CYCLE_JSON, TRAJECTORY_CSV)]
+        if figures and (figure_speeds is None or wind in figure_speeds):
+            names += [f"{cycle_folder(wind)}/{n}" for n in CYCLE_FIGURES]
+    return names
 
 
 def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
@@ -98,8 +99,8 @@ def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
     """The cycle behind each point of ``curve`` in ``out/cycles/w_XX.XX/`` (``cycle.json``,
     ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``, the
     ``envelope``'s bounds on it; ``figure_speeds``: figures at these speeds only [m/s], about
-    1.2 s a cycle saved); the folders of an earlier run's points that this curve does not have
-    are removed. Returns the files."""
+    1.2 s a cycle saved). Returns the files; the folders of an earlier run's points are removed
+    by the results folder, only where that run wrote them (:meth:`ResultsFolder.finish`)."""
     out = Path(out)
     written = []
     for wind, cycle in sorted(curve.cycles.items()):
@@ -107,51 +108,99 @@ def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
         written += save_cycle(cycle, folder)
         if figures and (figure_speeds is None or wind in figure_speeds):
             written += plots.save_cycle_figures(cycle, folder, envelope)
-    kept = {out / cycle_folder(w) for w in curve.cycles}
-    for stale in sorted((out / "cycles").glob("w_*")) if (out / "cycles").is_dir() else []:
-        if stale.is_dir() and stale not in kept:
-            shutil.rmtree(stale)
     return written
 
 
-def write_assessment(study: Assessment, out: str | Path, figures: bool = True,
-                     every_cycle_figure: bool = True) -> list[Path]:
-    """Write every output of ``study`` into the folder ``out`` (created if needed).
+def write_assessment(study: Assessment, out, figures: bool = True,
+                     every_cycle_figure: bool = True, script: str | None = None) -> list[Path]:
+    """Write every output of ``study`` into the folder ``out``.
 
     Parameters
     ----------
     study : Assessment
         The computed study (:func:`awesopt.energy.assessment.assess`).
-    out : path
-        Output folder.
+    out : path or ResultsFolder
+        Output folder (created if needed), or one the caller holds (:func:`open_results`): a
+        folder of another kind of run or configuration is refused
+        (:class:`~awesopt.outputs.folder.FolderRefused`).
     figures : bool
         Write the figure and the report too.
     every_cycle_figure : bool
         The figures of every point's cycle; otherwise those of the cycles the report shows
         only (:func:`awesopt.outputs.report.shown_speeds`: a study's cases).
+    script : str, optional
+        Where the report loads plotly.js from, a URL relative to it whose file the caller
+        writes (a study's cases share the study's copy); by default the copy beside it.
 
     Returns
     -------
     list of Path
-        The files written; the outputs of an earlier run there that this one does not write are
-        removed (:func:`remove_stale`).
+        The files written; those of an earlier run of the same owner there that this one does
+        not write are removed (:meth:`~awesopt.outputs.folder.ResultsFolder.finish`).
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    curve = study.power_curve
-    written = [curve.to_csv(out / "power_curve.csv"), curve.families_to_csv(out / "families.csv"),
-               write_awesio(study, out / "power_curve.awesio.yml"),
-               write_operational_constraints(study, out / "operational_constraints.awesio.yml"),
-               write_atomically(out / "summary.json", json.dumps(study.summary(), indent=2) + "\n"),
-               *write_provenance(out, study.configuration)]
-    cycles = write_cycles(curve, out, figures, study.configuration.system.envelope,
-                          None if every_cycle_figure else report.shown_speeds(curve))
-    if figures:
-        written.append(plots.save_assessment_figure(study, out / "assessment.png"))
-        written.append(report.write_report(study, out / "report.html", out / "assessment.png",
-                                           study.problem, cycles=out))
-    remove_stale(out, written)
-    written += cycles
+    with _held(out, "assess", study.configuration) as folder:
+        root = folder.path
+        curve = study.power_curve
+        speeds = None if every_cycle_figure else report.shown_speeds(curve)
+        top = ["power_curve.csv", "families.csv", "power_curve.awesio.yml",
+               "operational_constraints.awesio.yml", "summary.json", "config.toml"]
+        top += ["assessment.png", "report.html"] if figures else []
+        top += [report.PLOTLY_SCRIPT] if figures and script is None else []
+        folder.claim(top + _cycle_names(curve, figures, speeds))
+        written = [curve.to_csv(root / "power_curve.csv"),
+                   curve.families_to_csv(root / "families.csv"),
+                   write_awesio(study, root / "power_curve.awesio.yml"),
+                   write_operational_constraints(study, root / "operational_constraints.awesio.yml"),
+                   write_atomically(root / "summary.json",
+                                    json.dumps(study.summary(), indent=2) + "\n"),
+                   write_configuration(root, study.configuration)]
+        written += write_cycles(curve, root, figures, study.configuration.system.envelope, speeds)
+        if figures:
+            written.append(plots.save_assessment_figure(study, root / "assessment.png"))
+            written += report.write_report(study, root / "report.html", root / "assessment.png",
+                                           study.problem, cycles=root, script=script)
+        written.append(folder.finish(written))
+    return written
+
+
+def write_configuration(folder: str | Path, configuration: Configuration) -> Path:
+    """``config.toml`` in ``folder``: the configuration, loadable with ``--config``."""
+    return write_atomically(Path(folder) / "config.toml", dumps(configuration))
+
+
+def write_power_curve(curve: PowerCurve, out, configuration: Configuration,
+                      figures: bool = True) -> list[Path]:
+    """``awesopt power-curve``'s outputs: ``power_curve.csv``, ``families.csv``, the figure
+    ``power_curve.png`` (with ``figures``), the cycles and ``config.toml``."""
+    with _held(out, "power-curve", configuration) as folder:
+        root = folder.path
+        top = ["power_curve.csv", "families.csv", "config.toml"]
+        folder.claim(top + (["power_curve.png"] if figures else [])
+                     + _cycle_names(curve, figures, None))
+        written = [curve.to_csv(root / "power_curve.csv"),
+                   curve.families_to_csv(root / "families.csv"),
+                   write_configuration(root, configuration)]
+        if figures:
+            written.append(plots.save_power_curve_figure(
+                curve, root / "power_curve.png", configuration.system.site.reference_height,
+                plots.is_paper_system(configuration.system)))
+        written += write_cycles(curve, root, figures, configuration.system.envelope)
+        written.append(folder.finish(written))
+    return written
+
+
+def write_cycle(result, out, configuration: Configuration, figures: bool = True) -> list[Path]:
+    """``awesopt cycle``'s outputs: ``cycle.json``, ``trajectory.csv``, the figures ``path.png``
+    and ``timeseries.png`` (with ``figures``) and ``config.toml``."""
+    with _held(out, "cycle", configuration) as folder:
+        root = folder.path
+        folder.claim([CYCLE_JSON, TRAJECTORY_CSV, "config.toml"]
+                     + (list(CYCLE_FIGURES) if figures else []))
+        written = list(save_cycle(result, root))
+        if figures:
+            written += plots.save_cycle_figures(result, root, configuration.system.envelope)
+        written.append(write_configuration(root, configuration))
+        written.append(folder.finish(written))
     return written
 
 
@@ -159,12 +208,10 @@ def write_assessment(study: Assessment, out: str | Path, figures: bool = True,
 # The quasi-steady model
 # --------------------------------------------------------------------------------------------
 
-def write_quasi_steady(result: QuasiSteadyAssessment, out: str | Path) -> list[Path]:
+def write_quasi_steady(result: QuasiSteadyAssessment, out) -> list[Path]:
     """``power_curve_quasi_steady.csv`` (a row per wind speed, ``model`` first) and
     ``summary_quasi_steady.json`` (the model named, its yields), with ``config.toml`` and
-    ``manifest.json``; the outputs of an optimal-control run in the same folder stay."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    ``manifest.json``, in a folder of its own (a folder of another kind of run is refused)."""
     rows = result.rows()
     table = io.StringIO(newline="")
     writer = csv.DictWriter(table, fieldnames=list(rows[0]))
@@ -179,10 +226,15 @@ def write_quasi_steady(result: QuasiSteadyAssessment, out: str | Path) -> list[P
                                    "capacity_factor": y.capacity_factor,
                                    column_name("rated_power"): y.rated_power}
                                   for y in result.yields]}
-    return [write_atomically(out / "power_curve_quasi_steady.csv", table.getvalue()),
-            write_atomically(out / "summary_quasi_steady.json",
-                             json.dumps(summary, indent=2) + "\n"),
-            *write_provenance(out, result.configuration)]
+    with _held(out, "quasi-steady", result.configuration) as folder:
+        root = folder.path
+        folder.claim(["power_curve_quasi_steady.csv", "summary_quasi_steady.json", "config.toml"])
+        written = [write_atomically(root / "power_curve_quasi_steady.csv", table.getvalue()),
+                   write_atomically(root / "summary_quasi_steady.json",
+                                    json.dumps(summary, indent=2) + "\n"),
+                   write_configuration(root, result.configuration)]
+        written.append(folder.finish(written))
+    return written
 
 
 # --------------------------------------------------------------------------------------------
@@ -192,29 +244,37 @@ def write_quasi_steady(result: QuasiSteadyAssessment, out: str | Path) -> list[P
 def write_study_case(result: studies.CaseResult, folder: Path) -> list[Path]:
     """A finished case's assessment, with the figures of the cycles its report shows (about 1.2 s
     a cycle)."""
-    return write_assessment(result.assessment, folder, every_cycle_figure=False)
+    return write_assessment(result.assessment, folder, every_cycle_figure=False,
+                            script=f"../../{report.PLOTLY_SCRIPT}")
 
 
-def write_study(result: studies.StudyResult) -> list[Path]:
-    """``study.csv``, the figures and ``study.html`` of a finished (or incomplete) study."""
-    out = result.folder
-    written = [write_atomically(out / "study.csv", result.table.to_csv(index=False)),
-               *write_provenance(out, result.study.cases[0].configuration)]
-    written += plots.save_study_figures(result, out)
-    written.append(report.write_study_report(result, out / "study.html",
-                                             [p for p in written if p.suffix == ".png"]))
-    remove_stale(out, written)
+def write_study(result: studies.StudyResult, folder=None) -> list[Path]:
+    """``study.csv``, the figures and ``study.html`` of a finished (or incomplete) study, in
+    ``folder`` (a held :class:`ResultsFolder`; default: the study's folder)."""
+    with _held(folder if folder is not None else result.folder, "study",
+               result.study.cases[0].configuration) as held:
+        out = held.path
+        held.claim(["study.csv", "config.toml", "study_aep.png", "study_power_curves.png",
+                    "study.html", report.PLOTLY_SCRIPT])
+        written = [write_atomically(out / "study.csv", result.table.to_csv(index=False)),
+                   write_configuration(out, result.study.cases[0].configuration)]
+        written += plots.save_study_figures(result, out)
+        written += report.write_study_report(result, out / "study.html",
+                                             [p for p in written if p.suffix == ".png"])
+        written.append(held.finish(written))
     return written
 
 
-def run_study(study: studies.Study, out: str | Path, **options) -> studies.StudyResult:
-    """Run a study (:func:`awesopt.study.run.run`, with its ``options``), writing each case's
-    outputs as it finishes, then the study's: also when it ends incomplete, before
+def run_study(study: studies.Study, out, **options) -> studies.StudyResult:
+    """Run a study (:func:`awesopt.study.run.run`, with its ``options``) into ``out`` (a path,
+    or a :class:`ResultsFolder` the caller holds), writing each case's outputs as it finishes,
+    then the study's: also when it ends incomplete, before
     :class:`~awesopt.study.result.StudyIncomplete` is raised again."""
-    try:
-        result = run_cases(study, out, on_case=write_study_case, **options)
-    except studies.StudyIncomplete as incomplete:
-        write_study(incomplete.result)
-        raise
-    write_study(result)
+    with _held(out, "study", study.cases[0].configuration) as folder:
+        try:
+            result = run_cases(study, folder.path, on_case=write_study_case, **options)
+        except studies.StudyIncomplete as incomplete:
+            write_study(incomplete.result, folder)
+            raise
+        write_study(result, folder)
     return result
