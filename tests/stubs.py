@@ -9,7 +9,7 @@ import numpy as np
 from awesopt import load_preset
 from awesopt.config import Numerics, replace
 from awesopt.cycle.result import CycleResult, StepReport
-from awesopt.cycle.summary import CycleSummary
+from awesopt.cycle.summary import CycleSummary, Grid
 from awesopt.cycle.verification import Check, Checks
 from awesopt.model.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
 
@@ -96,21 +96,30 @@ class FamilySolver:
                                [StepReport("power", status, 400, 0.1)], 0.0, 0.1, np.zeros(3),
                                {}, {}, {}, {}, CycleSummary.missing(), None)
         code = float(sum(map(ord, family)))
+        power = 1000.0 * wind * self.factor(family, wind)
+        length = (600.0 if family == "C" else 400.0, 700.0)
+        # a cycle on the grid of one Radau interval of degree 2 (t = 0, T/3, T) whose record
+        # is what its trajectory says (awesopt.cycle.integrity)
         series = {n: np.array([1.0, 0.5, 1.0]) for n in (*STATES, *CONTROLS, *OUTPUTS, *ALGEBRAIC)}
         series["p_y"] = np.array([0.0, wind, code])        # every cycle is its own
         series["reel_speed"] = np.array([1.0, -1.0, 1.0])
-        power = 1000.0 * wind * self.factor(family, wind)
+        for name in ("power_electrical", "power_mechanical", "tension", "altitude"):
+            series[name] = np.full(3, power)
+        series["tether_length"] = np.array([length[0], length[1], length[0]])
         summary = CycleSummary(**{**{k: power for k in CycleSummary.names()}, "period": 60.0,
-                                  "tether_length_min": 600.0 if family == "C" else 400.0,
-                                  "tether_length_max": 700.0})
-        checks = None
+                                  "energy_per_cycle": 60.0 * power,
+                                  "tether_length_min": length[0],
+                                  "tether_length_max": length[1]})
+        checks = Checks(tuple(Check(name, 0.0, 0.035, "-", True, "")
+                              for name in ("power", "interval_position", "path_bounds")),
+                        power, 0.0, 0.0)
         if self.unverified(wind):
             checks = Checks((Check("interval_position", 0.05, 0.035, "-", False,
                                    "re-simulated position deviates by 5 %"),), power, 0.0, 0.0)
-        return CycleResult(wind, "unverified" if checks else "verified", family,
+        return CycleResult(wind, "verified" if checks.passed else "unverified", family,
                            [StepReport("power", "Solve_Succeeded", 10, 0.1)], 0.0, 0.1,
-                           np.array([0.0, 1.0, 2.0]), series, series, series, series, summary,
-                           checks)
+                           np.array([0.0, 20.0, 60.0]), series, series, series, series, summary,
+                           checks, grid=Grid(1, 2))
 
 
 #: The stand-in study's wind speeds and resources (tests of the outputs).

@@ -605,9 +605,17 @@ FILE_SYSTEM_ADVICE = {
 
 
 def _file_system_message(exc: OSError) -> str:
-    """One line for a file-system error: the path, the error, what to do."""
+    """One line for a file-system error: the path, the error, what to do (a file awesopt
+    refuses to read is not a reason to resume; a dangling link is not a removed file)."""
+    from awesopt.files import NotARegularFile
+
     where = exc.filename if exc.filename is not None else "a file"
     advice = FILE_SYSTEM_ADVICE.get(exc.errno, "rerun the same command to resume")
+    if isinstance(exc, NotARegularFile):
+        advice = "move it out of the way, or point awesopt to another file or folder"
+    elif exc.errno == errno.ENOENT and exc.filename is not None and os.path.islink(exc.filename):
+        advice = (f"a symbolic link to {os.readlink(exc.filename)}, which does not exist: "
+                  "remove the link or restore its target")
     return f"{where}: {exc.strerror or exc}; {advice}"
 
 

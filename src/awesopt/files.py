@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import json
 import os
 import stat
 import tempfile
@@ -15,7 +16,10 @@ from pathlib import Path
 #: about 20 MB; a saved cycle (its trajectory CSV) of the finest grids is under 2 MB, a record
 #: of the store or of a study (JSON) a few kB.
 SIZE_LIMITS = {"configuration": 1 << 20, "study": 1 << 20, "power curve": 16 << 20,
-               "wind data": 256 << 20, "cycle": 64 << 20, "record": 1 << 20}
+               "wind data": 256 << 20, "cycle": 16 << 20, "record": 1 << 20, "awesio": 16 << 20}
+
+#: How deep a YAML document awesopt reads may nest (awesIO files nest six levels).
+YAML_DEPTH = 32
 
 
 class NotARegularFile(OSError):
@@ -24,8 +28,9 @@ class NotARegularFile(OSError):
     hang."""
 
 
-def read_regular(path: str | Path, kind: str) -> bytes:
-    """The bytes of ``path``, if it is a regular file within ``SIZE_LIMITS[kind]``.
+def read_regular(path: str | Path, kind: str, follow_links: bool = True) -> bytes:
+    """The bytes of ``path``, if it is a regular file within ``SIZE_LIMITS[kind]`` (and, unless
+    ``follow_links``, not a symbolic link).
 
     Raises
     ------
@@ -37,6 +42,9 @@ def read_regular(path: str | Path, kind: str) -> bytes:
     """
     path = Path(path)
     limit = SIZE_LIMITS[kind]
+    if not follow_links and path.is_symlink():
+        raise NotARegularFile(errno.ELOOP, "is a symbolic link, which awesopt does not follow "
+                              "here", str(path))
     fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)      # a FIFO opens at once, and is refused
     try:
         info = os.fstat(fd)
@@ -56,6 +64,43 @@ def read_regular(path: str | Path, kind: str) -> bytes:
         return data
     finally:
         os.close(fd)
+
+
+def parse_json(data: str | bytes):
+    """``json.loads``, where a document nested too deeply for the parser raises ``ValueError``
+    (as any other malformed document does), not ``RecursionError``."""
+    try:
+        return json.loads(data)
+    except RecursionError:
+        raise ValueError("nested too deeply for a document awesopt writes") from None
+
+
+def parse_yaml(text: str):
+    """A YAML document (safe types only), bounded in memory and depth whatever the text: aliases
+    (``*name``, which can expand a page into gigabytes) and nesting deeper than
+    :data:`YAML_DEPTH` raise ``ValueError`` before anything is built; so does malformed YAML.
+    The message never holds the document's values."""
+    import yaml
+
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    depth = 0
+    try:
+        for event in yaml.parse(text, Loader=loader):
+            if isinstance(event, yaml.AliasEvent):
+                raise ValueError("it uses a YAML alias (*name); awesopt reads documents without "
+                                 "anchors and aliases")
+            if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+                if depth > YAML_DEPTH:
+                    raise ValueError(f"it nests deeper than {YAML_DEPTH} levels")
+            elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+        return yaml.load(text, Loader=loader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ValueError(f"not valid YAML{where} ({getattr(exc, 'problem', None) or 'malformed'})"
+                         ) from None
 
 
 def write_atomically(path: str | Path, content: str | bytes) -> Path:

@@ -80,7 +80,7 @@ class Interrupted(KeyboardInterrupt):
     Attributes
     ----------
     signum : int
-        The signal (``signal.SIGINT`` or ``signal.SIGTERM``).
+        The signal (``signal.SIGINT``, ``signal.SIGTERM`` or ``signal.SIGHUP``).
     """
 
     def __init__(self, signum: int = signal.SIGINT):
@@ -129,9 +129,14 @@ def interrupts_deferred():
         _deferring[0] -= 1
 
 
+#: The signals that stop a command: Ctrl-C, a kill, and a closed terminal (SIGHUP, POSIX only).
+STOP_SIGNALS = tuple(s for s in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None))
+                     if s is not None)
+
+
 @contextlib.contextmanager
-def interrupts_raise(signals=(signal.SIGINT, signal.SIGTERM)):
-    """For its duration, SIGINT and SIGTERM raise :class:`Interrupted` in the main thread (and
+def interrupts_raise(signals=STOP_SIGNALS):
+    """For its duration, SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` in the main thread (and
     are remembered, :func:`interrupted`), so that a command stops within an IPOPT iteration with
     its store intact; the previous handlers come back on exit. Outside the main thread it does
     nothing (Python delivers signals to the main thread only)."""
@@ -207,7 +212,7 @@ def ignore_interrupts() -> None:
     """In a worker process of a sweep: SIGINT and SIGTERM ignored. A Ctrl-C reaches the whole
     process group; the sweep's process alone decides, and it kills its workers at once
     (:func:`process_pool`), so a worker never reports a half-done solve."""
-    for s in (signal.SIGINT, signal.SIGTERM):
+    for s in STOP_SIGNALS:
         signal.signal(s, signal.SIG_IGN)
 
 

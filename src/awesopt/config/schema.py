@@ -36,11 +36,20 @@ def _describe_range(meta: dict) -> str:
     return " and ".join(parts)
 
 
+#: The largest magnitude of any quantity of a configuration, in SI units: beyond any physical
+#: system's (a tension of a GN, an inertia of 1e9 kg m^2), so that a slip such as 1e308 is caught
+#: before it overflows the model.
+MAGNITUDE = 1e9
+
+
 def _check_number(name: str, value: float, meta: dict) -> None:
     unit = meta.get("unit", "-")
     shown = f"{name} = {value!r}" + (f" [{unit}]" if unit not in ("-", "") else "")
     if not math.isfinite(value):
         raise ConfigError(f"{shown}: must be a finite number")
+    if abs(value) > MAGNITUDE:
+        raise ConfigError(f"{shown}: beyond any physical system's (at most {MAGNITUDE:g} in "
+                          "magnitude, SI units)")
     bad = ((meta.get("gt") is not None and not value > meta["gt"])
            or (meta.get("ge") is not None and not value >= meta["ge"])
            or (meta.get("lt") is not None and not value < meta["lt"])
@@ -81,6 +90,7 @@ def _coerce(name: str, value: Any, tp: Any, meta: dict) -> Any:
     if tp is str:
         if not isinstance(value, str):
             raise ConfigError(f"{name} = {value!r}: expected a string")
+        check_text(name, value)
         return value
     if origin is tuple:
         if not isinstance(value, (list, tuple)):
@@ -97,6 +107,26 @@ def _coerce(name: str, value: Any, tp: Any, meta: dict) -> Any:
                               f"got {type(value).__name__}")
         return value
     raise TypeError(f"unsupported annotation {tp!r} for {name}")  # a programming error
+
+
+#: The most characters of a configuration's text (a name, a description).
+MAX_TEXT = 1000
+
+
+def check_text(name: str, value: str) -> None:
+    """Refuse a text that would reach a terminal or a page as something else: control characters
+    (ESC, BEL, CR, line breaks), invisible format characters (BiDi overrides, zero-width) or more
+    than :data:`MAX_TEXT` characters; the message shows the offending character's code, never
+    the text itself."""
+    import unicodedata
+
+    if len(value) > MAX_TEXT:
+        raise ConfigError(f"{name}: {len(value)} characters; at most {MAX_TEXT}")
+    for i, char in enumerate(value):
+        if unicodedata.category(char) in ("Cc", "Cf", "Zl", "Zp", "Cs", "Co", "Cn"):
+            raise ConfigError(f"{name}: character {i + 1} is U+{ord(char):04X} "
+                              f"({unicodedata.name(char, 'a control character').lower()}), "
+                              "which a text of a configuration may not hold")
 
 
 class Validated:

@@ -110,6 +110,8 @@ def parse(text: str, source: str) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{source}: nested too deeply for a configuration") from None
 
 
 def load_preset(name: str) -> Configuration:

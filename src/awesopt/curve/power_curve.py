@@ -475,10 +475,11 @@ def grid_from_range(start: float, stop: float, step: float) -> np.ndarray:
         raise InputError("need finite numbers")
     if not (0 <= start <= stop <= MAX_WIND_SPEED and step > 0):
         raise InputError(f"need 0 <= START <= STOP <= {MAX_WIND_SPEED:g} m/s and STEP > 0")
-    count = math.floor((stop - start) / step + 1e-9) + 1
-    if count > MAX_WIND_SPEEDS:
-        raise InputError(f"{count} wind speeds; a sweep takes at most {MAX_WIND_SPEEDS} "
-                         "(a larger STEP?)")
+    steps = (stop - start) / step + 1e-9            # a float: a step of 1e-300 is no 300-digit int
+    if steps + 1 > MAX_WIND_SPEEDS:
+        raise InputError(f"{'more than ' + str(MAX_WIND_SPEEDS) if steps > 1e6 else math.floor(steps) + 1}"
+                         f" wind speeds; a sweep takes at most {MAX_WIND_SPEEDS} (a larger STEP?)")
+    count = math.floor(steps) + 1
     return wind_speed_grid(start + step * np.arange(count))
 
 

@@ -36,9 +36,10 @@ from typing import Any
 from awesopt import __version__
 from awesopt.config import Configuration, dumps
 from awesopt.curve.power_curve import WIND_SPEED_DECIMALS
+from awesopt.cycle.integrity import disagreement
 from awesopt.cycle.serialization import cycle_from_texts, cycle_texts
 from awesopt.errors import AwesoptWarning, InputError
-from awesopt.files import read_regular, write_atomically
+from awesopt.files import parse_json, read_regular, write_atomically
 
 #: What decides a solved point beyond its configuration: the base modules and the layers up to the
 #: curve (awesopt's packages in import order). Every module in them is part of the store key, so a
@@ -206,7 +207,7 @@ class PointStore:
 
     def _holder(self) -> str:
         try:
-            h = json.loads(read_regular(self.root / "holder.json", "record"))
+            h = parse_json(read_regular(self.root / "holder.json", "record"))
             return f"process {h['pid']} on {h['host']} (since {h['since']})"
         except (OSError, ValueError, KeyError, TypeError):
             return "another process"
@@ -222,7 +223,7 @@ class PointStore:
         if not path.exists():
             return None
         try:
-            record = json.loads(read_regular(path, "record"))
+            record = parse_json(read_regular(path, "record"))
             if not isinstance(record, dict) or record.get("digest") != _record_digest(record):
                 raise ValueError("its content does not match its digest: edited after it was "
                                  "saved")
@@ -272,8 +273,13 @@ class PointStore:
             if len(names) != 2:
                 raise ValueError(f"{len(names)} files, expected a cycle and a trajectory")
             cycle = cycle_from_texts(*(texts[n] for n in names))
-        except (OSError, ValueError, KeyError, TypeError, IndexError, AttributeError) as exc:
-            self._discard(folder / RECORD, f"incomplete point ({exc})")
+        except (OSError, ValueError, KeyError, TypeError, IndexError, AttributeError,
+                RecursionError) as exc:
+            self._discard(folder / RECORD, f"incomplete point ({str(exc)[:200]})")
+            return None
+        why = point_disagreement(point, cycle)
+        if why is not None:
+            self._discard(folder / RECORD, f"its record disagrees with its cycle ({why})")
             return None
         return point, cycle
 
@@ -296,6 +302,19 @@ class PointStore:
         for stale in folder.iterdir():
             if stale.name != RECORD and stale.name not in files:
                 stale.unlink(missing_ok=True)
+
+
+def point_disagreement(point, cycle) -> str | None:
+    """Why a stored point and the cycle it names disagree (status, summary, or the cycle with
+    its own trajectory: :func:`awesopt.cycle.integrity.disagreement`), or None."""
+    if point.status != cycle.status:
+        return f"the point is {point.status}, its cycle {cycle.status}"
+    if point.status != "failed" and point.summary != cycle.summary:
+        differs = next(k for k, v in point.summary.as_dict().items()
+                       if v != cycle.summary.as_dict()[k])
+        return (f"the point's {differs} is {point.summary.as_dict()[differs]!r}, its cycle's "
+                f"{cycle.summary.as_dict()[differs]!r}")
+    return disagreement(cycle)
 
 
 class LinkInStore(InputError):
@@ -326,7 +345,7 @@ def _name_earlier_stores(directory: Path) -> None:
         if not inputs.is_file():
             continue
         try:
-            found = json.loads(read_regular(inputs, "record")).get("format", 1)
+            found = parse_json(read_regular(inputs, "record")).get("format", 1)
         except (OSError, ValueError, AttributeError):
             found = "unreadable"
         if found != STORE_FORMAT:

@@ -39,8 +39,8 @@ import numpy as np
 
 from awesopt.config import (Configuration, Numerics, System, load, load_preset, preset_names,
                             to_dict)
+from awesopt.cycle.integrity import CYCLES_LIMIT, CycleReader
 from awesopt.cycle.result import CycleResult
-from awesopt.cycle.serialization import load_cycle
 from awesopt.cycle.summary import CycleSummary, Grid
 from awesopt.errors import InputError
 from awesopt.files import read_regular, write_atomically
@@ -244,10 +244,12 @@ def folder_seeds(folder: str | Path, configuration: Configuration) -> Seeds:
         differs = next(s for s in SYSTEM_SECTIONS if a[s] != b[s])
         raise InputError(f"{folder}: a curve of another system ([{differs}] differs from this "
                          "configuration's); its cycles would start another problem")
-    cycles = []
+    cycles, read = [], CycleReader(CYCLES_LIMIT)
     for sub in sorted((folder / "cycles").glob("w_*")):
+        if sub.is_symlink():
+            raise InputError(f"{sub}: a symbolic link; a curve's cycles are folders of its own")
         if sub.is_dir():
-            cycle = load_cycle(sub)
+            cycle = read(sub)
             if cycle.verified:
                 cycles.append(cycle)
     if not cycles:

@@ -16,7 +16,7 @@ from awesopt.cycle.families import SAME_POWER, features
 from awesopt.cycle.result import CycleResult, StepReport
 from awesopt.cycle.summary import CycleSummary, Grid
 from awesopt.cycle.verification import Checks
-from awesopt.files import read_regular, write_atomically
+from awesopt.files import parse_json, read_regular, write_atomically
 from awesopt.model.units import column_name
 from awesopt.model.variables import ALGEBRAIC, CONTROLS, OUTPUTS, STATES
 
@@ -76,15 +76,15 @@ def save_cycle(result: CycleResult, directory: str | Path) -> tuple[Path, Path]:
 def load_cycle(directory: str | Path, cycle_file: str = CYCLE_JSON,
                trajectory_file: str = TRAJECTORY_CSV) -> CycleResult:
     """Load a cycle written by :func:`save_cycle` (or stored under other file names); each file
-    must be a regular file within :data:`awesopt.files.SIZE_LIMITS` ``["cycle"]``."""
+    must be a regular file (not a link) within :data:`awesopt.files.SIZE_LIMITS` ``["cycle"]``."""
     directory = Path(directory)
-    return cycle_from_texts(*(read_regular(directory / name, "cycle").decode("utf-8")
-                              for name in (cycle_file, trajectory_file)))
+    return cycle_from_texts(*(read_regular(directory / name, "cycle", follow_links=False)
+                              .decode("utf-8") for name in (cycle_file, trajectory_file)))
 
 
 def cycle_from_texts(document: str, trajectory: str) -> CycleResult:
     """The cycle of the two texts :func:`cycle_texts` made (``cycle.json``, ``trajectory.csv``)."""
-    doc = json.loads(document)
+    doc = parse_json(document)
     rows = list(csv.reader(_io.StringIO(trajectory, newline="")))
     header, data = rows[0], np.array(rows[1:], dtype=float)
     column = {name: data[:, i] for i, name in enumerate(header)}

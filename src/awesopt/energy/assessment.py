@@ -3,7 +3,6 @@ reference paper). It computes; :mod:`awesopt.outputs.write` writes the results a
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -22,8 +21,12 @@ from awesopt.energy.aep import (
     relative_interval_errors,
 )
 from awesopt.energy.wind_resource import HistogramResource, WindResource
-from awesopt.errors import DataError, read_user_text
 from awesopt.model.units import KWH, MWH, column_name
+
+#: The layout of the results in a folder (``summary.json``'s ``results_schema``): 1, awesopt
+#: 0.11.0 and earlier (no schema named, no point records); 2, the point records and the
+#: quasi-steady powers in ``summary.json`` (:mod:`awesopt.energy.readback` reads both).
+RESULTS_SCHEMA = 2
 from awesopt.qsm.cycle import optimal_curve
 
 
@@ -73,45 +76,23 @@ class Assessment:
     @classmethod
     def load(cls, folder: str | Path) -> "Assessment":
         """A finished assessment read back from its results folder (``awesopt assess --out
-        FOLDER``), solving nothing: the configuration from ``config.toml``, the wind speeds from
-        ``power_curve.csv``, the resources and household energy from ``summary.json``, and the
-        curve, its cycles included, from the point store ``points/``.
+        FOLDER``), from its results alone, solving nothing and writing nothing, with this or any
+        later version (:func:`awesopt.energy.readback.read_assessment`).
 
         Raises
         ------
         DataError
-            When a file is missing or unreadable, or the store lacks a point (a run that did
-            not finish: rerun it).
+            When a file is missing, unreadable, of a newer schema or disagrees with another.
         """
-        from awesopt.config import load
-        from awesopt.curve.execution import NotStored, StoredOnly
+        from awesopt.energy.readback import read_assessment
 
-        folder = Path(folder)
-        try:
-            configuration = load(folder / "config.toml")
-            summary = json.loads(read_user_text(folder / "summary.json", "the summary",
-                                                DataError, "record"))
-            rows = read_user_text(folder / "power_curve.csv", "the power curve", DataError,
-                                  "power curve").splitlines()[1:]
-            speeds = [float(row.split(",", 1)[0]) for row in rows]
-            grid = summary.get("wind_speed_grid", {})
-            adaptive = bool(grid.get("adaptive", False))
-            speeds = grid.get(column_name("asked_wind_speeds"), speeds) if adaptive else speeds
-            resources = [resource_from_record(r) for r in summary["wind_resources"]]
-            first = summary["wind_resources"][0] if summary["wind_resources"] else {}
-            return assess(configuration, resources, store=folder / "points", wind_speeds=speeds,
-                          adaptive=adaptive, rated_power=first.get(column_name("rated_power")),
-                          household_energy=first.get("household_energy_kWh", HOUSEHOLD_ENERGY / KWH) * KWH,
-                          executor=StoredOnly())
-        except (KeyError, TypeError, ValueError) as exc:
-            raise DataError(f"{folder}: not a finished assessment ({exc})") from None
-        except NotStored as exc:
-            raise DataError(f"{folder / 'points'}: {exc}; rerun the assessment to finish it") from None
+        return read_assessment(folder)
 
     def summary(self) -> dict:
         """The study's figures, SI units in the key names (also ``summary.json``)."""
         pc = self.power_curve
         return {
+            "results_schema": RESULTS_SCHEMA,
             "awesopt_version": __version__,
             "system": self.configuration.name,
             "description": self.configuration.description,
@@ -131,6 +112,8 @@ class Assessment:
             "families": [row.as_record() for row in pc.meta.families] if pc.meta else [],
             "quasi_steady_ratio": [{column_name("wind_speed_reference"): w, "ratio": r}
                                    for w, r in self.quasi_steady_ratio().items()],
+            "quasi_steady_power_W": [{column_name("wind_speed_reference"): w, "power_W": q}
+                                     for w, q in sorted(self.quasi_steady.items())],
             "wind_resources": [{
                 **resource_record(y.resource),
                 column_name("mean_wind_speed"): y.resource.mean,
@@ -144,6 +127,7 @@ class Assessment:
                 "households": y.households,
                 "household_energy_kWh": y.household_energy / KWH,
             } for y in self.yields],
+            "point_records": [asdict(p) for p in pc.points],
         }
 
 

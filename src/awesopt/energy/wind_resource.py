@@ -14,6 +14,7 @@ import numpy as np
 from scipy import special, stats
 
 from awesopt.config import ConfigError, Site
+from awesopt.files import parse_yaml
 from awesopt.errors import DataError, read_user_text
 from awesopt.model import atmosphere
 
@@ -336,12 +337,10 @@ def read_awesio(path: str | Path, site: Site) -> HistogramResource:
     awesIO's clusters carry wind profiles of their own; awesopt's model has one, the site's
     (:mod:`awesopt.model.atmosphere`), so the file's bins must stand for the site's reference height.
     """
-    import yaml
-
     path = Path(path)
-    text = read_user_text(path, "the awesIO wind resource", DataError, "wind data")
+    text = read_user_text(path, "the awesIO wind resource", DataError, "awesio")
     try:
-        doc = yaml.safe_load(text)
+        doc = parse_yaml(text)
         meta = doc["metadata"]
         if meta.get("schema") != "wind_resource_schema.yml":
             raise ValueError(f"its schema is {meta.get('schema')!r}, not wind_resource_schema.yml")
@@ -355,5 +354,7 @@ def read_awesio(path: str | Path, site: Site) -> HistogramResource:
                              f"{edges.size - 1} wind-speed bins, directions)")
         return HistogramResource(f"awesIO {meta['name']} ({path.name})", tuple(edges),
                                  tuple(matrix.sum(axis=(0, 2))))
-    except (yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
-        raise DataError(f"{path}: not an awesIO wind resource ({exc})") from None
+    except KeyError as exc:
+        raise DataError(f"{path}: not an awesIO wind resource (no key {str(exc)[:80]})") from None
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise DataError(f"{path}: not an awesIO wind resource ({str(exc)[:200]})") from None

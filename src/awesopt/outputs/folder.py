@@ -32,15 +32,12 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from awesopt.config import Configuration, dumps
+from awesopt.energy.assessment import RESULTS_SCHEMA
 from awesopt.errors import InputError
-from awesopt.files import read_regular, write_atomically
+from awesopt.files import parse_json, read_regular, write_atomically
 
 MANIFEST = "manifest.json"
 LOCK = ".awesopt.lock"
-#: The layout of a results folder's files, written to ``manifest.json`` and ``summary.json``.
-#: 1: awesopt 0.11.0 and earlier (no owner, no list of files, the curve's points in the store
-#: only); 2: the owner, the files and the points in ``summary.json``.
-RESULTS_SCHEMA = 2
 
 #: The files each kind of run writes at the top of its folder (beside ``cycles/`` or ``cases/``).
 KIND_FILES = {
@@ -109,7 +106,7 @@ def read_manifest(folder: Path) -> dict | None:
     if not os.path.lexists(path):
         return None
     try:
-        manifest = json.loads(read_regular(path, "record"))
+        manifest = parse_json(read_regular(path, "record"))
     except (OSError, ValueError, RecursionError) as exc:
         raise FolderRefused(f"{path}: not a manifest awesopt wrote ({_why(exc)}); choose another "
                             "--out, or --force to move the folder's results aside") from None

@@ -19,7 +19,7 @@ from awesopt.curve.execution import DASHBOARD_ADDRESS, dask_client
 from awesopt.energy.aep import HOUSEHOLD_ENERGY
 from awesopt.energy.assessment import assess
 from awesopt.errors import AwesoptWarning
-from awesopt.files import read_regular, write_atomically
+from awesopt.files import parse_json, read_regular, write_atomically
 from awesopt.study.result import CaseResult, StudyIncomplete, StudyResult
 from awesopt.study.spec import Case, Study
 
@@ -97,7 +97,7 @@ def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str,
     if not record.exists():
         return None
     try:
-        data = json.loads(read_regular(record, "record"))
+        data = parse_json(read_regular(record, "record"))
         if not isinstance(data, dict) or data.get("digest") != case.digest:
             return None                                     # another configuration's: re-run
         seconds = float(data["seconds"])
