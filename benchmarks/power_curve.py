@@ -5,8 +5,11 @@ at the speeds both have, and (with --runs 2) a second run from another empty sto
 the curve is the same.
 
 Run: python benchmarks/power_curve.py [--workers 2] [--runs 2] [--intervals 40] [--out DIR]
-                                    [--exact-grid] [--record] [--csv FILE]
---exact-grid solves the 0.5 m/s grid (49 speeds), the default before 0.5.0.
+                                    [--exact-grid] [--record] [--csv FILE] [--timeline FILE]
+--exact-grid solves the 0.5 m/s grid (49 speeds), the default before 0.5.0. --timeline writes
+the last run's progress steps as JSON lines (the seconds since the start of the sweep, and each
+step's phase, counts, speed, iterations and outcome): the data the progress display's estimate
+of the time left is tested on (tests/data/timeline_ap2.jsonl).
 Goal (issue 22): <= 300 s on the 2-core machines, AEP class I within 0.3 % of 66.25 MWh, every
 verified point within 0.5 % of the reference curve. Baseline: the last record before the
 adaptive grid, 1819.8 s (0.3.0, 0.5 m/s grid, 2 workers, 2026-12-16).
@@ -51,11 +54,34 @@ BASELINE_AEP_1A = 66.28
 REFERENCE = Path(__file__).parents[1] / "tests" / "data" / "ap2_power_curve_half_m_s.csv"
 
 
-def one_run(config, out, workers, quiet, exact):
+class Timeline:
+    """A progress callback that keeps each step with its time, and passes it on."""
+
+    def __init__(self, then=None):
+        self.start, self.then, self.steps = time.perf_counter(), then, []
+
+    def __call__(self, step):
+        self.steps.append({
+            "t": round(time.perf_counter() - self.start, 3), "phase": step.phase,
+            "done": step.done, "total": step.total, "finished": step.finished,
+            "planned": step.planned, "wind": step.point.wind_speed_reference,
+            "iterations": step.point.iterations, "seconds": round(step.point.seconds, 3),
+            "outcome": step.outcome, "resumed": step.resumed})
+        if self.then is not None:
+            self.then(step)
+
+    def write(self, path) -> None:
+        Path(path).write_text("".join(json.dumps(s) + "\n" for s in self.steps))
+
+
+def one_run(config, out, workers, quiet, exact, timeline=None):
     classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
     t = time.perf_counter()
-    curve = sweep(config, store=out, workers=workers,
-                  progress=None if quiet else TextProgress(sys.stdout),
+    display = None if quiet else TextProgress(sys.stdout)
+    progress = display if timeline is None else timeline
+    if timeline is not None:
+        timeline.then, timeline.start = display, t
+    curve = sweep(config, store=out, workers=workers, progress=progress,
                   interval_errors=None if exact else relative_interval_errors(classes))
     total = time.perf_counter() - t
     w, p = curve.verified_curve()
@@ -85,6 +111,8 @@ def main():
                         "benchmarks/records/")
     parser.add_argument("--csv", default=None, help="write the last run's curve to this CSV "
                         "(for benchmarks/behaviour.py curve)")
+    parser.add_argument("--timeline", default=None, help="write the last run's progress steps "
+                        "to this file (JSON lines)")
     args = parser.parse_args()
     config = load_preset(args.preset)
     if args.intervals:
@@ -92,8 +120,11 @@ def main():
     root = Path(args.out or tempfile.mkdtemp(prefix="awesopt-bench-"))
     curves = []
     for run in range(args.runs):
+        timeline = Timeline() if args.timeline else None
         curve, total, aep = one_run(config, root / f"run{run + 1}", args.workers, args.quiet,
-                                    args.exact_grid)
+                                    args.exact_grid, timeline)
+        if timeline is not None:
+            timeline.write(args.timeline)
         curves.append(curve)
         phases = ", ".join(f"{k} {v:.0f} s" for k, v in curve.meta.phases_s.items())
         print(f"run {run + 1}: {total:.0f} s with {args.workers} worker(s) ({phases}); "

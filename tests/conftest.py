@@ -9,6 +9,16 @@ from awesopt.runtime import limit_blas_threads
 limit_blas_threads()
 
 
+@pytest.fixture(autouse=True)
+def one_process_by_default(monkeypatch):
+    """The tests' stand-in solvers record their calls in this process: a sweep or a search that
+    a test runs without naming its workers runs in it (the API's default is the command line's,
+    the cores up to 2: tests/test_api.py checks that default with the real one)."""
+    from awesopt import runtime
+
+    monkeypatch.setattr(runtime, "default_workers", lambda: 1)
+
+
 @pytest.fixture(scope="session")
 def solver():
     """The AP2 on 30 intervals of degree 4 (a coarser grid than the default, for speed)."""

@@ -165,3 +165,32 @@ def test_the_operational_constraints_are_the_envelope_in_awesios_schema(tmp_path
     assert empty["wind_envelope"] == {}
     jsonschema.validate(empty, yaml.safe_load(schema.read_text()))
 
+
+
+def test_the_manifest_names_a_commit_only_for_a_checkouts_own_source(tmp_path):
+    import subprocess
+
+    from awesopt.outputs.write import _git_commit
+
+    def git(*args):
+        return subprocess.run(["git", "-C", str(tmp_path), *args], check=True,
+                              capture_output=True, text=True).stdout.strip()
+
+    git("init", "-q")
+    git("config", "user.email", "t@example.org")
+    git("config", "user.name", "t")
+    (tmp_path / "README").write_text("a clone\n")
+    git("add", "README")
+    git("commit", "-qm", "a clone")
+    installed = tmp_path / ".venv" / "site-packages" / "awesopt"   # pip install . inside a clone
+    installed.mkdir(parents=True)
+    (installed / "__init__.py").write_text("")
+    assert _git_commit(installed) is None
+    source = tmp_path / "src" / "awesopt"                          # the checkout's own source
+    source.mkdir(parents=True)
+    (source / "__init__.py").write_text("")
+    git("add", "src")
+    git("commit", "-qm", "the source")
+    assert _git_commit(source) == git("rev-parse", "HEAD")
+    (source / "__init__.py").write_text("# changed\n")
+    assert _git_commit(source) == git("rev-parse", "HEAD") + "+dirty"

@@ -1,6 +1,8 @@
 """Figures (plots.py): built outside pyplot, labelled from the unit registry, values in the units
 shown."""
 
+from pathlib import Path
+
 import numpy as np
 
 from awesopt.model.units import MWH
@@ -93,3 +95,24 @@ def test_no_text_of_a_saved_figure_is_below_9_pt(tmp_path, monkeypatch):
     sizes = [t.get_fontsize() for fig in figures for t in fig.findobj(matplotlib.text.Text)
              if t.get_text() and t.get_visible()]
     assert sizes and min(sizes) >= 9
+
+
+def test_the_papers_curve_is_drawn_beside_the_papers_system_only(tmp_path, monkeypatch):
+    import dataclasses
+
+    from awesopt import load_preset
+    from awesopt.outputs import plots
+
+    drawn = {}
+    save = plots._save
+    monkeypatch.setattr(plots, "_save", lambda fig, path, **o: drawn.__setitem__(
+        Path(path).name, fig) or save(fig, path, **o))
+    study = stub_study()
+    assert plots.is_paper_system(study.configuration.system)          # the ap2 preset's
+    plots.save_assessment_figure(study, tmp_path / "paper.png")
+    other = dataclasses.replace(study, configuration=load_preset("ap2-malz2019"))
+    assert not plots.is_paper_system(other.configuration.system)
+    plots.save_assessment_figure(other, tmp_path / "other.png")
+    labels = {name: {line.get_label() for line in fig.axes[0].lines} for name, fig in drawn.items()}
+    assert "PC2017 Fig. 8 (digitized)" in labels["paper.png"]
+    assert "PC2017 Fig. 8 (digitized)" not in labels["other.png"]

@@ -58,7 +58,8 @@ def study(solver, tmp_path_factory):
             raise Interrupt
 
     with pytest.raises(Interrupt):
-        sweep(CONFIG, SPEEDS, store=out / "points", progress=stop_after_two, solver=solver)
+        sweep(CONFIG, SPEEDS, store=out / "points", progress=stop_after_two, solver=solver,
+              workers=1)
     before = list(solver.calls)
     resumed = []
     import awesopt.energy.assessment as assessment_module

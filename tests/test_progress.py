@@ -21,7 +21,7 @@ def steps():
     solver = FamilySolver(factor=lambda f, w: 1.1 if f == "B" and w >= 9 else 1.0,
                           cold=lambda g, w: "B" if g == "circle" else "A",
                           fails=lambda w: w == 7.0)
-    sweep(CONFIG, SPEEDS, solver=solver, policy=SweepPolicy(anchors=(10, 6), starts=(('lemniscate', 0), ('circle', 1))), progress=seen.append)
+    sweep(CONFIG, SPEEDS, solver=solver, policy=SweepPolicy(anchors=(10, 6), starts=(('lemniscate', 0), ('circle', 1))), progress=seen.append, workers=1)
     return seen
 
 

@@ -5,7 +5,7 @@ The public API, by layer (README, Architecture)::
     load_preset, load, loads, Configuration, System, Numerics    the configuration
     solve_cycle, CycleSolver, CycleResult                         one cycle
     sweep, SweepPolicy, PowerCurve, read_power_curve              the power curve
-    assess, Assessment, energy_yield, iec_class, weibull          energy
+    assess, power_curve, Assessment, energy_yield, iec_class, weibull   energy
     write_assessment                                              outputs
 
 The names of the layers above the configuration are imported on first use, so that importing
@@ -31,7 +31,7 @@ from awesopt.errors import AwesoptWarning, DataError, InputError
 
 #: The version, bumped whenever results or the API change (CHANGELOG.md); the store key
 #: includes it.
-__version__ = "0.11.0"
+__version__ = "0.12.0"
 
 #: The public names of the layers above the configuration -> the module that defines each.
 _LAZY = {
@@ -40,6 +40,7 @@ _LAZY = {
     "sweep": "awesopt.curve.sweep", "SweepPolicy": "awesopt.curve.policy",
     "PowerCurve": "awesopt.curve.power_curve", "read_power_curve": "awesopt.curve.power_curve",
     "assess": "awesopt.energy.assessment", "Assessment": "awesopt.energy.assessment",
+    "power_curve": "awesopt.energy.assessment",
     "energy_yield": "awesopt.energy.aep", "iec_class": "awesopt.energy.wind_resource",
     "weibull": "awesopt.energy.wind_resource", "write_assessment": "awesopt.outputs.write",
 }

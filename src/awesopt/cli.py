@@ -20,13 +20,16 @@ from awesopt import __version__
 from awesopt import config as cfg
 from awesopt.errors import AwesoptWarning, InputError
 from awesopt.model.units import KWH, MWH
-from awesopt.runtime import Interrupted, abandoned, interrupts_raise, limit_blas_threads
+from awesopt.runtime import (
+    Interrupted,
+    abandoned,
+    default_workers,
+    interrupts_raise,
+    limit_blas_threads,
+)
 
-#: Processes of a sweep: its two passes at once where there are two cores.
-DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
-#: The wind classes an assessment uses by default, and an adaptive power curve refines for
-#: (the reference paper's Table I: IEC classes I and II).
-DEFAULT_CLASSES = ("I", "II")
+#: Processes of a sweep: its two passes at once where there are two cores (the API's default).
+DEFAULT_WORKERS = default_workers()
 
 
 class UsageError(Exception):
@@ -341,26 +344,18 @@ def _print_yields(yields) -> None:
 
 
 def _power_curve(args) -> None:
-    from awesopt.curve.sweep import sweep
+    from awesopt.energy.assessment import power_curve
     from awesopt.outputs.progress import progress_display
     from awesopt.outputs.write import write_power_curve
 
     configuration = _numerics_configuration(args)
     speeds = _wind_speeds(args)
-    errors = None
-    if speeds is None:                      # adaptive, for the resources assess uses by default
-        from awesopt.energy.aep import relative_interval_errors
-        from awesopt.energy.wind_resource import iec_class
-
-        site = configuration.system.site
-        errors = relative_interval_errors([iec_class(c, site=site) for c in DEFAULT_CLASSES])
     with _results(args, "power-curve", configuration) as folder:
         display = progress_display(sys.stderr)
         try:
             with _sweep_executor(args) as executor:
-                curve = sweep(configuration, speeds, store=folder.path / "points",
-                              progress=display, workers=args.workers, interval_errors=errors,
-                              executor=executor)
+                curve = power_curve(configuration, speeds, store=folder.path / "points",
+                                    progress=display, workers=args.workers, executor=executor)
         finally:
             display.close()
         write_power_curve(curve, folder, configuration, not args.no_plots)
@@ -392,6 +387,8 @@ def _assess(args) -> None:
     from awesopt.outputs.write import write_assessment
 
     configuration = _numerics_configuration(args)
+    from awesopt.energy.wind_resource import DEFAULT_CLASSES
+
     resources = _resources(args, configuration.system.site, DEFAULT_CLASSES)
     check_household_energy(args.household_kwh * KWH)
     speeds = _wind_speeds(args)

@@ -29,6 +29,20 @@ BLAS_THREADS = "OMP_NUM_THREADS"
 _M_TOP_PAD, TOP_PAD = -2, 128 * 2**20
 
 
+def default_workers() -> int:
+    """The processes that solve by default, in the command line and the API alike: the cores, up
+    to 2 (a sweep has two continuation passes at a time; the family search's cold starts)."""
+    return min(2, os.cpu_count() or 1)
+
+
+def solving_workers(workers: int | None) -> int:
+    """What a solving call of the API does first, as the command line does: one BLAS thread
+    (:func:`limit_blas_threads`); returns its processes, ``workers`` or by default
+    :func:`default_workers`."""
+    limit_blas_threads()
+    return default_workers() if workers is None else workers
+
+
 def limit_blas_threads() -> None:
     """One BLAS thread for this process and the processes it starts, unless the user chose
     otherwise (``OMP_NUM_THREADS`` already set).
@@ -36,7 +50,8 @@ def limit_blas_threads() -> None:
     IPOPT's MUMPS calls the OpenBLAS bundled with CasADi, whose threads on the NLP's small dense
     fronts mostly contend: on a 2-core machine they added about 10 s of system time to a 12 s
     solve, and parallel sums make iteration counts differ in the last digits from run to run.
-    OpenBLAS reads the variable once, when the first solver loads it: call this before that.
+    OpenBLAS reads the variable once, when the first solver loads it: the command line, a
+    sweep and :func:`awesopt.cycle.solver.solve_cycle` call this first, so a script need not.
     """
     os.environ.setdefault(BLAS_THREADS, "1")
 

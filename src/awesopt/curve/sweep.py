@@ -111,7 +111,7 @@ from awesopt.cycle.solver import CycleSolver
 from awesopt.cycle.summary import Grid
 from awesopt.model.feasibility import highest_feasible_wind_speed, infeasibility
 from awesopt.ocp.guess import GUESSES
-from awesopt.runtime import process_pool
+from awesopt.runtime import process_pool, solving_workers
 
 __all__ = ["IntervalErrors", "Sweep", "SweepPolicy", "anchor_speeds", "sweep"]
 
@@ -983,7 +983,7 @@ def _together(steps: list[Generator]):
 
 def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
           policy: SweepPolicy = SweepPolicy(), progress: ProgressCallback | None = None,
-          solver: CycleSolver | None = None, workers: int = 1,
+          solver: CycleSolver | None = None, workers: int | None = None,
           executor: futures.Executor | None = None,
           interval_errors: IntervalErrors | None = None,
           base: dict[float, CycleResult] | None = None) -> PowerCurve:
@@ -1007,8 +1007,9 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
     solver : CycleSolver, optional
         A solver already built for this configuration (it is reused in this process and, forked,
         by the workers).
-    workers : int
-        Processes that solve: 1 (in this process) or more (a pool).
+    workers : int, optional
+        Processes that solve: 1 (in this process) or more (a pool); by default the command
+        line's, the cores up to 2 (:func:`awesopt.runtime.default_workers`).
     executor : concurrent.futures.Executor, optional
         Run the solves there instead (e.g. a Dask client's executor); ``workers`` is then unused.
     interval_errors : callable, optional
@@ -1025,6 +1026,7 @@ def sweep(configuration: Configuration, wind_speeds=None, store: str | Path | No
         With ``meta.families`` (the search's optima), ``meta.phases_s`` (seconds per phase) and
         each point's provenance and family.
     """
+    workers = solving_workers(workers)
     if wind_speeds is None:
         wind_speeds = default_wind_speeds() if interval_errors is None else coarse_wind_speeds()
     return Sweep(configuration, wind_speeds, policy, store=store, executor=executor,

@@ -22,7 +22,12 @@ from awesopt.ocp import homotopy
 from awesopt.ocp.guess import GUESSES
 from awesopt.ocp.solver import Solution
 from awesopt.ocp.transcription import TRACKED_STATES, Parameters, PeriodicOCP
-from awesopt.runtime import process_pool, reuse_freed_memory, warn_if_blas_threads_unset
+from awesopt.runtime import (
+    process_pool,
+    reuse_freed_memory,
+    solving_workers,
+    warn_if_blas_threads_unset,
+)
 
 
 class Solver(Protocol):
@@ -259,7 +264,7 @@ class CycleSolver:
 
 def solve_cycle(system: System | Configuration, wind_speed_reference: float,
                 numerics: Numerics | None = None, warm_start: CycleResult | None = None,
-                guess: str | None = None, progress=None, workers: int = 1,
+                guess: str | None = None, progress=None, workers: int | None = None,
                 seeds: Seeds | bool = True, search: bool = False) -> CycleResult:
     """Solve the power-optimal pumping cycle of ``system`` at one wind speed.
 
@@ -270,9 +275,9 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     nearest speeds below and above, each re-solved here (seconds). Without seeds for the
     system, where none of them verifies, or with ``search``, it runs the family search too:
     a cold start from each guess of the sweep's (:data:`awesopt.ocp.guess.GUESSES`), and below
-    :data:`DESCENT`'s wind speed also that start's optimum continued down to this speed
-    (:func:`descent`: at low wind the best family comes down from above, as in a sweep;
-    minutes). It returns the best verified optimum, with the others in ``result.others``.
+    :data:`DESCENT`'s wind speed also that start's optimum continued down (:func:`descent`: at
+    low wind the best family comes down from above; minutes). It returns the best verified
+    optimum, with the others in ``result.others``.
 
     Parameters
     ----------
@@ -289,8 +294,8 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     progress : callable, optional
         ``progress(guess, result)`` after each start of the search (the descent's named as in
         :func:`descent`).
-    workers : int
-        Worker processes of the search's starts (1: this process); the result is the same.
+    workers : int, optional
+        Processes of the search's starts; the result is the same (default: the CLI's).
     seeds : Seeds or bool
         The optima to start from: True for those shipped for this system
         (:func:`~awesopt.cycle.seeds.shipped_seeds`, the presets' curves), False for none (the
@@ -320,6 +325,7 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     """
     if guess is not None and guess not in GUESSES:
         raise ValueError(f"guess {guess!r}: expected one of {', '.join(GUESSES)}")
+    workers = solving_workers(workers)
     reason = infeasibility(system.system if isinstance(system, Configuration) else system,
                            float(wind_speed_reference))
     if reason is not None:

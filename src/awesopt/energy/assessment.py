@@ -20,7 +20,12 @@ from awesopt.energy.aep import (
     energy_yield,
     relative_interval_errors,
 )
-from awesopt.energy.wind_resource import HistogramResource, WindResource
+from awesopt.energy.wind_resource import (
+    DEFAULT_CLASSES,
+    WindResource,
+    iec_class,
+    resource_record,
+)
 from awesopt.model.units import KWH, MWH, column_name
 
 #: The layout of the results in a folder (``summary.json``'s ``results_schema``): 1, awesopt
@@ -84,9 +89,14 @@ class Assessment:
         DataError
             When a file is missing, unreadable, of a newer schema or disagrees with another.
         """
-        from awesopt.energy.readback import read_assessment
+        from awesopt.energy.readback import read_folder
 
-        return read_assessment(folder)
+        found = read_folder(folder)
+        curve = found.curve
+        problem = _too_few_points(curve)
+        yields = ([] if problem else yields_of(curve, found.resources, found.rated_power,
+                                                found.household_energy))
+        return cls(found.configuration, curve, yields, problem, found.quasi_steady)
 
     def summary(self) -> dict:
         """The study's figures, SI units in the key names (also ``summary.json``)."""
@@ -131,25 +141,6 @@ class Assessment:
         }
 
 
-def resource_record(resource) -> dict:
-    """A wind resource as the data of ``summary.json``: its name and distribution."""
-    if isinstance(resource, HistogramResource):
-        return {"name": resource.name, "distribution": "histogram",
-                column_name("bin_edges"): list(resource.edges),
-                "probabilities": list(resource.probabilities)}
-    return {"name": resource.name, "distribution": "weibull", "weibull_shape": resource.shape,
-            column_name("weibull_scale"): resource.scale}
-
-
-def resource_from_record(record: dict):
-    """The wind resource of a :func:`resource_record`."""
-    if record.get("distribution") == "histogram":
-        return HistogramResource(record["name"], tuple(record[column_name("bin_edges")]),
-                                 tuple(record["probabilities"]))
-    return WindResource(record["name"], record["weibull_shape"],
-                        record[column_name("weibull_scale")])
-
-
 def _power_at(pc: PowerCurve, wind: float) -> float:
     w, p = pc.verified_curve()
     if w.size == 0 or not (w[0] <= wind <= w[-1]):
@@ -177,10 +168,28 @@ def _too_few_points(curve: PowerCurve) -> str | None:
             "needs at least 2" + (f" (first reason: {reasons[0]})" if reasons else ""))
 
 
-def assess(configuration: Configuration, resources: list[WindResource],
+def default_resources(configuration: Configuration) -> list[WindResource]:
+    """The wind resources of an assessment by default: :data:`DEFAULT_CLASSES` at the site."""
+    return [iec_class(c, site=configuration.system.site) for c in DEFAULT_CLASSES]
+
+
+def power_curve(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
+                progress: ProgressCallback | None = None, workers: int | None = None,
+                executor=None) -> PowerCurve:
+    """The power curve as ``awesopt power-curve`` makes it: by default on the adaptive grid
+    that :func:`assess` uses for :func:`default_resources` (1 to 25 m/s by 1 and the midpoints
+    the AEP's interpolation needs), or exactly ``wind_speeds``; the other parameters as
+    :func:`awesopt.curve.sweep.sweep`'s."""
+    errors = (relative_interval_errors(default_resources(configuration)) if wind_speeds is None
+              else None)
+    return sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers,
+                 executor=executor, interval_errors=errors)
+
+
+def assess(configuration: Configuration, resources: list[WindResource] | None = None,
            store: str | Path | None = None, wind_speeds=None,
            progress: ProgressCallback | None = None, rated_power=None,
-           household_energy: float = HOUSEHOLD_ENERGY, workers: int = 1,
+           household_energy: float = HOUSEHOLD_ENERGY, workers: int | None = None,
            executor=None, adaptive: bool | None = None,
            base: dict | None = None) -> Assessment:
     """Run the whole study: the power curve, then the energy yield for each resource.
@@ -189,8 +198,9 @@ def assess(configuration: Configuration, resources: list[WindResource],
     ----------
     configuration : Configuration
         System and numerics.
-    resources : list of WindResource
-        Wind distributions at the reference height.
+    resources : list of WindResource, optional
+        Wind distributions at the reference height (default, as ``awesopt assess``: IEC classes
+        I and II at the site, :func:`default_resources`).
     store : path, optional
         Folder of the sweep's solved points (a rerun resumes; see :mod:`awesopt.curve.store`).
     wind_speeds : array, optional
@@ -203,8 +213,9 @@ def assess(configuration: Configuration, resources: list[WindResource],
         P_max of the capacity factor [W] (default: the curve's maximum).
     household_energy : float
         Consumption per household [J per year] (default 3500 kWh).
-    workers : int
-        Processes of the sweep (see :func:`awesopt.curve.sweep.sweep`).
+    workers : int, optional
+        Processes of the sweep (default, as ``awesopt assess``: the cores up to 2; see
+        :func:`awesopt.curve.sweep.sweep`).
     executor : concurrent.futures.Executor, optional
         Where the sweep's solves run (see :func:`awesopt.curve.sweep.sweep`); ``workers`` is then
         unused.
@@ -223,6 +234,7 @@ def assess(configuration: Configuration, resources: list[WindResource],
         :func:`awesopt.outputs.write.write_assessment` writes it to disk.
     """
     check_household_energy(household_energy)
+    resources = default_resources(configuration) if resources is None else resources
     adaptive = wind_speeds is None if adaptive is None else adaptive
     curve = sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers,
                   executor=executor, base=base,

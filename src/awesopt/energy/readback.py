@@ -10,6 +10,7 @@ Every cycle read is held against the point that names it and against its own tra
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 from awesopt.config import Configuration
@@ -100,8 +101,21 @@ def _cycles(folder: Path, curve: PowerCurve, csv_points) -> dict:
     return cycles
 
 
-def read_assessment(folder: str | Path):
-    """A finished assessment from its results folder (module description).
+@dataclass(frozen=True)
+class FinishedFolder:
+    """What a finished assessment's folder holds, as read (:func:`read_folder`)."""
+
+    configuration: Configuration
+    curve: PowerCurve
+    resources: list                      #: the wind resources of ``summary.json``
+    rated_power: float | None            #: P_max of the capacity factor [W]
+    household_energy: float              #: [J per year]
+    quasi_steady: dict[float, float]     #: the quasi-steady model's power at the points [W]
+
+
+def read_folder(folder: str | Path) -> FinishedFolder:
+    """A finished assessment's folder (module description); the assessment is made from it by
+    :meth:`awesopt.energy.assessment.Assessment.load`.
 
     Raises
     ------
@@ -110,32 +124,25 @@ def read_assessment(folder: str | Path):
         a folder whose run did not finish.
     """
     from awesopt.config import load
-    from awesopt.energy.assessment import (
-        Assessment,
-        _too_few_points,
-        resource_from_record,
-        yields_of,
-    )
+    from awesopt.energy.wind_resource import resource_from_record
 
     folder = Path(folder)
     manifest = read_json_object(folder / "manifest.json", "the manifest")
     if manifest.get("state", "complete") != "complete":
         raise DataError(f"{folder}: the run that writes it has not finished; rerun it to finish")
     summary = read_json_object(folder / "summary.json", "the summary")
-    configuration: Configuration = load(folder / "config.toml")
+    configuration = load(folder / "config.toml")
     curve = read_curve(folder, summary, configuration)
     try:
         resources = [resource_from_record(r) for r in summary["wind_resources"]]
         first = summary["wind_resources"][0] if summary["wind_resources"] else {}
-        household = first.get("household_energy_kWh", 3500.0) * KWH
-        quasi_steady = _quasi_steady(summary, curve)
+        return FinishedFolder(configuration, curve, resources,
+                              first.get(column_name("rated_power")),
+                              first.get("household_energy_kWh", 3500.0) * KWH,
+                              _quasi_steady(summary, curve))
     except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
         raise DataError(f"{folder / 'summary.json'}: not an assessment's summary "
                         f"({type(exc).__name__}: {str(exc)[:120]})") from None
-    problem = _too_few_points(curve)
-    yields = ([] if problem else
-              yields_of(curve, resources, first.get(column_name("rated_power")), household))
-    return Assessment(configuration, curve, yields, problem, quasi_steady)
 
 
 def _quasi_steady(summary: dict, curve: PowerCurve) -> dict[float, float]:

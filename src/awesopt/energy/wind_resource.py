@@ -17,6 +17,11 @@ from awesopt.config import ConfigError, Site
 from awesopt.files import parse_yaml
 from awesopt.errors import DataError, read_user_text
 from awesopt.model import atmosphere
+from awesopt.model.units import column_name
+
+#: The wind classes an assessment uses by default, and an adaptive power curve refines for
+#: (the reference paper's Table I: IEC classes I and II); the command line's too.
+DEFAULT_CLASSES = ("I", "II")
 
 #: Annual mean wind speed V_ave of the IEC 61400-1 classes at hub height [m/s]
 #: (V_ave = 0.2 V_ref with V_ref = 50, 42.5, 37.5 m/s), Rayleigh distributed.
@@ -358,3 +363,22 @@ def read_awesio(path: str | Path, site: Site) -> HistogramResource:
         raise DataError(f"{path}: not an awesIO wind resource (no key {str(exc)[:80]})") from None
     except (TypeError, ValueError, AttributeError) as exc:
         raise DataError(f"{path}: not an awesIO wind resource ({str(exc)[:200]})") from None
+
+
+def resource_record(resource) -> dict:
+    """A wind resource as the data of ``summary.json``: its name and distribution."""
+    if isinstance(resource, HistogramResource):
+        return {"name": resource.name, "distribution": "histogram",
+                column_name("bin_edges"): list(resource.edges),
+                "probabilities": list(resource.probabilities)}
+    return {"name": resource.name, "distribution": "weibull", "weibull_shape": resource.shape,
+            column_name("weibull_scale"): resource.scale}
+
+
+def resource_from_record(record: dict):
+    """The wind resource of a :func:`resource_record`."""
+    if record.get("distribution") == "histogram":
+        return HistogramResource(record["name"], tuple(record[column_name("bin_edges")]),
+                                 tuple(record["probabilities"]))
+    return WindResource(record["name"], record["weibull_shape"],
+                        record[column_name("weibull_scale")])

@@ -23,7 +23,8 @@ from awesopt.config import Configuration, dumps
 from awesopt.curve.power_curve import PowerCurve, cycle_folder
 from awesopt.curve.store import solver_identity
 from awesopt.cycle.serialization import CYCLE_JSON, TRAJECTORY_CSV, save_cycle
-from awesopt.energy.assessment import Assessment, resource_record
+from awesopt.energy.assessment import Assessment
+from awesopt.energy.wind_resource import resource_record
 from awesopt.energy.quasi_steady import MODEL, QuasiSteadyAssessment
 from awesopt.files import write_atomically
 from awesopt.model.units import MWH, column_name
@@ -45,11 +46,12 @@ def manifest() -> dict:
             "command": shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]])}
 
 
-def _git_commit() -> str | None:
+def _git_commit(package: Path | None = None) -> str | None:
     """The commit of the checkout awesopt runs from (``+dirty`` with changes to the package),
     or None: an installed package (its files are not those of any checkout that encloses it,
-    such as a clone whose ``.venv`` holds it), or no git."""
-    package = Path(__file__).resolve().parents[1]
+    such as a clone whose ``.venv`` holds it), or no git. ``package``: the package's folder
+    (default: this awesopt's)."""
+    package = package or Path(__file__).resolve().parents[1]
     try:
         tracked = subprocess.run(["git", "-C", str(package), "ls-files", "--error-unmatch",
                                   "__init__.py"], capture_output=True, text=True, timeout=10)
