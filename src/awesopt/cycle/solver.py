@@ -315,8 +315,7 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     NoCycleExists
         Above :func:`highest_feasible_wind_speed`, before the problem is built.
     ValueError
-        For a ``guess`` that is not a name of :data:`awesopt.ocp.guess.GUESSES`, or ``seeds``
-        of another system.
+        For a ``guess`` not in :data:`~awesopt.ocp.guess.GUESSES`, or seeds of another system.
 
     Notes
     -----
