@@ -3,6 +3,8 @@ ends at its total, one plan for the whole sweep that the last step reaches, word
 happened, lines that fit 100 columns in a pipe, a live bar on a terminal."""
 
 import io
+import json
+from pathlib import Path
 
 import pytest
 
@@ -74,3 +76,48 @@ def test_a_terminal_gets_one_live_bar(steps):
 
 def test_clock():
     assert (clock(59.6), clock(61), clock(3600)) == ("1:00", "1:01", "1:00:00")
+
+
+# ---- the time left, on a whole curve's timeline --------------------------------------------
+
+#: The ``ap2`` curve's steps as `benchmarks/power_curve.py --runs 1 --workers 2 --timeline`
+#: recorded them on a 2-core machine (tests/data/README.md).
+TIMELINE = Path(__file__).parent / "data" / "timeline_ap2.jsonl"
+
+
+def _replay(estimate_class):
+    """The total time each step's estimate predicts [s], from a quarter of the run on, and
+    the run's own total."""
+    from awesopt.curve.power_curve import SweepProgress
+
+    from stubs import stub_study
+
+    point = stub_study().power_curve.points[0]
+    steps = [json.loads(line) for line in TIMELINE.read_text().splitlines()]
+    total, predicted = steps[-1]["t"], []
+    estimate = estimate_class()
+    estimate.start = estimate._last = 0.0
+    for s in steps:
+        step = SweepProgress(s["phase"], s["done"], s["total"], s["finished"], s["planned"],
+                             point, s["outcome"], s["resumed"])
+        estimate.update(step, now=s["t"])
+        if s["t"] >= 0.25 * total:
+            predicted.append(s["t"] + estimate.left(step))
+    return predicted, total
+
+
+def test_the_time_left_holds_within_30_percent_from_a_quarter_of_a_real_run_on():
+    from awesopt.outputs.progress import Estimate
+
+    predicted, total = _replay(Estimate)
+    assert len(predicted) > 50
+    worst = max(abs(p - total) / total for p in predicted)
+    assert worst <= 0.30, worst
+    # the estimate of 0.11.0 (the mean step times the steps planned) did not
+    class MeanStep(Estimate):
+        def left(self, step):
+            steps = sum(self.solved.values())
+            return sum(self.seconds.values()) / steps * max(step.planned - step.finished, 0)
+
+    naive, _ = _replay(MeanStep)
+    assert max(abs(p - total) / total for p in naive) > 0.5

@@ -144,6 +144,8 @@ def test_a_time_series_used_as_measured_gives_the_mean_of_its_powers():
 def test_measured_histograms_and_awesio_files_are_read_as_they_are(tmp_path):
     import yaml
 
+    from awesopt.energy.site import read_awesio
+
     path = tmp_path / "hist.csv"
     path.write_text("wind_m_s,hours\n2,1000\n4,3000\n6,2500\n8,1500\n")
     h = wr.read_histogram(path)
@@ -159,13 +161,13 @@ def test_measured_histograms_and_awesio_files_are_read_as_they_are(tmp_path):
            "probability_matrix": {"data": [[[0.1, 0.1], [0.2, 0.1], [0.0, 0.1]],
                                            [[0.1, 0.0], [0.1, 0.1], [0.05, 0.05]]]}}
     (tmp_path / "resource.yml").write_text(yaml.safe_dump(doc))
-    a = wr.read_awesio(tmp_path / "resource.yml", site)
+    a = read_awesio(tmp_path / "resource.yml", site)
     assert a.edges == (0.0, 5.0, 10.0, 15.0)
     assert a.probabilities == pytest.approx(np.array([0.3, 0.5, 0.2]))   # clusters, directions summed
     doc["metadata"]["reference_height_m"] = 100.0
     (tmp_path / "other.yml").write_text(yaml.safe_dump(doc))
-    with pytest.raises(DataError, match="its reference height is 100.0 m, the site's 10 m"):
-        wr.read_awesio(tmp_path / "other.yml", site)
+    with pytest.raises(DataError, match="its reference height is 100 m, the site's 10 m"):
+        read_awesio(tmp_path / "other.yml", site)
 
 
 def test_the_aep_command_takes_a_histogram_and_an_awesio_file(tmp_path, capsys):

@@ -257,7 +257,9 @@ def _resources(args, site, default_classes):
     if args.wind_histogram is not None:
         resources.append(wr.read_histogram(args.wind_histogram))
     if args.wind_resource is not None:
-        resources.append(wr.read_awesio(args.wind_resource, site))
+        from awesopt.energy.site import read_awesio
+
+        resources.append(read_awesio(args.wind_resource, site))
     if not resources:
         raise UsageError("no wind resource: give --wind-class, --mean-wind, --weibull, --wind-data, "
                          "--wind-histogram or --wind-resource")
@@ -373,11 +375,37 @@ def _aep(args) -> None:
     from awesopt.curve.power_curve import read_power_curve
     from awesopt.energy.aep import energy_yield
 
+    if Path(args.power_curve).suffix in (".yml", ".yaml"):
+        return _aep_of_profiles(args)
     configuration = _configuration(args)
     resources = _resources(args, configuration.system.site, None)
     w, p = read_power_curve(args.power_curve)
     _print_yields([energy_yield(w, p, r, args.rated_power, args.household_kwh * KWH)
                    for r in resources])
+
+
+def _aep_of_profiles(args) -> None:
+    """``awesopt aep --power-curve FILE.yml --wind-resource FILE.yml``: awesIO power curves, one
+    per wind profile, at an awesIO site: the AEP in total, by profile and by direction."""
+    from awesopt.energy.site import read_power_curves, read_profiled_resource, site_yield
+
+    if args.wind_resource is None:
+        raise UsageError("--power-curve of awesIO power curves (one per wind profile): give the "
+                         "site as --wind-resource FILE.yml (awesIO), whose profiles they are")
+    height, curves = read_power_curves(args.power_curve)
+    resource = read_profiled_resource(args.wind_resource)
+    if height is not None and abs(height - resource.reference_height) > 1e-9:
+        raise UsageError(f"--power-curve {args.power_curve}: its reference height is {height:g} "
+                         f"m, the wind resource's {resource.reference_height:g} m")
+    result = site_yield(curves, resource)
+    print(f"{'profile':<10} {'probability':>11} {'AEP [MWh]':>10}")
+    for i, (profile, energy) in enumerate(result.by_profile.items()):
+        print(f"{profile:<10} {resource.weight(i):11.4f} {energy / MWH:10.2f}")
+    print(f"{'total':<10} {1.0:11.4f} {result.total / MWH:10.2f}")
+    edges = result.direction_edges
+    print("by direction [MWh]: " + ", ".join(
+        f"{a:g}-{b:g} deg {e / MWH:.2f}" for a, b, e in zip(edges[:-1], edges[1:],
+                                                           result.by_direction)))
 
 
 def _assess(args) -> None:
@@ -513,7 +541,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     aep = sub.add_parser("aep", help="AEP and capacity factor of a saved power curve (any CSV)")
     aep.add_argument("--power-curve", required=True, metavar="FILE",
-                     help="power_curve.csv of awesopt, or two columns: wind speed, power_W/_kW/_MW")
+                     help="power_curve.csv of awesopt, two columns (wind speed, power_W/_kW/_MW), "
+                          "or awesIO power curves (.yml, one per wind profile of the "
+                          "--wind-resource)")
     _add_system_options(aep)
     _add_resource_options(aep, None)
     aep.set_defaults(func=_aep)

@@ -14,7 +14,6 @@ import numpy as np
 from scipy import special, stats
 
 from awesopt.config import ConfigError, Site
-from awesopt.files import parse_yaml
 from awesopt.errors import DataError, read_user_text
 from awesopt.model import atmosphere
 from awesopt.model.units import column_name
@@ -333,36 +332,6 @@ def read_histogram(path: str | Path) -> HistogramResource:
     edges = np.concatenate([[max(0.0, centres[0] - (middle[0] - centres[0]))], middle,
                             [centres[-1] + (centres[-1] - middle[-1])]])
     return HistogramResource(f"measured histogram ({path.name})", tuple(edges), tuple(frequency))
-
-
-def read_awesio(path: str | Path, site: Site) -> HistogramResource:
-    """The wind-speed distribution of an awesIO wind-resource file (``wind_resource_schema.yml``):
-    its probability matrix summed over clusters and directions, on its wind-speed bins.
-
-    awesIO's clusters carry wind profiles of their own; awesopt's model has one, the site's
-    (:mod:`awesopt.model.atmosphere`), so the file's bins must stand for the site's reference height.
-    """
-    path = Path(path)
-    text = read_user_text(path, "the awesIO wind resource", DataError, "awesio")
-    try:
-        doc = parse_yaml(text)
-        meta = doc["metadata"]
-        if meta.get("schema") != "wind_resource_schema.yml":
-            raise ValueError(f"its schema is {meta.get('schema')!r}, not wind_resource_schema.yml")
-        if abs(float(meta["reference_height_m"]) - site.reference_height) > 1e-9:
-            raise ValueError(f"its reference height is {meta['reference_height_m']} m, the "
-                             f"site's {site.reference_height:g} m")
-        edges = np.asarray(doc["wind_speed_bins"]["bin_edges_m_s"], dtype=float)
-        matrix = np.asarray(doc["probability_matrix"]["data"], dtype=float)
-        if matrix.ndim != 3 or matrix.shape[1] != edges.size - 1:
-            raise ValueError(f"a probability matrix of shape {matrix.shape}, expected (clusters, "
-                             f"{edges.size - 1} wind-speed bins, directions)")
-        return HistogramResource(f"awesIO {meta['name']} ({path.name})", tuple(edges),
-                                 tuple(matrix.sum(axis=(0, 2))))
-    except KeyError as exc:
-        raise DataError(f"{path}: not an awesIO wind resource (no key {str(exc)[:80]})") from None
-    except (TypeError, ValueError, AttributeError) as exc:
-        raise DataError(f"{path}: not an awesIO wind resource ({str(exc)[:200]})") from None
 
 
 def resource_record(resource) -> dict:

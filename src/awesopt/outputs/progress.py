@@ -27,31 +27,58 @@ def clock(seconds: float) -> str:
     return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
 
 
+#: What a step costs relative to a continuation step, by phase, until this run has measured
+#: that phase (:class:`Estimate`); fitted to a whole ``ap2`` curve's timeline
+#: (``tests/data/timeline_ap2.jsonl``, docs/tuning.md).
+PRIOR_COST = {"search": 4.0, "continuation": 1.0, "base": 1.0, "consistency": 0.4,
+              "infill": 1.2, "refinement": 2.0}
+#: Steps of a phase this run must have solved before their mean replaces the prior.
+MEASURED_STEPS = 3
+
+
 class Estimate:
-    """Time elapsed and left, from the steps solved in this run (resumed ones cost nothing)."""
+    """Time elapsed and left, from this run's own steps: the wall time of each phase's solved
+    steps (resumed ones cost nothing), the steps left in each phase begun, and the rest of the
+    sweep's plan at the cost of a consistency step; a phase measured on fewer than
+    :data:`MEASURED_STEPS` steps costs its :data:`PRIOR_COST` times this run's pooled cost of a
+    continuation step."""
 
     def __init__(self):
         self.start = time.perf_counter()
-        self.solved = 0
-        self.seconds_solving = 0.0
+        self.solved: dict[str, int] = {}
+        self.seconds: dict[str, float] = {}
+        self.steps_left: dict[str, int] = {}
         self._last = self.start
 
-    def update(self, step: SweepProgress) -> None:
-        now = time.perf_counter()
+    def update(self, step: SweepProgress, now: float | None = None) -> None:
+        now = time.perf_counter() if now is None else now
         if not step.resumed:
-            self.solved += 1
-            self.seconds_solving += now - self._last
+            self.solved[step.phase] = self.solved.get(step.phase, 0) + 1
+            self.seconds[step.phase] = self.seconds.get(step.phase, 0.0) + now - self._last
         self._last = now
+        self.steps_left[step.phase] = max(step.total - step.done, 0)
 
     @property
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
 
+    def cost(self, phase: str) -> float:
+        """Wall seconds a step of ``phase`` is expected to take (NaN before any solved step)."""
+        if self.solved.get(phase, 0) >= MEASURED_STEPS:
+            return self.seconds[phase] / self.solved[phase]
+        weight = sum(n * PRIOR_COST.get(p, 1.0) for p, n in self.solved.items())
+        unit = sum(self.seconds.values()) / weight if weight else math.nan
+        return unit * PRIOR_COST.get(phase, 1.0)
+
     def left(self, step: SweepProgress) -> float:
-        """Seconds left: the mean time of a solved step times the steps still planned."""
+        """Seconds left: each begun phase's steps left at its cost, the rest of the plan at a
+        consistency step's."""
         if not self.solved:
             return math.nan
-        return self.seconds_solving / self.solved * max(step.planned - step.finished, 0)
+        begun = sum(self.steps_left.values())
+        later = max(step.planned - step.finished - begun, 0)
+        return (sum(n * self.cost(p) for p, n in self.steps_left.items() if n)
+                + later * self.cost("consistency"))
 
 
 def _power(step: SweepProgress) -> str:

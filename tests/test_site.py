@@ -1,0 +1,120 @@
+"""A site as the field describes it (energy/site.py): the awesIO wind resource and power curves
+that AWESPA 1.0.0 writes, read as they are, and the AEP by profile against AWESPA's own code on
+its own example (../shared/reference/awespa, MIT; skipped where ../shared is absent)."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from awesopt.cli import main
+from awesopt.energy.site import read_power_curves, read_profiled_resource, site_yield
+from awesopt.errors import DataError
+from awesopt.model.units import MWH
+
+AWESPA = Path(__file__).resolve().parents[2] / "shared" / "reference" / "awespa"
+needs_awespa = pytest.mark.skipif(not AWESPA.is_dir(), reason="../shared/reference/awespa absent")
+
+
+def awespa_aep():
+    """AWESPA's own ``calculate_aep``, loaded from its file (a client nobody here wrote)."""
+    spec = importlib.util.spec_from_file_location("awespa_aep", AWESPA / "aep.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.calculate_aep
+
+
+@needs_awespa
+def test_awespas_wind_resource_is_read_as_it_is():
+    resource = read_profiled_resource(AWESPA / "wind_resource.yml")
+    assert resource.reference_height == 200.0
+    assert [p.id for p in resource.profiles] == list(range(1, 9))
+    assert resource.probability.shape == (8, 50, 10)
+    assert resource.probability.sum() == pytest.approx(1.0)          # the file's percent / 100
+    raw = yaml.safe_load((AWESPA / "wind_resource.yml").read_text())
+    assert resource.weight(0) == pytest.approx(
+        np.sum(raw["probability_matrix"]["data"][0]) / 100)
+    profile = resource.profiles[0]
+    assert profile.u[list(profile.altitudes).index(200.0)] == pytest.approx(1.0)  # normalised there
+
+
+@needs_awespa
+def test_the_aep_of_awespas_curves_at_its_site_is_awespas_within_one_percent(capsys):
+    theirs = awespa_aep()(AWESPA / "inertiafree_qsm_power_curves.yml",
+                          AWESPA / "wind_resource.yml")["annual_energy_production"]
+    assert theirs["total"]["aep_mwh"] == pytest.approx(37.92, abs=0.01)   # AWESPA's example
+    _, curves = read_power_curves(AWESPA / "inertiafree_qsm_power_curves.yml")
+    ours = site_yield(curves, read_profiled_resource(AWESPA / "wind_resource.yml"))
+    # awesopt reads each curve as a shape-preserving cubic, zero beyond its last point; AWESPA
+    # reads it linearly at its bin centres and holds the last value beyond 25 m/s: -0.42 %
+    assert ours.total / MWH == pytest.approx(theirs["total"]["aep_mwh"], rel=0.01)
+    by_profile = {p["profile_id"]: p["aep_mwh"] for p in theirs["by_profile"]}
+    for profile, energy in ours.by_profile.items():
+        assert energy / MWH == pytest.approx(by_profile[profile], rel=0.02, abs=0.02)
+    assert ours.by_direction.sum() == pytest.approx(ours.total, rel=1e-12)
+    assert ours.by_speed.sum() == pytest.approx(ours.total, rel=1e-12)
+    code = main(["aep", "--power-curve", str(AWESPA / "inertiafree_qsm_power_curves.yml"),
+                 "--wind-resource", str(AWESPA / "wind_resource.yml")])
+    printed = capsys.readouterr().out
+    assert code == 0 and f"total          1.0000 {ours.total / MWH:10.2f}" in printed
+
+
+def _resource(**changes) -> dict:
+    doc = {"metadata": {"name": "site A", "schema": "wind_resource_schema.yml",
+                        "reference_height": 100.0, "n_clusters": 2},
+           "altitudes": [10.0, 100.0],
+           "wind_speed_bins": {"bin_edges": [0.0, 5.0, 10.0, 15.0]},
+           "wind_direction_bins": {"bin_edges": [0.0, 180.0, 360.0]},
+           "clusters": [{"id": 1, "u_normalized": [0.8, 1.0], "v_normalized": [0, 0]},
+                        {"id": 2, "u_normalized": [0.7, 1.0], "v_normalized": [0.1, 0]}],
+           "probability_matrix": {"data": [[[10, 10], [20, 10], [0, 10]],
+                                           [[10, 0], [10, 10], [5, 5]]]}}
+    for key, value in changes.items():
+        target, *path = key.split(".")
+        node = doc
+        for part in [target, *path][:-1]:
+            node = node[int(part)] if isinstance(node, list) else node[part]
+        last = [target, *path][-1]
+        node[int(last) if isinstance(node, list) else last] = value
+    return doc
+
+
+def test_percent_and_fractions_clusters_and_profiles_read_alike(tmp_path):
+    percent = tmp_path / "percent.yml"
+    percent.write_text(yaml.safe_dump(_resource()))
+    doc = _resource()
+    doc["profiles"] = doc.pop("clusters")
+    doc["probability_matrix"]["data"] = (np.array(doc["probability_matrix"]["data"]) / 100).tolist()
+    fractions = tmp_path / "fractions.yml"
+    fractions.write_text(yaml.safe_dump(doc))
+    a, b = read_profiled_resource(percent), read_profiled_resource(fractions)
+    np.testing.assert_allclose(a.probability, b.probability)
+    assert a.weight(0) == pytest.approx(0.6) and a.speed_resource(0).probabilities == \
+        pytest.approx((20 / 60, 30 / 60, 10 / 60))
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"clusters.1.u_normalized": [1.0]}, r"profiles\[1\]: 1 u and 2 v values for 2 altitudes"),
+    ({"probability_matrix.data": [[[10, 10], [20, 10], [0, 10]], [[10, 0], [10, 10], [5, 6]]]},
+     "probability_matrix.data sums to 101, expected 1 \\(fractions\\) or 100 \\(percent\\)"),
+    ({"wind_speed_bins": {"bin_edges": [-1.0, 5.0, 10.0, 15.0]}},
+     "wind_speed_bins.bin_edges: a negative wind speed, -1 m/s"),
+    ({"probability_matrix.data": [[[10, 10], [20, 10]], [[10, 0], [10, 10]]]},
+     r"has shape \(2, 2, 2\), expected \(2, 3, 2\)"),
+    ({"metadata.reference_height": "high"}, "metadata.reference_height: expected"),
+])
+def test_a_bad_wind_resource_is_one_line_naming_the_key(tmp_path, changes, message):
+    path = tmp_path / "bad.yml"
+    path.write_text(yaml.safe_dump(_resource(**changes)))
+    with pytest.raises(DataError, match=message):
+        read_profiled_resource(path)
+
+
+def test_a_wind_resource_of_a_gigabyte_is_refused_before_it_is_read(tmp_path):
+    path = tmp_path / "huge.yml"
+    with path.open("wb") as fh:
+        fh.truncate(1 << 30)                                  # sparse: no gigabyte written
+    with pytest.raises(DataError, match="is 1073741824 bytes, more than the 16 MiB"):
+        read_profiled_resource(path)
