@@ -58,7 +58,8 @@ def test_the_aep_of_awespas_curves_at_its_site_is_awespas_within_one_percent(cap
     code = main(["aep", "--power-curve", str(AWESPA / "inertiafree_qsm_power_curves.yml"),
                  "--wind-resource", str(AWESPA / "wind_resource.yml")])
     printed = capsys.readouterr().out
-    assert code == 0 and f"total          1.0000 {ours.total / MWH:10.2f}" in printed
+    total = next(line for line in printed.splitlines() if line.startswith("total"))
+    assert code == 0 and total.split() == ["total", "1.0000", f"{ours.total / MWH:.2f}"]
 
 
 def _resource(**changes) -> dict:
