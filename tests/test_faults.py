@@ -20,7 +20,6 @@ import pytest
 
 from awesopt import runtime
 from awesopt import study as study_module
-from awesopt.cli import main
 from awesopt.config import ConfigError
 from awesopt.curve.power_curve import PowerCurvePoint, Provenance
 from awesopt.curve.store import PointStore
@@ -31,26 +30,11 @@ from awesopt.outputs.write import run_study, write_study
 from awesopt.curve import execution
 from awesopt.study import spec as study_spec
 
+from command import one_line, run
 from stubs import CONFIG, FamilySolver
 
 ROOT = Path(__file__).parent.parent
 SRC = str(ROOT / "src")
-
-
-def run(capsys, *argv):
-    """Exit code, standard output and error of the command line, argparse errors included."""
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def one_line(err: str) -> str:
-    lines = [line for line in err.strip().splitlines() if not line.startswith("awesopt: warning")]
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 # ---- interrupts ----------------------------------------------------------------------------
@@ -588,7 +572,7 @@ def test_the_store_lock_is_taken_before_a_solver_is_built(tmp_path, capsys, monk
 
     built = []
     monkeypatch.setattr(sweep_module, "CycleSolver", lambda *a: built.append(a))
-    monkeypatch.setattr(store, "_try_lock", lambda fd: (_ for _ in ()).throw(OSError()))
+    monkeypatch.setattr(store, "lock_file", lambda path: None)      # held by another process
     code, _, err = run(capsys, "power-curve", "--wind-speeds", 10, 10, 1, "--workers", 2,
                        "--out", tmp_path)
     assert code == 2 and "in use by" in one_line(err)

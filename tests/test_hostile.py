@@ -14,11 +14,12 @@ from pathlib import Path
 import pytest
 
 from awesopt import runtime
-from awesopt.cli import _file_system_message, main
+from awesopt.cli import _file_system_message
 from awesopt.config import ConfigError, loads
 from awesopt.errors import AwesoptWarning, DataError
 from awesopt.files import NotARegularFile, parse_json, parse_yaml
 
+from command import one_line, run
 from stubs import CONFIG, FamilySolver
 
 ENTRY = "from awesopt.cli import entry; entry()"
@@ -27,21 +28,6 @@ ENTRY = "from awesopt.cli import entry; entry()"
 ALIAS_BOMB = "a: &a [" + ",".join(['"lol"'] * 10) + "]\n" + "".join(
     f"{chr(98 + i)}: &{chr(98 + i)} [" + ",".join([f"*{chr(97 + i)}"] * 10) + "]\n"
     for i in range(8))
-
-
-def run(capsys, *argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def error_line(err: str) -> str:
-    lines = [ln for ln in err.strip().splitlines() if not ln.startswith("awesopt: warning")]
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 def bounded_run(*argv, cwd) -> tuple[subprocess.CompletedProcess, float, float]:
@@ -62,7 +48,7 @@ def test_a_yaml_alias_bomb_is_one_line_in_seconds_and_little_memory(tmp_path):
     done, seconds, peak = bounded_run("aep", "--power-curve", "curve.csv", "--wind-resource",
                                       "bomb.yml", cwd=tmp_path)
     assert done.returncode == 2 and "Traceback" not in done.stderr
-    assert error_line(done.stderr) == ("awesopt: error: bomb.yml: not an awesIO wind resource (it "
+    assert one_line(done.stderr) == ("awesopt: error: bomb.yml: not an awesIO wind resource (it "
                                        "uses a YAML alias (*name); awesopt reads documents "
                                        "without anchors and aliases)")
     assert seconds < 5 and peak < 500, (seconds, peak)
@@ -177,7 +163,7 @@ def test_an_absurd_magnitude_is_refused_by_the_validation():
 def test_a_grid_of_an_absurd_step_is_refused_in_a_short_line(tmp_path, capsys):
     code, _, err = run(capsys, "power-curve", "--wind-speeds", 1, 25, 1e-300, "--out", tmp_path)
     assert code == 2
-    line = error_line(err)
+    line = one_line(err)
     assert line.endswith("more than 1000 wind speeds; a sweep takes at most 1000 (a larger STEP?)")
     assert len(line) < 200
 

@@ -11,21 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from awesopt.cli import main
 from awesopt.config import replace
 from awesopt.outputs.folder import FolderRefused
 from awesopt.outputs.write import open_results, write_assessment
 
+from command import one_line, run
 from stubs import CONFIG, STUDY_SPEEDS, stub_study
-
-
-def run(capsys, *argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def tree(folder: Path) -> dict[str, str]:
@@ -43,12 +34,6 @@ def tree(folder: Path) -> dict[str, str]:
             elif path.is_file():
                 found[key] = hashlib.sha256(path.read_bytes()).hexdigest()
     return found
-
-
-def error_line(err: str) -> str:
-    lines = [ln for ln in err.strip().splitlines() if ln.startswith("awesopt: error")]
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +92,7 @@ def test_a_cycle_run_into_an_assessments_folder_changes_nothing_and_says_why(tmp
     code, _, err = run(capsys, "cycle", "--wind", 10, "--out", out, "--preset", "ap2",
                        "--intervals", 30)
     assert code == 2
-    assert error_line(err) == (f"awesopt: error: {out}: holds the results of an `awesopt "
+    assert one_line(err) == (f"awesopt: error: {out}: holds the results of an `awesopt "
                                f"assess` run of {CONFIG.name!r}; choose another --out, or --force "
                                "to move them aside (nothing is deleted)")
     assert tree(out) == before
@@ -119,7 +104,7 @@ def test_a_quasi_steady_run_into_an_assessments_folder_changes_nothing(tmp_path,
     before = tree(out)
     code, _, err = run(capsys, "assess", "--model", "quasi-steady", "--intervals", 30,
                        "--wind-speeds", 8, 10, 1, "--out", out)
-    assert code == 2 and "holds the results of an `awesopt assess` run" in error_line(err)
+    assert code == 2 and "holds the results of an `awesopt assess` run" in one_line(err)
     assert tree(out) == before
 
 
@@ -198,7 +183,7 @@ def test_a_second_run_into_a_folder_in_use_is_refused_whatever_its_inputs(tmp_pa
         code, _, err = run(capsys, "assess", "--wind-speeds", 10, 11, 0.5, "--intervals", 30,
                            "--out", out)
     assert code == 2
-    assert error_line(err) == (f"awesopt: error: {out}: another awesopt run is writing this "
+    assert one_line(err) == (f"awesopt: error: {out}: another awesopt run is writing this "
                                "folder; wait for it to finish or choose another --out")
     assert not (out / "power_curve.csv").exists()
 

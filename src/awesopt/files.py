@@ -22,6 +22,35 @@ SIZE_LIMITS = {"configuration": 1 << 20, "study": 1 << 20, "power curve": 16 << 
 YAML_DEPTH = 32
 
 
+try:                                     # POSIX: flock, released by the kernel when the holder dies
+    import fcntl
+
+    def try_lock(fd: int) -> None:
+        """Take an exclusive lock on the open file ``fd`` at once, or raise ``OSError`` (held
+        elsewhere); the kernel releases it when the holder's last descriptor closes or the
+        holder dies (kill -9 included), and forked children share it."""
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+except ImportError:                      # Windows
+    import msvcrt
+
+    def try_lock(fd: int) -> None:
+        """Take an exclusive lock on the open file ``fd`` at once, or raise ``OSError``."""
+        msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+
+
+def lock_file(path: str | Path) -> int | None:
+    """The descriptor of ``path`` (created if needed, never through a link) with this process's
+    exclusive lock on it (:func:`try_lock`), or None where another process holds it. Closing
+    the descriptor releases the lock."""
+    fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
+    try:
+        try_lock(fd)
+    except OSError:
+        os.close(fd)
+        return None
+    return fd
+
+
 class NotARegularFile(OSError):
     """A path that is not a regular file (a folder, a FIFO, a device) or is larger than its
     kind allows: never read, so that ``/dev/zero`` or a named pipe cannot exhaust memory or

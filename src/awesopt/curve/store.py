@@ -39,7 +39,7 @@ from awesopt.curve.power_curve import WIND_SPEED_DECIMALS
 from awesopt.cycle.integrity import disagreement
 from awesopt.cycle.serialization import cycle_from_texts, cycle_texts
 from awesopt.errors import AwesoptWarning, InputError
-from awesopt.files import parse_json, read_regular, write_atomically
+from awesopt.files import lock_file, parse_json, read_regular, write_atomically
 
 #: What decides a solved point beyond its configuration: the base modules and the layers up to the
 #: curve (awesopt's packages in import order). Every module in them is part of the store key, so a
@@ -54,18 +54,6 @@ RECORD = "point.json"
 #: store of another format is never read (its key differs); :class:`PointStore` names such
 #: stores beside it once. 2: awesopt 0.4.0 (the layers as packages, typed records).
 STORE_FORMAT = 2
-
-try:                                     # POSIX: flock, released by the kernel when the holder dies
-    import fcntl
-
-    def _try_lock(fd: int) -> None:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-except ImportError:                      # Windows
-    import msvcrt
-
-    def _try_lock(fd: int) -> None:
-        msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-
 
 class StoreLocked(InputError):
     """Another process is writing the same store."""
@@ -187,14 +175,10 @@ class PointStore:
         holder dies (kill -9 included). Forked side processes of a sweep inherit it, so the
         store stays locked until the last of them has exited (a lock library that resets its
         locks in forked children would let a new sweep in beside them)."""
-        fd = os.open(self.root / "lock", os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            _try_lock(fd)
-        except OSError:
-            os.close(fd)
+        self._lock_fd = lock_file(self.root / "lock")
+        if self._lock_fd is None:
             raise StoreLocked(f"{self.root}: in use by {self._holder()}; wait for it to finish or "
-                              "write to another folder") from None
-        self._lock_fd = fd
+                              "write to another folder")
         write_atomically(self.root / "holder.json", json.dumps({
             "pid": os.getpid(), "host": socket.gethostname(), "python": platform.python_version(),
             "since": datetime.now(timezone.utc).isoformat(timespec="seconds")}) + "\n")

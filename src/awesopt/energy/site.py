@@ -73,6 +73,21 @@ def _key(mapping: dict, where: str, *names: str):
     raise DataError(f"{where}: no key {' or '.join(repr(n) for n in names)}")
 
 
+def _document(path: Path, schema: str, what: str) -> tuple[dict, dict]:
+    """An awesIO file of ``schema`` (``wind_resource_schema.yml``, ...): its document and its
+    metadata, bounded in size and depth (:func:`awesopt.files.parse_yaml`)."""
+    try:
+        doc = parse_yaml(read_user_text(path, what, DataError, "awesio"))
+    except ValueError as exc:
+        if isinstance(exc, DataError):
+            raise
+        raise DataError(f"{path}: not {what} ({str(exc)[:200]})") from None
+    meta = _key(doc, str(path), "metadata")
+    if _key(meta, f"{path}: metadata", "schema") != schema:
+        raise DataError(f"{path}: metadata.schema: expected {schema}")
+    return doc, meta
+
+
 def _numbers(value, where: str, ndim: int = 1) -> np.ndarray:
     try:
         array = np.asarray(value, dtype=float)
@@ -122,15 +137,7 @@ def read_profiled_resource(path: str | Path) -> ProfiledResource:
     """
     path = Path(path)
     where = str(path)
-    try:
-        doc = parse_yaml(read_user_text(path, "the awesIO wind resource", DataError, "awesio"))
-    except ValueError as exc:
-        if isinstance(exc, DataError):
-            raise
-        raise DataError(f"{where}: not an awesIO wind resource ({str(exc)[:200]})") from None
-    meta = _key(doc, where, "metadata")
-    if _key(meta, f"{where}: metadata", "schema") != "wind_resource_schema.yml":
-        raise DataError(f"{where}: metadata.schema: expected wind_resource_schema.yml")
+    doc, meta = _document(path, "wind_resource_schema.yml", "an awesIO wind resource")
     height = float(_numbers([_key(meta, f"{where}: metadata", "reference_height",
                                   "reference_height_m")], f"{where}: metadata.reference_height")[0])
     if not height > 0:
@@ -209,15 +216,7 @@ def read_power_curves(path: str | Path) -> tuple[float | None, tuple[ProfileCurv
     """
     path = Path(path)
     where = str(path)
-    try:
-        doc = parse_yaml(read_user_text(path, "the awesIO power curves", DataError, "awesio"))
-    except ValueError as exc:
-        if isinstance(exc, DataError):
-            raise
-        raise DataError(f"{where}: not an awesIO power-curve file ({str(exc)[:200]})") from None
-    meta = _key(doc, where, "metadata")
-    if _key(meta, f"{where}: metadata", "schema") != "power_curves_schema.yml":
-        raise DataError(f"{where}: metadata.schema: expected power_curves_schema.yml")
+    doc, meta = _document(path, "power_curves_schema.yml", "an awesIO power-curve file")
     site = meta.get("wind_resource") if isinstance(meta.get("wind_resource"), dict) else {}
     height = site.get("reference_height", meta.get("reference_height"))
     speeds = _numbers(_key(doc, where, "reference_wind_speeds"), f"{where}: reference_wind_speeds")

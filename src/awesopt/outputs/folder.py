@@ -34,7 +34,7 @@ from pathlib import Path
 from awesopt.config import Configuration, dumps
 from awesopt.energy.assessment import RESULTS_SCHEMA
 from awesopt.errors import InputError
-from awesopt.files import parse_json, read_regular, write_atomically
+from awesopt.files import lock_file, parse_json, read_regular, write_atomically
 
 MANIFEST = "manifest.json"
 LOCK = ".awesopt.lock"
@@ -57,18 +57,6 @@ KIND_FILES = {
 TREES = ("cycles", "cases", "points")
 #: A point's cycle folder, ``cycles/w_10.00`` (:func:`awesopt.curve.power_curve.cycle_folder`).
 CYCLE_FOLDER = re.compile(r"w_\d{2,}\.\d{2}")
-
-try:                                     # POSIX: flock, released by the kernel when the holder dies
-    import fcntl
-
-    def _try_lock(fd: int) -> None:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-except ImportError:                      # Windows
-    import msvcrt
-
-    def _try_lock(fd: int) -> None:
-        msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-
 
 class FolderRefused(InputError):
     """A results folder that this run may not write: in use, of another run, holding a link
@@ -247,14 +235,10 @@ class ResultsFolder:
         if os.path.islink(path):
             raise FolderRefused(f"{path}: a symbolic link; awesopt follows no link out of its "
                                 "results folder: remove it")
-        fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
-        try:
-            _try_lock(fd)
-        except OSError:
-            os.close(fd)
+        self._lock_fd = lock_file(path)
+        if self._lock_fd is None:
             raise FolderRefused(f"{self.path}: another awesopt run is writing this folder; wait "
-                                "for it to finish or choose another --out") from None
-        self._lock_fd = fd
+                                "for it to finish or choose another --out")
 
     def _unlock(self) -> None:
         if self._lock_fd is not None:
