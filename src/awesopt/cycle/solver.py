@@ -22,12 +22,8 @@ from awesopt.ocp import homotopy
 from awesopt.ocp.guess import GUESSES
 from awesopt.ocp.solver import Solution
 from awesopt.ocp.transcription import TRACKED_STATES, Parameters, PeriodicOCP
-from awesopt.runtime import (
-    process_pool,
-    reuse_freed_memory,
-    solving_workers,
-    warn_if_blas_threads_unset,
-)
+from awesopt.runtime import (process_pool, reuse_freed_memory, solving_workers,
+                             warn_if_blas_threads_unset)
 
 
 class Solver(Protocol):
