@@ -209,3 +209,18 @@ def test_two_writers_of_one_folder_at_once_one_is_refused(tmp_path, study):
     assert outcomes == ["written"]
     rows = (out / "power_curve.csv").read_text().splitlines()[1:]
     assert len(rows) == len(STUDY_SPEEDS) == len(list((out / "cycles").iterdir()))
+
+
+@pytest.mark.parametrize("manifest", ['{"command": "make all"}', "not json"])
+def test_a_manifest_no_awesopt_run_wrote_is_refused_and_force_moves_it_aside(tmp_path, study,
+                                                                               manifest):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "manifest.json").write_text(manifest)
+    with pytest.raises(FolderRefused, match="manifest.json: not a manifest"):
+        write_assessment(study, out, figures=False)
+    assert (out / "manifest.json").read_text() == manifest
+    with open_results(out, "assess", CONFIG, force=True) as folder:
+        write_assessment(study, folder, figures=False)
+    assert (folder.superseded / "manifest.json").read_text() == manifest
+    assert json.loads((out / "manifest.json").read_text())["owner"]["kind"] == "assess"

@@ -262,9 +262,12 @@ class ResultsFolder:
                                     "--out, or --force to move them aside (nothing is deleted)")
             self._move_aside(own | set(strangers(self.path, self.owner.kind, set())))
             own = set()
-        elif manifest is not None and earlier is None and not self.force:
-            raise FolderRefused(f"{self.path / MANIFEST}: not a manifest of an awesopt run; choose "
-                                "another --out, or --force to move the folder's results aside")
+        elif manifest is not None and earlier is None:
+            if not self.force:
+                raise FolderRefused(f"{self.path / MANIFEST}: not a manifest of an awesopt run; "
+                                    "choose another --out, or --force to move the folder's "
+                                    "results aside")
+            self._move_aside({MANIFEST})
         foreign = strangers(self.path, self.owner.kind, own)
         if foreign:
             if not self.force:
