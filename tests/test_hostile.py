@@ -3,7 +3,6 @@ names the file and gives advice that fits (files.py, config/schema.py, the reade
 
 import json
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -22,7 +21,10 @@ from awesopt.files import NotARegularFile, parse_json, parse_yaml
 from command import one_line, run
 from stubs import CONFIG, FamilySolver
 
-ENTRY = "from awesopt.cli import entry; entry()"
+#: The command line in a process of its own that prints its peak memory [kB] last on stderr.
+ENTRY = ("import resource, sys\nfrom awesopt.cli import main\ncode = main(sys.argv[1:])\n"
+         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)\n"
+         "sys.exit(code)")
 
 #: A 593-byte "billion laughs": nine levels of aliases, 10^9 strings when expanded.
 ALIAS_BOMB = "a: &a [" + ",".join(['"lol"'] * 10) + "]\n" + "".join(
@@ -31,14 +33,15 @@ ALIAS_BOMB = "a: &a [" + ",".join(['"lol"'] * 10) + "]\n" + "".join(
 
 
 def bounded_run(*argv, cwd) -> tuple[subprocess.CompletedProcess, float, float]:
-    """The command in a process of its own: its result, seconds and peak memory [MB]."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    """The command in a process of its own: its result (its peak memory line taken off
+    stderr), seconds and peak memory [MB]."""
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-c", ENTRY, *map(str, argv)], capture_output=True,
                           text=True, timeout=60, cwd=cwd)
     seconds = time.perf_counter() - start
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return done, seconds, max(peak, before) / 1024
+    *lines, peak = done.stderr.rstrip("\n").split("\n")
+    done.stderr = "\n".join(lines) + "\n"
+    return done, seconds, int(peak) / 1024
 
 
 def test_a_yaml_alias_bomb_is_one_line_in_seconds_and_little_memory(tmp_path):

@@ -219,7 +219,11 @@ def test_assess_with_no_verified_point_writes_what_it_can_and_fails(tmp_path, ca
     assert summary["points"]["failed"] == 2 and summary["wind_resources"] == []
     assert math.isnan(summary["rated_power_W"])
     assert "No energy yield" in (out / "report.html").read_text()
-    # the power-curve command on the same case: non-zero too
+    # the power-curve command on the same case, in a folder of its own (an assessment's folder
+    # refuses another kind of run) with the same solved points: non-zero too
+    import shutil
+
+    shutil.copytree(out / "points", tmp_path / "curve" / "points")
     code, _, err = run(capsys, "power-curve", "--config", config, "--wind-speeds", "9", "10", "1",
-                       "--out", out, "--workers", "1")
+                       "--out", tmp_path / "curve", "--workers", "1")
     assert code == 1 and "no verified cycle at any of the 2 wind speeds" in err
