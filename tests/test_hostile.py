@@ -21,10 +21,14 @@ from awesopt.files import NotARegularFile, parse_json, parse_yaml
 from command import one_line, run
 from stubs import CONFIG, FamilySolver
 
-#: The command line in a process of its own that prints its peak memory [kB] last on stderr.
+#: The command line in a process of its own that prints its peak memory [kB] last on stderr:
+#: the high-water mark of its own memory map (VmHWM, which starts anew at exec; ru_maxrss keeps
+#: the forking test process's, about 1 GB late in the suite), or ru_maxrss without /proc.
 ENTRY = ("import resource, sys\nfrom awesopt.cli import main\ncode = main(sys.argv[1:])\n"
-         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)\n"
-         "sys.exit(code)")
+         "try:\n    peak = next(int(line.split()[1]) for line in open('/proc/self/status')\n"
+         "                if line.startswith('VmHWM:'))\n"
+         "except OSError:\n    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+         "print(peak, file=sys.stderr)\nsys.exit(code)")
 
 #: A 593-byte "billion laughs": nine levels of aliases, 10^9 strings when expanded.
 ALIAS_BOMB = "a: &a [" + ",".join(['"lol"'] * 10) + "]\n" + "".join(
