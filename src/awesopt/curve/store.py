@@ -257,8 +257,7 @@ class PointStore:
             if len(names) != 2:
                 raise ValueError(f"{len(names)} files, expected a cycle and a trajectory")
             cycle = cycle_from_texts(*(texts[n] for n in names))
-        except (OSError, ValueError, KeyError, TypeError, IndexError, AttributeError,
-                RecursionError) as exc:
+        except (OSError, ValueError, KeyError, TypeError, IndexError, AttributeError) as exc:
             self._discard(folder / RECORD, f"incomplete point ({str(exc)[:200]})")
             return None
         why = point_disagreement(point, cycle)

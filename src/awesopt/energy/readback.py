@@ -80,14 +80,14 @@ def read_curve(folder: Path, summary: dict, configuration: Configuration) -> Pow
                      tuple(asked.get(column_name("asked_wind_speeds"), ())),
                      bool(asked.get("adaptive", False)))
     curve = PowerCurve(points, meta=meta)
-    curve.cycles = _cycles(folder, curve, csv_points)
+    curve.cycles = _cycles(folder, curve)
     return curve
 
 
-def _cycles(folder: Path, curve: PowerCurve, csv_points) -> dict:
+def _cycles(folder: Path, curve: PowerCurve) -> dict:
     """The cycles ``power_curve.csv`` names, each checked against its point and itself."""
     cycles, read = {}, CycleReader(CYCLES_LIMIT)
-    for point, row in zip(curve.points, csv_points):
+    for point in curve.points:
         if point.status not in ("verified", "unverified"):
             continue
         where = folder / cycle_folder(point.wind_speed_reference)

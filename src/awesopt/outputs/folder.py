@@ -95,7 +95,7 @@ def read_manifest(folder: Path) -> dict | None:
         return None
     try:
         manifest = parse_json(read_regular(path, "record"))
-    except (OSError, ValueError, RecursionError) as exc:
+    except (OSError, ValueError) as exc:          # parse_json: deep nesting is a ValueError
         raise FolderRefused(f"{path}: not a manifest awesopt wrote ({_why(exc)}); choose another "
                             "--out, or --force to move the folder's results aside") from None
     if not isinstance(manifest, dict):
