@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from awesopt.curve.policy import SweepPolicy
-from awesopt.curve.power_curve import read_power_curve
-from awesopt.curve.sweep import intervals_to_fill
+from awesopt.curve.csv_reader import read_power_curve
+from awesopt.curve.infill import intervals_to_fill
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import annual_energy, relative_interval_errors
 

@@ -40,7 +40,7 @@ def cycle(args):
     import awesopt
     solve_cycle = getattr(awesopt, "solve_cycle", None)
     if solve_cycle is None:                                   # before the public API re-export
-        from awesopt.cycle.solver.solver.solver import solve_cycle
+        from awesopt.cycle.solver import solve_cycle
     config = awesopt.load_preset(args.preset)
     t = time.perf_counter()
     best = solve_cycle(config, args.wind)

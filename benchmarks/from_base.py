@@ -22,7 +22,7 @@ from pathlib import Path
 
 from awesopt import load_preset
 from awesopt.config import override, replace
-from awesopt.curve.power_curve import read_power_curve
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.curve.sweep import sweep
 from awesopt.cycle.seeds import folder_seeds
 from awesopt.energy import wind_resource

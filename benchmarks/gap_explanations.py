@@ -25,7 +25,8 @@ import numpy as np
 
 from awesopt import iec_class, load_preset
 from awesopt.config import override
-from awesopt.curve.power_curve import default_wind_speeds, read_power_curve
+from awesopt.curve.grid import default_wind_speeds
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.data import paper_power_curve
 from awesopt.energy.aep import energy_yield
 from awesopt.model.units import MWH

@@ -13,7 +13,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from awesopt.curve.power_curve import fit_wind_scale, read_power_curve
+from awesopt.curve.wind_scale import fit_wind_scale
+
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.data import paper_power_curve
 
 #: The ap2 curve on the 0.5 m/s grid (0.3.0; tests/data/README.md), on which the gap study's

@@ -32,7 +32,7 @@ from pathlib import Path
 
 from awesopt import __version__, load_preset
 from awesopt.config import replace
-from awesopt.curve.power_curve import read_power_curve
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.curve.sweep import sweep
 from awesopt.cycle.seeds import write_seeds
 from awesopt.energy import wind_resource

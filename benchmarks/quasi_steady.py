@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from awesopt import iec_class, load_preset
-from awesopt.curve.power_curve import default_wind_speeds
+from awesopt.curve.grid import default_wind_speeds
 from awesopt.energy.quasi_steady import assess_quasi_steady
 from awesopt.model.units import MWH
 from awesopt.runtime import limit_blas_threads

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from awesopt import iec_class, load_preset
-from awesopt.curve.power_curve import fit_wind_scale, read_power_curve
+from awesopt.curve.wind_scale import fit_wind_scale
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.data import paper_power_curve
 from awesopt.energy.aep import energy_yield
 from awesopt.model.units import MWH

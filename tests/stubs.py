@@ -70,7 +70,8 @@ class FamilySolver:
 
     def _solve(self, wind, warm_start, guess, max_iterations):
         if warm_start is None:
-            name = "lemniscate" if not guess else guess.get("guess_shape", "other")
+            name = ("lemniscate" if guess is None or not guess.as_dict()
+                    else guess.shape or "other")
             family, tag = self.cold_family(name, wind), f"cold:{name}"
         else:
             family = tag = warm_start.message

@@ -7,7 +7,7 @@ import pytest
 from scipy import integrate
 from scipy.interpolate import PchipInterpolator
 
-from awesopt.curve.power_curve import read_power_curve
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.energy import aep
 from awesopt.energy import wind_resource as wr
 from awesopt.model.units import KWH, MWH

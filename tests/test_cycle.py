@@ -162,7 +162,7 @@ def test_a_finer_grid_warm_starts_from_a_coarser_optimum(solver, cycle10):
 
 
 def test_the_search_keeps_the_best_verified_start_and_names_the_others():
-    from awesopt.cycle.solver import best_start
+    from awesopt.cycle.multistart import best_start
     from awesopt.ocp.guess import GUESSES
 
     from stubs import FamilySolver
@@ -171,7 +171,7 @@ def test_the_search_keeps_the_best_verified_start_and_names_the_others():
         """The stand-in, each guess landing in a family of its own name."""
 
         def cold(self, wind, guess=None):
-            self.current = next(n for n, g in GUESSES.items() if g == (guess or {}))
+            self.current = next(n for n, g in GUESSES.items() if g == (guess or GUESSES["lemniscate"]))
             return super().cold(wind, guess)
 
     power = {"lemniscate": 1.0, "circle": 1.05, "wide": 1.3, "stroke": 1.2, "side": 1.2004}
@@ -246,7 +246,7 @@ def test_the_cycle_command_returns_the_power_curves_optimum_at_10_m_s(tmp_path, 
 def test_at_20_m_s_the_cycle_is_the_curves_not_the_searchs(capsys):
     # issue 20: the family search's best cold start at 20 m/s gave 8.35 kW, 1.8 % below the
     # curve's 8.51 kW (which a consistency pass found, warm from 21 m/s)
-    from awesopt.cycle.solver import solve_cycle
+    from awesopt.cycle.multistart import solve_cycle
 
     result = solve_cycle(load_preset("ap2"), 20.0)
     assert result.verified and result.guess == "seed 20 m/s"
@@ -256,7 +256,7 @@ def test_at_20_m_s_the_cycle_is_the_curves_not_the_searchs(capsys):
 def test_below_the_descents_speed_the_search_continues_its_start_down_and_keeps_the_best():
     from stubs import FamilySolver
 
-    from awesopt.cycle.solver import DESCENT, best_start, descent
+    from awesopt.cycle.multistart import DESCENT, best_start, descent
 
     assert DESCENT == ("circle", 7.0)
     # the circle at 7 m/s lands in family B, 10 % above A (every other start) where both exist

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from awesopt.ocp.guess import GUESSES
 from awesopt import runtime
 from awesopt import study as study_module
 from awesopt.config import ConfigError
@@ -519,7 +520,7 @@ def test_a_full_disk_at_any_write_of_a_point_leaves_the_store_as_it_was(tmp_path
         monkeypatch.undo()
         _failing_fsync(monkeypatch, fail_at)
         with pytest.raises(OSError, match="No space left"):
-            store.save(newer, stub.cold(10.0, {"guess_shape": "circle"}), "up")
+            store.save(newer, stub.cold(10.0, GUESSES["circle"]), "up")
         monkeypatch.undo()
         loaded, _ = store.load(10.0, "up")
         assert loaded == point                               # the old point, whole

@@ -7,7 +7,7 @@ import pytest
 from awesopt import load_preset
 from awesopt.cli import main
 from awesopt.config import replace
-from awesopt.cycle.solver import solve_cycle
+from awesopt.cycle.multistart import solve_cycle
 from awesopt.model.feasibility import NoCycleExists, highest_feasible_wind_speed, infeasibility
 
 AP2 = load_preset("ap2")

@@ -36,7 +36,7 @@ def test_the_energy_bars_sum_to_the_annual_energy():
 
 
 def test_figures_are_written_as_png(tmp_path):
-    cycle = FamilySolver().cold(10.0, {})
+    cycle = FamilySolver().cold(10.0)
     assert plot_path(cycle).name == "3d"
     files = save_cycle_figures(cycle, tmp_path)
     assert [f.name for f in files] == ["path.png", "timeseries.png"]
@@ -91,7 +91,7 @@ def test_no_text_of_a_saved_figure_is_below_9_pt(tmp_path, monkeypatch):
     monkeypatch.setattr(plots, "_save", lambda fig, path, **o: figures.append(fig) or saver(
         fig, path, **o))
     save_assessment_figure(stub_study(), tmp_path / "a.png")
-    save_cycle_figures(FamilySolver().cold(10.0, {}), tmp_path)
+    save_cycle_figures(FamilySolver().cold(10.0), tmp_path)
     sizes = [t.get_fontsize() for fig in figures for t in fig.findobj(matplotlib.text.Text)
              if t.get_text() and t.get_visible()]
     assert sizes and min(sizes) >= 9

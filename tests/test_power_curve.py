@@ -9,7 +9,8 @@ import yaml
 
 from awesopt import load_preset
 from awesopt.config import replace
-from awesopt.curve.power_curve import PowerCurve, PowerCurvePoint, Provenance, read_power_curve
+from awesopt.curve.power_curve import PowerCurve, PowerCurvePoint, Provenance
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.curve.sweep import sweep
 from awesopt.cycle.solver import CycleSolver
 from awesopt.energy import wind_resource as wr
@@ -248,7 +249,7 @@ def test_no_neighbour_improves_a_point_of_the_finished_curve(study, solver):
 
 
 def test_the_wind_scale_of_a_curve_stretched_by_a_known_factor_is_found():
-    from awesopt.curve.power_curve import fit_wind_scale
+    from awesopt.curve.wind_scale import fit_wind_scale
 
     # a curve with a cut-in, a cubic rise and a plateau; the reference is it at 1.3 times the wind
     w = np.linspace(1.0, 25.0, 49)

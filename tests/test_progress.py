@@ -88,7 +88,7 @@ TIMELINE = Path(__file__).parent / "data" / "timeline_ap2.jsonl"
 def _replay(estimate_class, start: float):
     """The total time each step's estimate predicts [s], from ``start`` (a fraction of the run)
     on, and the run's own total."""
-    from awesopt.curve.power_curve import SweepProgress
+    from awesopt.curve.ledger import SweepProgress
 
     from stubs import stub_study
 

@@ -132,7 +132,7 @@ def test_a_results_folder_of_another_system_is_refused_by_name(tmp_path):
 def test_a_seeded_start_is_one_warm_solve_in_the_seeds_family():
     from stubs import FamilySolver
 
-    from awesopt.cycle.solver import best_start
+    from awesopt.cycle.multistart import best_start
 
     # two families: the seeds' (B, at 10 and 11 m/s) and the cold starts' (A), B 5 % better
     stub = FamilySolver(factor=lambda f, w: 1.05 if f == "B" else 1.0)
@@ -158,7 +158,7 @@ def test_multipliers_that_do_not_fit_the_nlp_are_not_used():
 
     from stubs import FamilySolver
 
-    from awesopt.cycle.solver import seeded
+    from awesopt.cycle.multistart import seeded
 
     # a seed file's multipliers are data: of another size than the NLP's (a file edited or of
     # another grid under the same numerics' name), the start is the primal point alone

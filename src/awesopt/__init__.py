@@ -35,10 +35,10 @@ __version__ = "0.12.0"
 
 #: The public names of the layers above the configuration -> the module that defines each.
 _LAZY = {
-    "solve_cycle": "awesopt.cycle.solver", "CycleSolver": "awesopt.cycle.solver",
+    "solve_cycle": "awesopt.cycle.multistart", "CycleSolver": "awesopt.cycle.solver",
     "CycleResult": "awesopt.cycle.result", "NoCycleExists": "awesopt.model.feasibility",
     "sweep": "awesopt.curve.sweep", "SweepPolicy": "awesopt.curve.policy",
-    "PowerCurve": "awesopt.curve.power_curve", "read_power_curve": "awesopt.curve.power_curve",
+    "PowerCurve": "awesopt.curve.power_curve", "read_power_curve": "awesopt.curve.csv_reader",
     "assess": "awesopt.energy.assessment", "Assessment": "awesopt.energy.assessment",
     "power_curve": "awesopt.energy.assessment",
     "energy_yield": "awesopt.energy.aep", "iec_class": "awesopt.energy.wind_resource",

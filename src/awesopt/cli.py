@@ -66,7 +66,7 @@ def _numerics_configuration(args) -> cfg.Configuration:
 
 
 def _wind(value: str) -> float:
-    from awesopt.curve.power_curve import MAX_WIND_SPEED
+    from awesopt.curve.grid import MAX_WIND_SPEED
 
     try:
         wind = float(value)
@@ -171,7 +171,7 @@ def _cycle(args) -> None:
 def _solve_and_write_cycle(args, configuration, seeds, folder) -> None:
     """``awesopt cycle`` in its held results folder."""
     from awesopt.cycle.serialization import summary_table
-    from awesopt.cycle.solver import DESCENT, solve_cycle
+    from awesopt.cycle.multistart import DESCENT, solve_cycle
     from awesopt.ocp.guess import GUESSES
     from awesopt.outputs.write import write_cycle
 
@@ -267,7 +267,7 @@ def _resources(args, site, default_classes):
 
 
 def _wind_speeds(args):
-    from awesopt.curve.power_curve import grid_from_range
+    from awesopt.curve.grid import grid_from_range
 
     if args.wind_speeds is None:
         return None
@@ -372,7 +372,7 @@ def _power_curve(args) -> None:
 
 
 def _aep(args) -> None:
-    from awesopt.curve.power_curve import read_power_curve
+    from awesopt.curve.csv_reader import read_power_curve
     from awesopt.energy.aep import energy_yield
 
     if Path(args.power_curve).suffix in (".yml", ".yaml"):

@@ -14,6 +14,7 @@ from scipy.interpolate import PchipInterpolator
 from awesopt.curve.policy import SweepPolicy
 from awesopt.curve.power_curve import PowerCurvePoint, Provenance
 from awesopt.cycle.families import features
+from awesopt.cycle.ranking import best_index
 from awesopt.cycle.result import CycleResult, cycle_digest
 from awesopt.cycle.summary import CycleSummary
 
@@ -80,14 +81,11 @@ def without_cycle(wind: float, status: str, reason: str, provenance: Provenance)
 
 
 def best_of(candidates: list[Outcome], policy: SweepPolicy) -> Outcome:
-    """The best candidate: verified before converged-but-unverified before failed; among equals
-    the first, unless a later one has more power by more than the policy's ``improvement``."""
-    best = candidates[0]
-    for c in candidates[1:]:
-        if c.rank > best.rank or (c.rank == best.rank and c.rank > 0 and c.point.power
-                                  > best.point.power + policy.improvement * abs(best.point.power)):
-            best = c
-    return best
+    """The best candidate by the one rule (:func:`~awesopt.cycle.ranking.replaces`): verified
+    before converged-but-unverified before failed; among equals the first, unless a later one
+    has more power by more than the policy's ``improvement``."""
+    return candidates[best_index([c.rank for c in candidates],
+                                 [c.point.power for c in candidates], policy.improvement)]
 
 
 def runners_up(best: Outcome, candidates: list[Outcome], policy: SweepPolicy) -> list[Outcome]:

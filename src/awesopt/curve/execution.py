@@ -1,19 +1,22 @@
-"""Where a sweep's solves run: one solve as a picklable request, the function a worker runs
-for it, this process's solver cache, and the executors (in this process, or none at all: a curve
+"""Where a sweep's solves run: its setup (:class:`RunSetup`), one solve as a picklable request,
+the function a worker runs for it (with this process's solvers, :data:`~awesopt.cycle.solvers.SOLVERS`),
+and the executors (in this process, or none at all: a curve
 rebuilt from its store; a pool of processes is :func:`awesopt.runtime.process_pool`; a Dask
 cluster's, :func:`dask_client`, serves a study's cases and one curve's solves alike)."""
 
 from __future__ import annotations
 
 import concurrent.futures as futures
-import contextlib
-import hashlib
+import dataclasses
 import os
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
-from awesopt.config import Configuration, dumps
+from awesopt.config import Configuration
 from awesopt.cycle.result import CycleResult
 from awesopt.cycle.solver import CycleSolver
+from awesopt.cycle.solvers import SOLVERS
 from awesopt.errors import InputError
 from awesopt.ocp.guess import GUESSES
 from awesopt.runtime import limit_blas_threads
@@ -22,6 +25,77 @@ from awesopt.runtime import limit_blas_threads
 CONNECT_TIMEOUT = 10
 #: Where a local cluster's dashboard listens: this machine only (it has no authentication).
 DASHBOARD_ADDRESS = "127.0.0.1:0"
+
+
+if TYPE_CHECKING:
+    from awesopt.curve.ledger import ProgressCallback
+
+__all__ = ["SOLVERS", "InlineExecutor", "NotStored", "Request", "RunSetup", "StoredOnly",
+           "dask_client", "solve_request"]
+
+
+@dataclass(frozen=True)
+class RunSetup:
+    """Where and how a sweep runs; none of it changes the curve.
+
+    Attributes
+    ----------
+    store : path, optional
+        Folder of the solved points (locked for the run; a rerun resumes); none: in memory.
+    workers : int, optional
+        Processes that solve: 1 (in this process) or more (a pool of forked processes that
+        inherit the built problem); :func:`awesopt.curve.sweep.sweep` takes none as the
+        command line's, the cores up to 2 (:func:`awesopt.runtime.default_workers`), a
+        :class:`~awesopt.curve.sweep.Sweep` as 1.
+    executor : concurrent.futures.Executor, optional
+        Run the solves there instead (e.g. a Dask client's executor).
+    solver : CycleSolver, optional
+        A solver already built for this configuration (reused in this process and, forked, by
+        the workers).
+    progress : callable, optional
+        ``progress(step)`` after each step (:class:`~awesopt.curve.ledger.SweepProgress`): each
+        cold start of the search, each point of a pass.
+    ahead : bool
+        Make the infill's first solves ahead on a worker that the continuation leaves idle
+        (:class:`~awesopt.curve.infill.SolvesAhead`).
+    """
+
+    store: str | Path | None = None
+    workers: int | None = None
+    executor: futures.Executor | None = None
+    solver: CycleSolver | None = None
+    progress: ProgressCallback | None = None
+    ahead: bool = True
+
+    @classmethod
+    def of(cls, setup: RunSetup | None = None, **options) -> RunSetup:
+        """``setup`` (default: the defaults) with ``options`` (names of its fields) set.
+
+        Raises
+        ------
+        TypeError
+            For a name that is not a field.
+        """
+        unknown = sorted(set(options) - {f.name for f in dataclasses.fields(cls)})
+        if unknown:
+            raise TypeError(f"{unknown[0]!r}: not a setting of a sweep's run (RunSetup)")
+        return dataclasses.replace(setup or cls(), **options)
+
+    def replace(self, **changes) -> RunSetup:
+        return dataclasses.replace(self, **changes)
+
+    def checked(self) -> RunSetup:
+        """This setup with its workers given (1 for none).
+
+        Raises
+        ------
+        ValueError
+            For workers that are not an integer >= 1.
+        """
+        workers = 1 if self.workers is None else self.workers
+        if not (isinstance(workers, int) and workers >= 1):
+            raise ValueError(f"workers = {workers!r}: must be an integer >= 1")
+        return self.replace(workers=workers)
 
 
 @dataclass(frozen=True)
@@ -33,48 +107,6 @@ class Request:
     guess: str = ""
     intervals: int = 0                     # another grid than the configuration's (refinement)
     max_iterations: int | None = None      # a lower iteration limit for a warm start
-
-
-class SolverCache:
-    """The solvers of this process, one per configuration (by its digest), built on first use.
-
-    A solver costs seconds to build, so it is built once per process and configuration. The
-    cache of a process is :data:`SOLVERS`: a sweep's forked workers inherit their parent's (the
-    built problem, not rebuilt), and a sweep given a solver lends it there for its duration
-    (:meth:`lent`)."""
-
-    def __init__(self):
-        self._solvers: dict[str, CycleSolver] = {}
-
-    @staticmethod
-    def key(configuration: Configuration) -> str:
-        return hashlib.sha256(dumps(configuration).encode()).hexdigest()
-
-    def get(self, configuration: Configuration) -> CycleSolver:
-        """The configuration's solver, built on first use."""
-        key = self.key(configuration)
-        if key not in self._solvers:
-            self._solvers[key] = CycleSolver(configuration)
-        return self._solvers[key]
-
-    @contextlib.contextmanager
-    def lent(self, configuration: Configuration, solver: CycleSolver | None = None):
-        """For the block: ``solver`` (or the one cached, or a new one) is the configuration's;
-        after it, the cache is as before."""
-        key = self.key(configuration)
-        previous = self._solvers.get(key)
-        self._solvers[key] = solver or previous or CycleSolver(configuration)
-        try:
-            yield self._solvers[key]
-        finally:
-            if previous is None:
-                self._solvers.pop(key, None)
-            else:
-                self._solvers[key] = previous
-
-
-#: This process's solvers (forked workers inherit the parent's).
-SOLVERS = SolverCache()
 
 
 def solve_request(configuration: Configuration, request: Request) -> CycleResult:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from awesopt.cycle.multistart import WARM_STEP_ITERATIONS
 from awesopt.ocp.guess import GUESSES
 
 
@@ -69,7 +70,7 @@ class SweepPolicy:
                                            ("wide", 1), ("side", 2), ("circle", 3))
     max_halvings: int = 2
     midpoint_decimals: int = 4
-    continuation_iterations: int = 250
+    continuation_iterations: int = WARM_STEP_ITERATIONS
     jump_drop: float = 0.03
     max_branches: int = 2
     branch_margin: float = 0.02

@@ -35,7 +35,7 @@ from typing import Any
 
 from awesopt import __version__
 from awesopt.config import Configuration, dumps
-from awesopt.curve.power_curve import WIND_SPEED_DECIMALS
+from awesopt.curve.grid import WIND_SPEED_DECIMALS
 from awesopt.cycle.integrity import disagreement
 from awesopt.cycle.serialization import cycle_from_texts, cycle_texts
 from awesopt.errors import AwesoptWarning, InputError

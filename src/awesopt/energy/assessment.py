@@ -11,7 +11,8 @@ import numpy as np
 
 from awesopt import __version__
 from awesopt.config import Configuration
-from awesopt.curve.power_curve import PowerCurve, ProgressCallback
+from awesopt.curve.power_curve import PowerCurve
+from awesopt.curve.ledger import ProgressCallback
 from awesopt.curve.sweep import sweep
 from awesopt.energy.aep import (
     HOUSEHOLD_ENERGY,

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from awesopt.config import Configuration
-from awesopt.curve.power_curve import default_wind_speeds, wind_speed_grid
+from awesopt.curve.grid import default_wind_speeds, wind_speed_grid
 from awesopt.energy.aep import HOUSEHOLD_ENERGY, EnergyYield, energy_yield
 from awesopt.energy.wind_resource import WindResource
 from awesopt.model.units import column_name

@@ -11,7 +11,8 @@ then still satisfy |p| = l and p . v = l dl/dt (eq. 23k) at every point.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
+from typing import Literal
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -144,15 +145,36 @@ def generate(system: System, numerics: Numerics, wind_speed_reference: float, ta
     return Guess(period=period, tau=tau, states=np.array(rows))
 
 
-#: Generated-guess variants of a cold start, by name: ``guess_*`` values of the numerics (the
-#: starts of the sweep's family search, and of :func:`awesopt.cycle.solver.solve_cycle`). The
-#: optima differ in stroke more than in pattern, hence ``stroke`` (reel-out from 440 to 700 m);
-#: in high wind they fly their loop to the side, hence ``side`` (docs/tuning.md).
-GUESSES: dict[str, dict] = {
-    "lemniscate": {},
-    "circle": {"guess_shape": "circle"},
-    "wide": {"guess_tether_length": 600.0, "guess_elevation": 0.3},
-    "stroke": {"guess_shape": "circle", "guess_tether_length": 440.0, "guess_stroke": 260.0},
-    "side": {"guess_shape": "circle", "guess_tether_length": 440.0, "guess_stroke": 260.0,
-             "guess_azimuth": 0.78},
+@dataclass(frozen=True)
+class StartGuess:
+    """A variant of the generated guess: the ``guess_*`` values of the numerics it sets (None:
+    the configuration's own)."""
+
+    shape: Literal["lemniscate", "circle"] | None = None
+    tether_length: float | None = None        #: [m]
+    elevation: float | None = None            #: [rad]
+    stroke: float | None = None               #: [m]
+    azimuth: float | None = None              #: [rad]
+
+    def as_dict(self) -> dict:
+        """The ``guess_*`` fields of :class:`~awesopt.config.Numerics` it sets, and their values."""
+        return {f"guess_{f.name}": getattr(self, f.name) for f in fields(self)
+                if getattr(self, f.name) is not None}
+
+    def applied_to(self, numerics: Numerics) -> Numerics:
+        """``numerics`` with this variant's values (validated as a file's are)."""
+        values = self.as_dict()
+        return replace(numerics, **values) if values else numerics
+
+
+#: Generated-guess variants of a cold start, by name (the starts of the sweep's family search,
+#: and of :func:`awesopt.cycle.solver.solve_cycle`). The optima differ in stroke more than in
+#: pattern, hence ``stroke`` (reel-out from 440 to 700 m); in high wind they fly their loop to
+#: the side, hence ``side`` (docs/tuning.md).
+GUESSES: dict[str, StartGuess] = {
+    "lemniscate": StartGuess(),
+    "circle": StartGuess(shape="circle"),
+    "wide": StartGuess(tether_length=600.0, elevation=0.3),
+    "stroke": StartGuess(shape="circle", tether_length=440.0, stroke=260.0),
+    "side": StartGuess(shape="circle", tether_length=440.0, stroke=260.0, azimuth=0.78),
 }

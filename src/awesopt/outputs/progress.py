@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import time
 
-from awesopt.curve.power_curve import SweepProgress
+from awesopt.curve.ledger import SweepProgress
 
 #: The width a plain progress line keeps within [characters].
 LINE_WIDTH = 100

@@ -46,7 +46,7 @@ from awesopt import config as config_module
 from awesopt.config import ConfigError, Configuration, dumps
 from awesopt.config.schema import suggest
 from awesopt.config.toml import parse
-from awesopt.curve.power_curve import wind_speed_grid
+from awesopt.curve.grid import wind_speed_grid
 from awesopt.energy.wind_resource import WindResource, iec_class
 from awesopt.errors import read_user_text
 

@@ -1,0 +1,104 @@
+"""The family search of a sweep: a cold start from each (guess, anchor speed), all submitted at
+once, each optimum classified, stored and shown once; a continuation pass takes an anchor's
+optima when it reaches the anchor, waiting only for the starts there."""
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import time
+from typing import Callable
+
+from awesopt.curve.candidates import Cost, Outcome, outcome_of
+from awesopt.curve.execution import Request
+from awesopt.curve.ledger import Ledger
+from awesopt.curve.power_curve import Provenance
+from awesopt.cycle.result import CycleResult
+
+#: A cold start of the search: (guess name, anchor speed [m/s]).
+Start = tuple[str, float]
+
+
+def search_section(guess: str) -> str:
+    """The store's section of the search's cold start from ``guess``."""
+    return f"search-{guess}"
+
+
+class FamilySearch:
+    """The cold starts of one sweep (:attr:`starts`, in the policy's order) and their optima.
+
+    Attributes
+    ----------
+    found : dict of (str, float) -> Outcome
+        The optima taken so far, by start.
+    running : dict of (str, float) -> Future
+        The starts submitted and not read back.
+    ends : list of float
+        When each submitted start ended [``time.perf_counter`` s].
+    """
+
+    def __init__(self, starts: list[Start], ledger: Ledger):
+        self.starts, self.ledger = list(starts), ledger
+        self.found: dict[Start, Outcome] = {}
+        self.running: dict[Start, futures.Future] = {}
+        self.ends: list[float] = []
+
+    def start(self, submit: Callable[[Request], futures.Future]) -> None:
+        """A cold start from each of :attr:`starts`, all submitted at once (those stored are read
+        back). It does not wait for them (:meth:`at`). (In this process, one worker, each start
+        is solved as it is submitted, and shown.)"""
+        self.running.clear()
+        self.ends.clear()
+        for guess, anchor in self.starts:
+            saved = self.ledger.load(search_section(guess), anchor)
+            if saved is not None:
+                self.found[(guess, anchor)] = saved
+                self.ledger.report(saved, saved.point.status, True, phase="search")
+            else:
+                future = submit(Request(anchor, guess=guess))
+                future.add_done_callback(lambda _: self.ends.append(time.perf_counter()))
+                self.running[(guess, anchor)] = future
+                if future.done() and future.exception() is None:    # solved in this process
+                    self.take((guess, anchor), future.result())     # shown as it ends
+
+    def at(self, w: float):
+        """The optima at ``w`` (none where no start is), in the order of :attr:`starts`: a
+        generator of requests (:func:`~awesopt.curve.driver.drive`) that waits for the cold
+        starts there still running."""
+        starts = [start for start in self.starts if start[1] == w]
+        running = [start for start in starts if start not in self.found]
+        if running:
+            results = yield [self.running[start] for start in running]
+            for start, result in zip(running, results):
+                self.take(start, result)
+        return [self.found[start] for start in starts]
+
+    def take(self, start: Start, result: CycleResult) -> None:
+        """A cold start's result, classified, stored and shown once (both passes may wait for
+        the same one)."""
+        if start in self.found:
+            return
+        guess, anchor = start
+        cost = Cost()
+        cost.add(result)
+        outcome = outcome_of(anchor, result, Provenance(
+            "search", "cold", family=f"{guess} at {anchor:g} m/s"), cost)
+        self.ledger.save(search_section(guess), outcome)
+        self.found[start] = outcome
+        self.ledger.report(outcome, outcome.point.status, False, phase="search")
+
+    def finish(self) -> None:
+        """After the passes: the starts at an anchor no pass reached taken, and :attr:`found`
+        in the order of :attr:`starts`."""
+        for start in self.starts:
+            if start not in self.found:
+                self.take(start, self.running[start].result())
+        self.found = {start: self.found[start] for start in self.starts}
+
+    def in_flight(self) -> set[futures.Future]:
+        """The futures of the starts submitted (:func:`~awesopt.curve.driver.drive`'s
+        ``running``)."""
+        return set(self.running.values())
+
+    def seconds(self, since: float) -> float:
+        """The search's seconds from ``since`` [perf_counter s] until its last start ended."""
+        return max(self.ends, default=since) - since
