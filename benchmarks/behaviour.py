@@ -1,7 +1,7 @@
 """Behaviour unchanged, measured: the cycle at one wind speed to the bit, and a power curve point
 for point against a recorded one.
 
-Run: python benchmarks/behaviour.py cycle [--wind 10] [--out FILE]
+Run: python benchmarks/behaviour.py cycle [--wind 10] [--search] [--out FILE]
          (every guess of the family search at that speed: its status, power, iterations and a
          digest of the whole trajectory; with --out, kept as JSON)
      python benchmarks/behaviour.py compare BEFORE.json AFTER.json
@@ -43,7 +43,7 @@ def cycle(args):
         from awesopt.cycle.solver import solve_cycle
     config = awesopt.load_preset(args.preset)
     t = time.perf_counter()
-    best = solve_cycle(config, args.wind)
+    best = solve_cycle(config, args.wind, search=args.search)
     seconds = time.perf_counter() - t
     rows = {}
     for result in [best, *best.others.values()]:
@@ -101,6 +101,8 @@ def main():
     c.add_argument("--wind", type=float, default=10.0)
     c.add_argument("--preset", default="ap2")
     c.add_argument("--out")
+    c.add_argument("--search", action="store_true",
+                   help="the family search beside the seeds (every cold start: minutes)")
     m = sub.add_parser("compare")
     m.add_argument("before")
     m.add_argument("after")

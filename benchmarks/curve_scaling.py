@@ -27,10 +27,14 @@ from pathlib import Path
 
 from awesopt import load_preset
 from awesopt.curve import sweep as sweep_module
+from awesopt.curve.execution import Request
+from awesopt.curve.ledger import Ledger
+from awesopt.curve.stepping import Stepper
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import relative_interval_errors
 from awesopt.runtime import limit_blas_threads
 from sweep_work import store_copy
+from warm_steps import stored
 
 
 class Asleep:
@@ -40,63 +44,73 @@ class Asleep:
         self.seconds, self.value = seconds, value
 
 
+class Replay(futures.Executor):
+    """The replay's executor: a solve read back (:class:`Asleep`) or a cold start of the search
+    (its stored optimum) sleeps its stored seconds times ``scale`` on one of ``workers``
+    threads; any other solve is one the store does not hold."""
+
+    def __init__(self, workers: int, scale: float, cold: dict):
+        self.pool, self.scale, self.cold = futures.ThreadPoolExecutor(workers), scale, cold
+
+    def submit(self, fn, /, *args, **kwargs):
+        request = args[-1]
+        if isinstance(request, Request) and request.guess:
+            point, cycle = self.cold[(request.guess, request.wind)]
+            request = Asleep(point.seconds, cycle)
+        if not isinstance(request, Asleep):
+            raise RuntimeError(f"the replay needs a solve the store does not hold "
+                               f"({request.wind:g} m/s): replay a store of this checkout's rules")
+        return self.pool.submit(self._sleep, request)
+
+    def _sleep(self, asleep: Asleep):
+        time.sleep(self.scale * asleep.seconds)
+        return asleep if asleep.value is None else asleep.value    # the driver waits on None
+
+    def shutdown(self, wait=True, **kwargs):
+        self.pool.shutdown(wait)
+
+
 def replay(store: Path, preset: str, workers: int, scale: float):
     """The sweep on a copy of ``store`` with each solve read back taking its stored seconds times
-    ``scale`` on one of ``workers`` threads: (wall seconds / scale, the curve, solves timed)."""
+    ``scale`` on one of ``workers`` threads: (wall seconds / scale, the curve, solves timed).
+
+    Two public pieces of the sweep are wrapped: a warm solve read back
+    (:meth:`~awesopt.curve.stepping.Stepper.warm`) then takes its time on the pool, and the
+    search's stored cold starts are not read back (:meth:`~awesopt.curve.ledger.Ledger.load`)
+    but submitted, so that each runs on the pool for its seconds and the passes wait for it at
+    its anchor, as in a real run."""
     key, copy = store_copy(store, "curve-scaling-")
     config = load_preset(preset)
     classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
-    Sweep = sweep_module.Sweep
-    # the solves a real run makes ahead on an idle worker (Sweep._speculated) are the infill's
-    # in the store, and a replay cannot make one the store does not hold: none is made ahead
-    originals = {name: getattr(Sweep, name) for name in ("_warm", "_submit", "search",
-                                                         "_speculated")}
-    fingerprint = sweep_module.fingerprint
-    pool = futures.ThreadPoolExecutor(max_workers=workers)
+    cold = {(section.removeprefix("search-"), w): record for (section, w), record
+            in stored(copy).items() if section.startswith("search-")}
+    executor = Replay(workers, scale, cold)
+    warm, load = Stepper.warm, Ledger.load
     timed: set = set()
 
-    def sleep(asleep: Asleep):
-        time.sleep(scale * asleep.seconds)
-        return asleep if asleep.value is None else asleep.value    # the driver waits on None
-
-    def submit(self, request):
-        if isinstance(request, Asleep):
-            return pool.submit(sleep, request)
-        raise RuntimeError(f"the replay needs a solve the store does not hold ({request.wind:g} "
-                           "m/s): replay a store of this checkout's rules")
-
-    def warm(self, start, w, phase, intervals=0, subdivided=True, reading=None):
-        outcome = yield from originals["_warm"](self, start, w, phase, intervals, subdivided,
-                                                reading)
+    def timed_warm(self, start, w, phase, intervals=0, subdivided=True, reading=None):
+        outcome = yield from warm(self, start, w, phase, intervals, subdivided, reading)
         if outcome.resumed and id(outcome) not in timed:      # read back: it takes its time
             timed.add(id(outcome))
             yield Asleep(outcome.point.seconds)
         return outcome
 
-    def search(self):
-        # each stored cold start runs on the pool for its seconds; the passes wait for it at its
-        # anchor (Sweep._searched) and take its cycle (Sweep._take), as in a real run
-        self._searching.clear()
-        self._search_ends.clear()
-        for guess, anchor in self.starts:
-            saved = self._load(f"search-{guess}", anchor)
-            future = pool.submit(sleep, Asleep(saved.point.seconds, saved.cycle))
-            future.add_done_callback(lambda _: self._search_ends.append(time.perf_counter()))
-            self._searching[(guess, anchor)] = future
+    def load_warm_only(self, section, wind):
+        return None if section.startswith("search-") else load(self, section, wind)
 
-    Sweep._warm, Sweep._submit, Sweep.search = warm, submit, search
-    Sweep._speculated = lambda self: None
+    Stepper.warm, Ledger.load = timed_warm, load_warm_only
+    fingerprint = sweep_module.fingerprint
     sweep_module.fingerprint = lambda configuration, plan: key      # the store's own key
     try:
         start = time.perf_counter()
-        curve = sweep_module.sweep(config, store=copy, executor=pool,
-                                   interval_errors=relative_interval_errors(classes))
+        # no solve made ahead (ahead=False): a replay cannot make one the store does not hold
+        curve = sweep_module.sweep(config, store=copy, executor=executor, workers=workers,
+                                   ahead=False, interval_errors=relative_interval_errors(classes))
         wall = time.perf_counter() - start
     finally:
-        for name, value in originals.items():
-            setattr(Sweep, name, value)
+        Stepper.warm, Ledger.load = warm, load
         sweep_module.fingerprint = fingerprint
-        pool.shutdown()
+        executor.shutdown()
         shutil.rmtree(copy.parent, ignore_errors=True)
     return wall / scale, curve, len(timed)
 

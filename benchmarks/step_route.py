@@ -1,5 +1,5 @@
 """Benchmark: one warm step of a stored power curve replayed leg by leg with the checkout's rule
-(``Sweep._step`` itself: the step, and where it fails or jumps its retries through midpoints;
+(``awesopt.curve.stepping.Stepper.step`` itself: the step, and where it fails or jumps its retries through midpoints;
 near the envelope's wind limit the midpoint first, ``Sweep.closing``),
 each leg solved for real; prints every leg (speeds, status, iterations, power, whether it counts
 as a jump) and the route's total, to see what a rule of the subdivision costs where.
@@ -20,7 +20,9 @@ from awesopt import load_preset
 from awesopt.curve.candidates import Cost, curve_reading, jumped
 from awesopt.curve.execution import Request
 from awesopt.curve.policy import SweepPolicy
-from awesopt.curve.sweep import Sweep
+from awesopt.curve.grid import WindGrid
+from awesopt.curve.ledger import Ledger
+from awesopt.curve.stepping import Stepper
 from awesopt.cycle.result import cycle_digest
 from awesopt.cycle.solver import CycleSolver
 from awesopt.model.feasibility import highest_feasible_wind_speed
@@ -56,12 +58,12 @@ def main():
     config = load_preset(args.preset)
     policy = SweepPolicy()
     solver = CycleSolver(config)
-    sweep = Sweep(config, [low, high], policy)
-    route = sweep._step(start, args.target, Cost(), 0,
-                        Request(args.target, max_iterations=policy.continuation_iterations),
-                        reading)
+    grid = WindGrid.of(config.system, [low, high])
+    route = Stepper(policy, grid, Ledger()).step(
+        start, args.target, Cost(), 0,
+        Request(args.target, max_iterations=policy.continuation_iterations), reading)
     total, result = 0, None
-    closing = sweep.closing(args.origin, args.target)    # its route has no jump test
+    closing = grid.closing(args.origin, args.target)    # its route has no jump test
     print(f"stored: {point.status} {point.power:.1f} W, {point.iterations} iterations, via "
           f"{list(point.provenance.via)}; the envelope's wind limit "
           f"{highest_feasible_wind_speed(config.system):.2f} m/s"

@@ -31,6 +31,7 @@ from pathlib import Path
 
 from awesopt import load_preset
 from awesopt.curve import sweep as sweep_module
+from awesopt.curve.ledger import Ledger
 from awesopt.curve.policy import SweepPolicy
 from awesopt.energy import wind_resource
 from awesopt.energy.aep import relative_interval_errors
@@ -96,7 +97,7 @@ def replay(store: Path, preset: str, workers: int, policy: SweepPolicy = SweepPo
     config = load_preset(preset)
     classes = [wind_resource.iec_class(c, site=config.system.site) for c in ("I", "II")]
     read, made = [], []
-    load, save = sweep_module.Sweep._load, sweep_module.Sweep._save
+    load, save = Ledger.load, Ledger.save
 
     def counted_load(self, section, wind):
         outcome = load(self, section, wind)
@@ -109,17 +110,17 @@ def replay(store: Path, preset: str, workers: int, policy: SweepPolicy = SweepPo
                      outcome.point.seconds))
         save(self, section, outcome)
 
+    fingerprint = sweep_module.fingerprint
     sweep_module.fingerprint = lambda configuration, plan: key
-    sweep_module.Sweep._load, sweep_module.Sweep._save = counted_load, counted_save
-    speculated = sweep_module.Sweep._speculated       # no solve made ahead: the work is the rules'
-    sweep_module.Sweep._speculated = lambda self: None
+    Ledger.load, Ledger.save = counted_load, counted_save
     try:
+        # no solve made ahead (ahead=False): the work is the rules'
         curve = sweep_module.sweep(config, wind_speeds, store=copy, workers=workers,
-                                   policy=policy,
+                                   policy=policy, ahead=False,
                                    interval_errors=relative_interval_errors(classes))
     finally:
-        sweep_module.Sweep._load, sweep_module.Sweep._save = load, save
-        sweep_module.Sweep._speculated = speculated
+        Ledger.load, Ledger.save = load, save
+        sweep_module.fingerprint = fingerprint
     shutil.rmtree(copy.parent)
     return curve, read, made
 
