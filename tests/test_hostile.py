@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from awesopt import runtime
-from awesopt.cli import _file_system_message
+from awesopt.cli.exits import file_system_message as _file_system_message
 from awesopt.config import ConfigError, loads
 from awesopt.errors import AwesoptWarning, DataError
 from awesopt.files import NotARegularFile, parse_json, parse_yaml

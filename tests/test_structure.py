@@ -26,6 +26,10 @@ def _path(module: str) -> Path:
     return package / "__init__.py" if package.is_dir() else package.with_suffix(".py")
 #: Longest function or method body allowed [lines, from its def to its last line].
 MAX_FUNCTION_LINES = 80
+#: Longest class allowed [lines], and most methods: a class past them does several jobs.
+MAX_CLASS_LINES, MAX_METHODS = 300, 25
+#: Longest module allowed [lines]: past it, a module holds more than one role.
+MAX_MODULE_LINES = 500
 
 
 def test_importing_every_module_changes_no_environment_variable_and_no_global_option():
@@ -104,7 +108,7 @@ def test_no_import_cycle_between_modules():
 
     for m in MODULES:
         visit(m, [])
-    assert "cycle.solver" in graph["curve.sweep"]                    # the walk sees edges
+    assert "cycle.result" in graph["curve.sweep"]                    # the walk sees edges
     assert "curve.sweep" in graph["energy.assessment"]
 
 
@@ -117,6 +121,35 @@ def test_no_function_is_longer_than_a_page():
                 if lines > MAX_FUNCTION_LINES:
                     long.append(f"{m}.{node.name}: {lines} lines")
     assert long == []
+
+
+def _oversized(name: str, text: str) -> list[str]:
+    """The module ``name`` of source ``text`` where it breaks a cap, and each class that does."""
+    found = []
+    if text.count("\n") > MAX_MODULE_LINES:
+        found.append(f"{name}: {text.count(chr(10))} lines")
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, ast.ClassDef):
+            lines = node.end_lineno - node.lineno + 1
+            methods = sum(isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
+                          for n in node.body)
+            if lines > MAX_CLASS_LINES or methods > MAX_METHODS:
+                found.append(f"{name}.{node.name}: {lines} lines, {methods} methods")
+    return found
+
+
+def test_no_class_does_several_jobs_and_no_module_holds_several_roles():
+    assert [f for m in MODULES for f in _oversized(m, _path(m).read_text())] == []
+
+
+def test_the_caps_see_a_class_of_too_many_methods_or_lines_and_a_long_module():
+    many = "class Many:\n" + "".join(f"    def m{i}(self):\n        return {i}\n"
+                                     for i in range(MAX_METHODS + 1))
+    long = "class Long:\n    def m(self):\n" + "        x = 1\n" * MAX_CLASS_LINES
+    assert _oversized("a", many) == [f"a.Many: {2 * MAX_METHODS + 3} lines, {MAX_METHODS + 1} methods"]
+    assert _oversized("b", long) == [f"b.Long: {MAX_CLASS_LINES + 2} lines, 1 methods"]
+    assert _oversized("c", "x = 1\n" * (MAX_MODULE_LINES + 1)) == [f"c: {MAX_MODULE_LINES + 1} lines"]
+    assert _oversized("d", many.replace(f"    def m{MAX_METHODS}(self):\n        return {MAX_METHODS}\n", "")) == []
 
 
 def test_reading_a_curve_and_its_energy_loads_no_casadi():

@@ -43,8 +43,7 @@ def solve_cycle(system: System | Configuration, wind_speed_reference: float,
     nearest speeds below and above, each re-solved here (seconds). Without seeds for the
     system, where none of them verifies, or with ``search``, it runs the family search too:
     a cold start from each guess of the sweep's (:data:`awesopt.ocp.guess.GUESSES`), and below
-    :data:`~awesopt.cycle.multistart.DESCENT`'s wind speed also that start's optimum continued
-    down (:func:`~awesopt.cycle.multistart.descent`: at
+    :data:`DESCENT`'s wind speed also that start's optimum continued down (:func:`descent`: at
     low wind the best family comes down from above; minutes). It returns the best verified
     optimum, with the others in ``result.others``.
 

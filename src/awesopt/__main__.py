@@ -1,0 +1,5 @@
+"""``python -m awesopt``: the ``awesopt`` command."""
+
+from awesopt.cli import entry
+
+entry()
