@@ -106,10 +106,10 @@ def warm_variants(args):
 
     def consistent_lambda(w, wind):
         b = ocp.unpack(w)
-        us = np.repeat(b["U"], d, axis=1)
-        z = np.array([float(model.algebraic_solution(b["XC"][:, i], us[:, i], wind))
+        us = np.repeat(b.U, d, axis=1)
+        z = np.array([float(model.algebraic_solution(b.XC[:, i], us[:, i], wind))
                       for i in range(N * d)])
-        return ocp.pack(b["X0"], b["XC"], z, b["U"], b["F"], b["T"])
+        return ocp.pack(b.X0, b.XC, z, b.U, b.F, b.T)
 
     def run(w0, wind, multipliers=None):
         t = time.perf_counter()

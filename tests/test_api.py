@@ -77,8 +77,8 @@ def test_a_sweep_limits_the_blas_threads_and_takes_the_command_lines_workers(mon
     class Stop(Exception):
         pass
 
-    def capture(configuration, wind_speeds, policy, **options):
-        seen.update(options, blas=os.environ.get("OMP_NUM_THREADS"))
+    def capture(configuration, wind_speeds, policy, setup, *rest):
+        seen.update(workers=setup.workers, blas=os.environ.get("OMP_NUM_THREADS"))
         raise Stop
 
     monkeypatch.setattr(sweep_module, "Sweep", capture)

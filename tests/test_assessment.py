@@ -19,9 +19,14 @@ def test_the_yields_are_those_of_the_verified_curve():
     assert study.yields[0].annual_energy == pytest.approx(direct, rel=1e-12)
     assert study.problem is None
     summary = study.summary()
-    assert summary["rated_power_W"] == pytest.approx(12000.0)
-    assert summary["power_at_10_m_s_W"] == pytest.approx(10000.0)
-    assert summary["points"]["verified"] == 4
+    assert summary.rated_power == pytest.approx(12000.0)
+    assert summary.power_at_10_m_s == pytest.approx(10000.0)
+    assert summary.points["verified"] == 4
+    record = summary.to_json()                          # summary.json, units in the key names
+    assert record["rated_power_W"] == summary.rated_power
+    assert record["power_at_10_m_s_W"] == summary.power_at_10_m_s
+    assert record["points"] == {**summary.points}
+    assert len(record["point_records"]) == len(study.power_curve.points)
 
 
 def test_too_few_verified_points_is_named_not_a_number():

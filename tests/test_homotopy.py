@@ -34,10 +34,10 @@ def test_the_initial_point_is_the_guess_at_the_collocation_points():
     w0, reference = homotopy.initial_point(ocp, 10.0)
     blocks = ocp.unpack(w0)
     assert reference.shape == (len(TRACKED_STATES), N * D)
-    np.testing.assert_allclose(reference, blocks["XC"][ocp.tracked], rtol=1e-12)
-    length = blocks["XC"][STATES.index("tether_length")]
+    np.testing.assert_allclose(reference, blocks.XC[ocp.tracked], rtol=1e-12)
+    length = blocks.XC[STATES.index("tether_length")]
     np.testing.assert_allclose(length, AP2.numerics.guess_tether_length)   # no stroke
     # lambda solves eq. 4b at each point: the guess's tension is positive (the tether pulls)
-    assert np.all(blocks["ZC"] > 0)
-    assert np.all(blocks["U"] == 0.0) and np.all(blocks["F"] == 0.0)
-    assert 5.0 < blocks["T"] < 60.0
+    assert np.all(blocks.ZC > 0)
+    assert np.all(blocks.U == 0.0) and np.all(blocks.F == 0.0)
+    assert 5.0 < blocks.T < 60.0

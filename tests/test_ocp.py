@@ -48,7 +48,7 @@ def test_pack_and_unpack_are_inverse(ocp):
               "F": rng.normal(size=(6, N)), "T": 42.0}
     back = ocp.unpack(ocp.pack(**blocks))
     for name, value in blocks.items():
-        np.testing.assert_allclose(back[name], value, rtol=1e-15)
+        np.testing.assert_allclose(getattr(back, name), value, rtol=1e-15)
     w = ocp.pack(**blocks)
     assert w[ocp.layout.T] == 42.0 / PERIOD_SCALE
     assert w[ocp.layout.X0][STATES.index("p_x")] == blocks["X0"][0] / AP2.numerics.guess_tether_length

@@ -80,7 +80,7 @@ def test_a_folder_without_its_point_store_reads_back_read_only(tmp_path):
     assert again.power_curve.points == study.power_curve.points         # provenance included
     assert [y.annual_energy for y in again.yields] == [y.annual_energy for y in study.yields]
     assert again.quasi_steady == study.quasi_steady
-    assert again.summary() == study.summary()
+    assert again.summary().to_json() == study.summary().to_json()
 
 
 def _copy(tmp_path) -> Path:

@@ -144,11 +144,13 @@ def test_a_progress_line_names_case_phase_speed_power_and_outcome():
     message = {"case": "01-envelope-altitude-min-130", "phase": "continuation", "done": 3,
                "total": 41, "wind": 10.5, "power": 10460.0, "status": "verified",
                "outcome": "verified", "resumed": False}
-    line = study_run._point_line(message, 12.3)
+    step = study_run.CaseProgress.from_event(message)
+    assert step.to_event() == message                  # the event a worker sends, and back
+    line = step.line(12.3)
     assert line.split() == ["01-envelope-altitude-min-130", "continuation", "3/41", "w",
                             "10.50", "m/s", "10.46", "kW", "verified", "(12", "s)"]
-    worse = study_run._point_line(message | {"phase": "consistency", "outcome": "no better",
-                                                "resumed": True}, 0.0)
+    worse = study_run.CaseProgress.from_event(message | {
+        "phase": "consistency", "outcome": "no better", "resumed": True}).line(0.0)
     assert worse.split()[8:11] == ["no", "better", "resumed"]
     assert len(worse) <= 100
 

@@ -267,7 +267,7 @@ def assess_command(args) -> None:
         raise SolveFailure(f"no energy yield: {study.problem}; the points and their reasons are "
                            f"in {out / 'power_curve.csv'} and {out / 'report.html'}")
     pc = study.power_curve
-    print(f"cut-in {pc.cut_in:.2f} m/s, power at 10 m/s {study.summary()['power_at_10_m_s_W'] / 1e3:.2f} kW, "
+    print(f"cut-in {pc.cut_in:.2f} m/s, power at 10 m/s {study.summary().power_at_10_m_s / 1e3:.2f} kW, "
           f"{rated_power_text(pc)}, cut-out {pc.cut_out:.1f} m/s"
           + (f" (interpolated across {', '.join(f'{w:g}' for w in pc.gaps)} m/s: not verified)"
              if pc.gaps else ""))

@@ -180,12 +180,12 @@ class CycleSolver:
         model, ocp, n = self.model, self.ocp, self.numerics
         N, d = n.intervals, n.degree
         blocks = ocp.unpack(sol.w)
-        period = blocks["T"]
+        period = blocks.T
         tau = np.concatenate([[0.0], ocp.collocation.collocation_times.reshape(-1)])
-        xs = np.column_stack([blocks["X0"], blocks["XC"]])                     # (nx, M)
-        us = np.column_stack([blocks["U"][:, 0], np.repeat(blocks["U"], d, axis=1)])
+        xs = np.column_stack([blocks.X0, blocks.XC])                     # (nx, M)
+        us = np.column_stack([blocks.U[:, 0], np.repeat(blocks.U, d, axis=1)])
         z0 = float(model.algebraic_solution(xs[:, 0], us[:, 0], wind))
-        zs = np.concatenate([[z0], blocks["ZC"]])
+        zs = np.concatenate([[z0], blocks.ZC])
         ys = np.asarray(self._outputs_on_grid(xs, zs[None, :], us, wind))
         out_names = list(OUTPUTS)
         outputs = {k: ys[i] for i, k in enumerate(out_names)}
@@ -218,7 +218,7 @@ class CycleSolver:
             violation = verification.constraint_violation(sol.g, ocp.lbg, ocp.ubg, sol.w,
                                                            *ocp.variable_bounds(0.0))
             mesh = np.column_stack([xs[:, 0], xs[:, d::d]]).T                    # (N + 1, nx)
-            collocated = verification.Collocated(wind, period, mesh, blocks["U"].T, xs.T,
+            collocated = verification.Collocated(wind, period, mesh, blocks.U.T, xs.T,
                                                   summary.average_power_electrical)
             checks = self.verifier.verify(collocated, violation, n.check_tolerance)
             status = "verified" if checks.passed else "unverified"

@@ -3,13 +3,10 @@ reference paper). It computes; :mod:`awesopt.outputs.write` writes the results a
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 
-from awesopt import __version__
 from awesopt.config import Configuration
 from awesopt.curve.power_curve import PowerCurve
 from awesopt.curve.ledger import ProgressCallback
@@ -21,18 +18,13 @@ from awesopt.energy.aep import (
     energy_yield,
     relative_interval_errors,
 )
+from awesopt.energy.summary import AssessmentSummary
 from awesopt.energy.wind_resource import (
     DEFAULT_CLASSES,
     WindResource,
     iec_class,
-    resource_record,
 )
-from awesopt.model.units import KWH, MWH, column_name
 
-#: The layout of the results in a folder (``summary.json``'s ``results_schema``): 1, awesopt
-#: 0.11.0 and earlier (no schema named, no point records); 2, the point records and the
-#: quasi-steady powers in ``summary.json`` (:mod:`awesopt.energy.readback` reads both).
-RESULTS_SCHEMA = 2
 from awesopt.qsm.cycle import optimal_curve
 
 
@@ -99,54 +91,11 @@ class Assessment:
                                                 found.household_energy))
         return cls(found.configuration, curve, yields, problem, found.quasi_steady)
 
-    def summary(self) -> dict:
-        """The study's figures, SI units in the key names (also ``summary.json``)."""
-        pc = self.power_curve
-        return {
-            "results_schema": RESULTS_SCHEMA,
-            "awesopt_version": __version__,
-            "system": self.configuration.name,
-            "description": self.configuration.description,
-            column_name("cut_in_wind_speed"): pc.cut_in,
-            column_name("rated_power"): pc.rated_power,
-            column_name("rated_wind_speed"): pc.rated_wind_speed,
-            column_name("cut_out_wind_speed"): pc.cut_out,
-            column_name("interpolated_gaps"): pc.gaps,
-            "power_at_10_m_s_W": _power_at(pc, 10.0),
-            "points": pc.status_counts,
-            "numerics": asdict(pc.meta.grid) if pc.meta else {},
-            "wind_speed_grid": {"adaptive": pc.meta.adaptive,
-                                column_name("asked_wind_speeds"): list(pc.meta.asked)
-                                } if pc.meta else {},
-            "sweep_phases_s": pc.meta.phases_s if pc.meta else {},
-            "consistency_rounds": pc.meta.consistency_rounds if pc.meta else None,
-            "families": [row.as_record() for row in pc.meta.families] if pc.meta else [],
-            "quasi_steady_ratio": [{column_name("wind_speed_reference"): w, "ratio": r}
-                                   for w, r in self.quasi_steady_ratio().items()],
-            "quasi_steady_power_W": [{column_name("wind_speed_reference"): w, "power_W": q}
-                                     for w, q in sorted(self.quasi_steady.items())],
-            "wind_resources": [{
-                **resource_record(y.resource),
-                column_name("mean_wind_speed"): y.resource.mean,
-                column_name("annual_energy"): y.annual_energy,
-                "annual_energy_MWh": y.annual_energy / MWH,
-                "annual_energy_bin_method_MWh": y.annual_energy_bins / MWH,
-                column_name("interpolation_error"): y.interpolation_error,
-                "interpolation_error_MWh": y.interpolation_error / MWH,
-                column_name("rated_power"): y.rated_power,
-                "capacity_factor": y.capacity_factor,
-                "households": y.households,
-                "household_energy_kWh": y.household_energy / KWH,
-            } for y in self.yields],
-            "point_records": [asdict(p) for p in pc.points],
-        }
-
-
-def _power_at(pc: PowerCurve, wind: float) -> float:
-    w, p = pc.verified_curve()
-    if w.size == 0 or not (w[0] <= wind <= w[-1]):
-        return math.nan
-    return float(np.interp(wind, w, p))
+    def summary(self) -> AssessmentSummary:
+        """The study's figures (``summary.json``: :meth:`AssessmentSummary.to_json`)."""
+        return AssessmentSummary.of(self.configuration.name, self.configuration.description,
+                                    self.power_curve, self.yields, self.quasi_steady_ratio(),
+                                    self.quasi_steady)
 
 
 def yields_of(power_curve: PowerCurve, resources: list[WindResource], rated_power=None,

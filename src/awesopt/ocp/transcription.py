@@ -96,6 +96,19 @@ class Parameters:
     reference: np.ndarray | None = None
 
 
+@dataclass(frozen=True)
+class Blocks:
+    """An NLP vector's physical blocks (:meth:`PeriodicOCP.unpack`; :meth:`PeriodicOCP.pack`
+    takes them back as keywords)."""
+
+    X0: np.ndarray      #: the states at t = 0, (nx,)
+    XC: np.ndarray      #: the states at the collocation points, (nx, N d)
+    ZC: np.ndarray      #: the algebraic variable (lambda) at the collocation points, (N d,)
+    U: np.ndarray       #: the controls, piecewise constant, (nu, N)
+    F: np.ndarray       #: the homotopy's fictitious forces and moments, (nf, N)
+    T: float            #: the period [s]
+
+
 class PeriodicOCP:
     """The NLP of eq. 23 for one system and one set of numerics, built once.
 
@@ -309,19 +322,19 @@ class PeriodicOCP:
         w[L.T] = T / self.t_scale
         return w
 
-    def unpack(self, w) -> dict[str, np.ndarray | float]:
+    def unpack(self, w) -> Blocks:
         """Physical blocks from an NLP vector (the inverse of :meth:`pack`)."""
         w = np.asarray(w).ravel()
         L = self.layout
         N, d = self.numerics.intervals, self.numerics.degree
-        return {
-            "X0": w[L.X0] * self.x_scale,
-            "XC": w[L.XC].reshape(self.nx, N * d, order="F") * self.x_scale[:, None],
-            "ZC": w[L.ZC] * self.z_scale[0],
-            "U": w[L.U].reshape(self.nu, N, order="F") * self.u_scale[:, None],
-            "F": w[L.F].reshape(self.nf, N, order="F") * self.f_scale[:, None],
-            "T": float(w[L.T]) * self.t_scale,
-        }
+        return Blocks(
+            X0=w[L.X0] * self.x_scale,
+            XC=w[L.XC].reshape(self.nx, N * d, order="F") * self.x_scale[:, None],
+            ZC=w[L.ZC] * self.z_scale[0],
+            U=w[L.U].reshape(self.nu, N, order="F") * self.u_scale[:, None],
+            F=w[L.F].reshape(self.nf, N, order="F") * self.f_scale[:, None],
+            T=float(w[L.T]) * self.t_scale,
+        )
 
     def parameter_vector(self, parameters: Parameters) -> np.ndarray:
         """The NLP's parameter vector of ``parameters``."""

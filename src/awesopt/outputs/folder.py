@@ -32,7 +32,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from awesopt.config import Configuration, dumps
-from awesopt.energy.assessment import RESULTS_SCHEMA
+from awesopt.energy.summary import RESULTS_SCHEMA
 from awesopt.errors import InputError
 from awesopt.files import lock_file, parse_json, read_regular, write_atomically
 

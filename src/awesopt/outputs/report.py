@@ -9,12 +9,14 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from awesopt import __version__
 from awesopt.energy.aep import HOUSEHOLD_ENERGY
 from awesopt.files import write_atomically
 from awesopt.model.units import KWH, MWH
 
 if TYPE_CHECKING:                            # annotations only: the study is computed elsewhere
     from awesopt.energy.assessment import Assessment
+    from awesopt.energy.summary import AssessmentSummary
     from awesopt.study.result import StudyResult
 
 #: The file of plotly.js that the reports' 3-D views load (about 4 MB; one copy a folder or study).
@@ -115,23 +117,22 @@ def _cycles_section(curve, folder: Path | None) -> str:
     return "".join(parts)
 
 
-def _grid_line(s: dict) -> str:
+def _grid_line(s: AssessmentSummary) -> str:
     """What the report says of the curve's grid: adaptive (the infill) or as given."""
-    grid = s.get("wind_speed_grid", {})
-    if grid.get("adaptive"):
+    if s.adaptive:
         return ("The wind speeds are an adaptive grid: 1 m/s apart, with midpoints (to 0.5 m/s) "
                 "where that estimate asked for them (the points whose source says infill).")
     return "The wind speeds are the grid given."
 
 
-def _assumptions(cfg, s: dict, household: float) -> str:
+def _assumptions(cfg, s: AssessmentSummary, household: float) -> str:
     """The report's list of what the numbers assume: model, profile, ground station, envelope,
     AEP ("s": the assessment's summary)."""
     env, site, gs = cfg.system.envelope, cfg.system.site, cfg.system.ground_station
     return f"""<h2>Assumptions</h2><ul>
 <li>Power curve: average electrical power of the power-optimal periodic pumping cycle at each wind
-speed (6-DOF tethered-aircraft DAE, Radau collocation with {s['numerics'].get('intervals')} intervals
-of degree {s['numerics'].get('degree')}, IPOPT). Only cycles that passed verification (constraint
+speed (6-DOF tethered-aircraft DAE, Radau collocation with {s.grid.intervals if s.grid else '?'} intervals
+of degree {s.grid.degree if s.grid else '?'}, IPOPT). Only cycles that passed verification (constraint
 residuals, tether and attitude drift, re-simulation with an independent integrator) are used.</li>
 <li>Wind profile: {site.wind_profile} law, reference height {site.reference_height:g} m, roughness
 {site.roughness_length:g} m; air density {site.air_density:g} kg/m&sup3; ({site.density_model}).</li>
@@ -201,13 +202,13 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
     rows = _yield_rows(study)
     points = _points_rows(study)
     families = "".join(
-        f"<tr><td>{html.escape(f['family'])}</td><td>{html.escape(f['status'])}</td>"
-        f"<td>{_fmt(f['average_power_electrical_W'] / 1e3)}</td><td>{_fmt(f['period_s'], 1)}</td>"
-        f"<td>{_fmt(f['tether_length_min_m'], 0)}&ndash;{_fmt(f['tether_length_max_m'], 0)}</td>"
-        f"<td>{f['strokes']}</td><td>{f['winding']:+d}</td><td>{f['curve_points']}</td></tr>"
-        for f in s.get("families", []))
-    phases = ", ".join(f"{k} {v:.0f} s" for k, v in s.get("sweep_phases_s", {}).items())
-    counts = ", ".join(f"{v} {k}" for k, v in s["points"].items())
+        f"<tr><td>{html.escape(f.family)}</td><td>{html.escape(f.status)}</td>"
+        f"<td>{_fmt(f.average_power_electrical / 1e3)}</td><td>{_fmt(f.period, 1)}</td>"
+        f"<td>{_fmt(f.tether_length_min, 0)}&ndash;{_fmt(f.tether_length_max, 0)}</td>"
+        f"<td>{f.strokes}</td><td>{f.winding:+d}</td><td>{f.curve_points}</td></tr>"
+        for f in s.families)
+    phases = ", ".join(f"{k} {v:.0f} s" for k, v in s.phases_s.items())
+    counts = ", ".join(f"{v} {k}" for k, v in s.points.items())
     gaps = (" (the energy yield interpolates across " + ", ".join(f"{w:g}" for w in pc.gaps)
             + " m/s, not verified)") if pc.gaps else ""
     household = study.yields[0].household_energy if study.yields else HOUSEHOLD_ENERGY
@@ -217,12 +218,12 @@ def write_report(study: Assessment, path: str | Path, figure: str | Path,
 <title>awesopt assessment: {html.escape(cfg.name)}</title><style>{_STYLE}</style>
 <script src="{html.escape(script or PLOTLY_SCRIPT)}"></script></head><body>
 <h1>Viability assessment: {html.escape(cfg.name)}</h1>
-<p>{html.escape(cfg.description)}. awesopt {s['awesopt_version']}, written
+<p>{html.escape(cfg.description)}. awesopt {__version__}, written
 {datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}.</p>{notice}
 <h2>Summary</h2>
 <table><tr><th>quantity</th><th>value</th></tr>
 <tr><td>net cut-in wind speed (at {cfg.system.site.reference_height:g} m)</td><td>{_fmt(pc.cut_in)} m/s</td></tr>
-<tr><td>power at 10 m/s</td><td>{_fmt(s['power_at_10_m_s_W'] / 1e3)} kW</td></tr>
+<tr><td>power at 10 m/s</td><td>{_fmt(s.power_at_10_m_s / 1e3)} kW</td></tr>
 <tr><td>rated power (curve maximum)</td><td>{_fmt(pc.rated_power / 1e3)} kW at {_fmt(pc.rated_wind_speed, 1)} m/s</td></tr>
 <tr><td>cut-out wind speed (last verified point)</td><td>{_fmt(pc.cut_out, 1)} m/s{gaps}</td></tr>
 <tr><td>power-curve points</td><td>{counts}</td></tr></table>

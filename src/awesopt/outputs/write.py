@@ -154,7 +154,7 @@ def write_assessment(study: Assessment, out, figures: bool = True,
                    write_awesio(study, root / "power_curve.awesio.yml"),
                    write_operational_constraints(study, root / "operational_constraints.awesio.yml"),
                    write_atomically(root / "summary.json",
-                                    json.dumps(study.summary(), indent=2) + "\n"),
+                                    json.dumps(study.summary().to_json(), indent=2) + "\n"),
                    write_configuration(root, study.configuration)]
         written += write_cycles(curve, root, figures, study.configuration.system.envelope, speeds)
         if figures:

@@ -7,15 +7,18 @@ writes the outputs."""
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import os
 import signal
 import sys
 import time
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 from awesopt.curve.execution import DASHBOARD_ADDRESS, dask_client
+from awesopt.curve.ledger import SweepProgress
 from awesopt.energy.aep import HOUSEHOLD_ENERGY
 from awesopt.energy.assessment import assess
 from awesopt.errors import AwesoptWarning
@@ -50,9 +53,49 @@ def base_cycles(result: CaseResult | None) -> dict | None:
     return cycles or None
 
 
+@dataclass(frozen=True)
+class CaseProgress:
+    """One step of one case's sweep, as a worker sends it to the client (a Dask event holds it
+    as :meth:`to_event`'s plain dict)."""
+
+    case: str            #: the case's key
+    phase: str           #: the sweep's phase
+    done: int            #: steps of the phase done ...
+    total: int           #: ... of those it plans
+    wind: float          #: the step's wind speed [m/s]
+    power: float         #: its point's power [W]
+    status: str          #: its point's status
+    outcome: str         #: what happened (:class:`~awesopt.curve.ledger.SweepProgress`)
+    resumed: bool        #: read back from the store
+
+    @classmethod
+    def of(cls, case: str, step: SweepProgress) -> CaseProgress:
+        return cls(case, step.phase, step.done, step.total, step.point.wind_speed_reference,
+                   step.point.power, step.point.status, step.outcome, step.resumed)
+
+    def to_event(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_event(cls, event: dict) -> CaseProgress:
+        return cls(**event)
+
+    def line(self, elapsed: float) -> str:
+        """A progress line (at most 100 characters): the sweep phase, the position in the
+        phase, speed, power and what happened (a consistency or refinement attempt says
+        ``improved``, ``no better`` or ``kept``, never a failure of the curve's point), and the
+        study's ``elapsed`` seconds."""
+        power = (f"{self.power / 1e3:6.2f} kW" if self.status in ("verified", "unverified")
+                 else "    --   ")
+        line = (f"  {self.case:<28.28} {self.phase:<12} {self.done:3d}/{self.total:<3d} "
+                f"w {self.wind:5.2f} m/s {power}  {self.outcome:<10}"
+                f"{' resumed' if self.resumed else ''} ({elapsed:.0f} s)")
+        return line[:100]
+
+
 def _worker_progress(key: str):
-    """A sweep progress callback that sends each solved point to the client as an event (a
-    no-op outside a Dask worker)."""
+    """A sweep progress callback that sends each solved point to the client as an event
+    (:class:`CaseProgress`; a no-op outside a Dask worker)."""
     try:
         from distributed import get_worker
 
@@ -60,27 +103,9 @@ def _worker_progress(key: str):
     except (ImportError, ValueError):
         return None
 
-    def report(step):
-        worker.log_event(PROGRESS_TOPIC, {"case": key, "done": step.done, "total": step.total,
-                                          "phase": step.phase,
-                                          "wind": step.point.wind_speed_reference,
-                                          "power": step.point.power,
-                                          "status": step.point.status, "outcome": step.outcome,
-                                          "resumed": step.resumed})
+    def report(step: SweepProgress):
+        worker.log_event(PROGRESS_TOPIC, CaseProgress.of(key, step).to_event())
     return report
-
-
-def _point_line(message: dict, elapsed: float) -> str:
-    """A progress line (at most 100 characters) of one step of one case: the sweep phase, its
-    position in the phase, speed, power and what happened (a consistency or refinement attempt
-    says ``improved``, ``no better`` or ``kept``, never a failure of the curve's point)."""
-    power = (f"{message['power'] / 1e3:6.2f} kW" if message["status"] in ("verified", "unverified")
-             else "    --   ")
-    line = (f"  {message['case']:<28.28} {message['phase']:<12} {message['done']:3d}/"
-            f"{message['total']:<3d} w {message['wind']:5.2f} m/s {power}  "
-            f"{message['outcome']:<10}{' resumed' if message['resumed'] else ''} "
-            f"({elapsed:.0f} s)")
-    return line[:100]
 
 
 #: The record of a finished case (its outputs are written before it).
@@ -198,7 +223,8 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
         def on_point(event):
             _, message = event
             points["n"] += 1
-            print(_point_line(message, time.perf_counter() - start), file=stream, flush=True)
+            print(CaseProgress.from_event(message).line(time.perf_counter() - start),
+                  file=stream, flush=True)
 
         client.subscribe_topic(PROGRESS_TOPIC, on_point)
 
