@@ -48,8 +48,8 @@ def limit_blas_threads() -> None:
     otherwise (``OMP_NUM_THREADS`` already set).
 
     IPOPT's MUMPS calls the OpenBLAS bundled with CasADi, whose threads on the NLP's small dense
-    fronts mostly contend: on a 2-core machine they added about 10 s of system time to a 12 s
-    solve, and parallel sums make iteration counts differ in the last digits from run to run.
+    fronts mostly contend (docs/tuning.md), and whose parallel sums make iteration counts differ
+    in the last digits from run to run.
     OpenBLAS reads the variable once, when the first solver loads it: the command line, a
     sweep and :func:`awesopt.cycle.solver.solve_cycle` call this first, so a script need not.
     """
@@ -64,10 +64,9 @@ def reuse_freed_memory() -> bool:
     process: a forked worker inherits it).
 
     Every factorisation of IPOPT's KKT matrix allocates MUMPS's work arrays anew and frees them;
-    glibc returned that memory to the system each time and the next factorisation faulted it
-    back in, page by page: about 0.8 s of system time in a 7 s warm step (10 -> 11 m/s, 81
-    iterations), none with the padding, for about 20 MB more resident memory
-    (``benchmarks/memory_reuse.py``, docs/tuning.md). The iterates are the same to the bit.
+    without the padding glibc returns that memory to the system each time and the next
+    factorisation faults it back in, page by page (``benchmarks/memory_reuse.py``,
+    docs/tuning.md). The iterates are the same to the bit.
     """
     try:
         mallopt = ctypes.CDLL(None).mallopt

@@ -118,9 +118,7 @@ def jumped(start: CycleResult, result: CycleResult, policy: SweepPolicy,
     The power expected is the start's, or where the curve around the speed is known (an
     infill midpoint: ``reading``, the curve read between its points, :func:`curve_reading`) the
     lower of the start's and the reading's: where the curve falls steeply (before cut-out) it
-    falls between its points too. (The AP2's infill at 20.5 m/s, 12 % below its start at 20
-    m/s and 5 % above the reading, took 249 iterations of retries to return to the same
-    optimum, docs/tuning.md.)"""
+    falls between its points too (docs/tuning.md)."""
     expected = start.average_power
     if reading is not None:
         expected = min(expected, float(reading(result.wind_speed_reference)))
@@ -142,9 +140,8 @@ def continues(neighbour: Outcome, point: Outcome, policy: SweepPolicy) -> bool:
     ``point``'s very cycle in one plain step (not subdivided, and no jump: :func:`jumped`).
     A warm start back from it then returns to ``point``'s optimum, or fails:
     so the consistency pass skips it. The family's features are not asked: at low wind they
-    drift along one chain (strokes, winding and period change from one speed to the next), and
-    on the AP2 curve every such step back returned to the same optimum, a lower one, or failed
-    after its full iteration limit (docs/tuning.md)."""
+    drift along one chain (strokes, winding and period change from one speed to the next)
+    (docs/tuning.md)."""
     return (point.verified and neighbour.converged and not neighbour.point.provenance.via
             and neighbour.point.provenance.origin_cycle == cycle_digest(point.cycle)
             and not jumped(point.cycle, neighbour.cycle, policy))

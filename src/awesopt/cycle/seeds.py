@@ -2,8 +2,8 @@
 
 A power curve's sweep finds, at each wind speed, the best optimum of the families it follows,
 at a cost of minutes per speed; the family search of one cold cycle
-(:func:`awesopt.cycle.solver.solve_cycle`) costs as much and can end in a worse family (at
-20 m/s on the AP2, 1.8 % below the curve). Started from the curve's optimum at that speed, or
+(:func:`awesopt.cycle.multistart.solve_cycle`) costs as much and can end in a worse family
+(docs/tuning.md). Started from the curve's optimum at that speed, or
 from both neighbours of a speed between two of the curve's, one warm solve of seconds returns
 the optimum the sweep knows, re-solved and verified on the caller's numerics.
 
@@ -19,8 +19,8 @@ seed being only a start):
 
 A seed written from a solve of this process also keeps IPOPT's multipliers (the shipped seeds
 do), with the numerics they belong to: at the seed's own speed, on the same numerics, the
-solve then starts from the optimum's primal and dual point and ends at once (0 iterations on
-the AP2 at 10 m/s, against 28 from the primal point alone, :func:`Seeds.starts`).
+solve then starts from the optimum's primal and dual point and ends at once, in no iteration
+(:func:`Seeds.starts`).
 
 Seed files hold arrays only, read without pickle: no seed file can run code.
 """

@@ -54,7 +54,7 @@ class CycleSolver:
         self.system = system
         self.numerics = numerics or Numerics()
         warn_if_blas_threads_unset()
-        reuse_freed_memory()          # a warm step spent 11 % faulting its pages back in
+        reuse_freed_memory()          # MUMPS's work arrays: not faulted in anew each time
         start = time.perf_counter()
         self.model = TetheredAircraft(system, self.numerics.orthonormality_gain)
         self.ocp = PeriodicOCP(self.model, self.numerics, ipopt_options)

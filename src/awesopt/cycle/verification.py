@@ -60,8 +60,7 @@ class _OverBudget(Exception):
 class _Evaluator:
     """``(y, u) -> (dx/dt, electrical power)`` of a CasADi function ``f(x, u, w)`` at a fixed w,
     evaluated through a CasADi buffer: the same compiled function, without the conversions of a
-    Python call (about 0.2 us against 40 us a call; a re-simulation makes up to 10^5 calls,
-    docs/tuning.md). The buffer reads and writes the arrays held here in place; each call returns
+    Python call (a re-simulation makes up to 10^5 calls, docs/tuning.md). The buffer reads and writes the arrays held here in place; each call returns
     a new array (an integrator keeps earlier ones)."""
 
     def __init__(self, function: ca.Function, wind: float):

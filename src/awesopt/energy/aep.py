@@ -41,9 +41,7 @@ def _curve(wind_speeds, power):
 
 #: How the AEP reads a power curve between its points: ``"pchip"``, the shape-preserving cubic
 #: of Fritsch and Carlson (SciPy's ``PchipInterpolator``: monotone where the points are, no
-#: overshoot at the knee or at cut-out), or ``"linear"``. On the ap2 curve of 0.5 m/s
-#: (tests/data) its 1 m/s points read by the cubic are within 0.03 % of the whole curve's AEP,
-#: read linearly 0.14 % below it (docs/tuning.md).
+#: overshoot at the knee or at cut-out: the closer reading, docs/tuning.md), or ``"linear"``.
 INTERPOLATIONS = ("pchip", "linear")
 
 
@@ -107,9 +105,7 @@ def interpolation_errors(wind_speeds, power, resource: WindResource) -> np.ndarr
     """An estimate of each segment's error in the AEP from reading the curve between its points
     [J]: the AEP of the segment read linearly minus read by the cubic, in absolute value. The
     difference of the two readings is an estimate of the linear reading's error, and so (the
-    cubic being the closer) an overestimate of the cubic's: measured on the ap2 curve of 0.5 m/s,
-    its 1 m/s points refined by this estimate, 0.11 % estimated against 0.005 % actual
-    (docs/tuning.md)."""
+    cubic being the closer) an overestimate of the cubic's (docs/tuning.md)."""
     segments = [_segment_means(wind_speeds, power, resource, kind) for kind in INTERPOLATIONS]
     return HOURS_PER_YEAR * 3600.0 * np.abs(segments[0] - segments[1])
 

@@ -1,7 +1,7 @@
 """The quasi-steady assessment: the power curve of the quasi-steady model (:mod:`awesopt.qsm`) and
 its energy yield, in seconds. An estimate, labelled as such in every output (``model`` is
-``"quasi-steady"``); never verified cycles, and not the optimal-control curve, which lies 0.53
-(3 m/s) to 0.86 of it on the AP2 (tests/test_qsm.py)."""
+``"quasi-steady"``); never verified cycles, and not the optimal-control curve, which lies well
+below it (docs/results.md)."""
 
 from __future__ import annotations
 

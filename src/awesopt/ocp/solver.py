@@ -80,14 +80,13 @@ WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bo
                       "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6}
 #: ... and of the test whether that point is an optimum already: IPOPT's convergence test at
 #: iteration 0 needs the gradient and the Jacobian, not the Hessian, whose making is most of an
-#: instance's build (3.2 of 5.8 s on the default grid).
+#: instance's build (docs/tuning.md).
 ACCEPT_OPTIONS = {**WARM_START_OPTIONS, "ipopt.hessian_approximation": "limited-memory",
                   "ipopt.max_iter": 0}
 
 
-#: IPOPT options of a warm step: a solve from a neighbouring wind speed's primal optimum. On the
-#: continuation's 39 steps of the AP2 curve (1 m/s apart), 1e-5 took 21 % fewer iterations than
-#: the cold solves' 1e-4; with bound_push and bound_frac 1e-6 too, 11 % more (docs/tuning.md).
+#: IPOPT options of a warm step: a solve from a neighbouring wind speed's primal optimum, from a
+#: smaller barrier than the cold solves' 1e-4, and nothing else changed (docs/tuning.md).
 WARM_STEP_OPTIONS = {"ipopt.mu_init": 1e-5}
 
 
@@ -121,10 +120,9 @@ def nlp_derivatives(nlp: dict, hessian: bool = True, skip=frozenset()) -> dict:
     Lagrangian's Hessian of ``nlp`` (CasADi's ``{"x", "p", "f", "g"}``), as CasADi's options
     ``grad_f``, ``jac_g`` and ``hess_lag`` of an IPOPT instance: the functions its interface
     would make from the NLP (:data:`DERIVATIVES`), so the same iterates to the bit, made once
-    for any number of instances. They are made one after the other: the Jacobian and the
-    Hessian made at once in two threads (0.8.0) crashed the process in CasADi's ``factory``
-    (a segmentation fault in CI, 2026-12-22), even with CasADi 3.8's thread-safe reference
-    counts. ``skip``: the options of those made before."""
+    for any number of instances. They are made one after the other: made at once in two
+    threads they crash the process in CasADi's ``factory`` (CHANGELOG 0.9.0). ``skip``: the
+    options of those made before."""
     oracle = ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"],
                          ["f", "g"])
     made = {}
@@ -139,9 +137,7 @@ class IpoptSolver:
     their own options (cold solves, primal-dual warm starts and the test that accepts such a
     start as it is, warm steps), each built on first use and kept. The NLP's derivatives are
     made once for all of them (:func:`nlp_derivatives`; the Hessian for the first that needs
-    it): on the default grid three instances in 7.1 s against 16.9 s when
-    every instance makes its own, the first in 5.8 s against 5.4 s (measured 2026-12-22 with
-    ``benchmarks/solver_build.py``, docs/tuning.md).
+    it; ``benchmarks/solver_build.py``, docs/tuning.md).
 
     Parameters
     ----------

@@ -244,8 +244,8 @@ def write_quasi_steady(result: QuasiSteadyAssessment, out) -> list[Path]:
 # --------------------------------------------------------------------------------------------
 
 def write_study_case(result: studies.CaseResult, folder: Path) -> list[Path]:
-    """A finished case's assessment, with the figures of the cycles its report shows (about 1.2 s
-    a cycle)."""
+    """A finished case's assessment, with the figures of the cycles its report shows only (each
+    figure costs about a second)."""
     return write_assessment(result.assessment, folder, every_cycle_figure=False,
                             script=f"../../{report.PLOTLY_SCRIPT}")
 

@@ -180,7 +180,7 @@ def optimal_cycle(system: System, wind_speed_reference: float,
 def optimal_curve(system: System, wind_speeds) -> list[QuasiSteadyCycle]:
     """The optimal cycle at each of ``wind_speeds`` [m/s] (in increasing order), each also
     polished from the optimum below it: a continuation that keeps the curve on one family of
-    optima where the grid's best points alone miss it (the AP2 at 14.5 m/s: 20 % lower)."""
+    optima where the grid's best points alone miss it (docs/tuning.md)."""
     cycles: list[QuasiSteadyCycle] = []
     for wind in sorted(float(w) for w in wind_speeds):
         cycles.append(optimal_cycle(system, wind, tuple(cycles[-1:])))
@@ -198,8 +198,7 @@ def _polish_problem(system: System) -> ca.Function:
     """The polish's objective and constraints, with their exact derivatives, in the variables
     scaled to [0, 1] by :func:`_variable_bounds`: (y, w_ref) -> (f, df/dy, g, dg/dy), with f the
     power over T_max w(h_min) (negated) and g the margins of :func:`_power_and_margins`. One
-    CasADi call a point: evaluating each phase alone through NumPy, with forward differences,
-    took 90 % of a curve's time (docs/tuning.md)."""
+    CasADi call a point, not each phase through NumPy with forward differences (docs/tuning.md)."""
     lower, upper = _variable_bounds(system)
     y, wind = ca.SX.sym("y", 6), ca.SX.sym("w_ref")
     with numpy_on_casadi():
@@ -294,7 +293,7 @@ def _starts(system: System, wind: float, lower, upper) -> list[np.ndarray]:
 #: floor), and for each phase the angle of attack and the reel speed.
 GRID = {"elevation": 14, "tether_length": 10, "alpha": 12, "reel_speed": 12}
 #: SLSQP runs from this many of the grid's best points (each of its own elevation and length):
-#: from the best alone, half the speeds from 13.5 to 15.5 m/s ended 20 % lower on the AP2.
+#: from the best alone, it misses the best optimum at some speeds (docs/tuning.md).
 GRID_STARTS = 4
 
 

@@ -15,13 +15,9 @@ The base is always the first case. Every case is built and validated before any 
 configuration's one-line errors naming the field. With ``from_base = true`` every other case
 starts each wind speed from the base case's verified cycle there, once the base is solved: a
 continuation in the design instead of the case's own family search
-(:meth:`awesopt.curve.sweep.Sweep.from_base`). Measured on the AP2's 130 m altitude floor
-(0.9.0, 2026-12-22, ``benchmarks/from_base.py``): 172 s against 612 s cold, the same AEP to
-0.005 %, 32 points verified against 28, none more than 0.03 % below the cold curve above
-cut-in and up to 1.1 % above it (the base's family at 17 to 19 m/s); below cut-in the negative
-powers differ by tens of watts. On a 465 m tether: 140 s against 615 s, 1.75 % more AEP, but
-1.8 % less power at 10.5 m/s, where the case's own search finds a family the base does not
-have. So it is not the default. Each case is one Dask task
+(:meth:`awesopt.curve.sweep.Sweep.from_base`): a few times faster, and at a speed where the
+case's own search finds a family the base does not have, below the case's own curve
+(``benchmarks/from_base.py``, docs/tuning.md). So it is not the default. Each case is one Dask task
 (:func:`run_case`: the case's assessment, its sweep in the worker's one process, its points saved
 in the study's store as they are solved, so a task retried after its worker died resumes). By
 default the cases run on a :class:`distributed.LocalCluster` of one single-threaded worker
