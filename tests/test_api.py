@@ -33,9 +33,9 @@ def the_real_default(monkeypatch):
 def handed(monkeypatch):
     calls = []
 
-    def capture(configuration, wind_speeds=None, **options):
+    def capture(configuration, wind_speeds=None, setup=None, **options):
         calls.append({"configuration": configuration, "wind_speeds": wind_speeds, **options,
-                      "blas": os.environ.get("OMP_NUM_THREADS")})
+                      "workers": setup.workers, "blas": os.environ.get("OMP_NUM_THREADS")})
         raise Captured
 
     monkeypatch.setattr(assessment, "sweep", capture)

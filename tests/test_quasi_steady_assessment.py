@@ -31,6 +31,8 @@ def test_the_yield_is_the_aep_of_the_models_own_optima_and_beyond_the_envelope_n
     assert [r["status"] for r in rows] == ["estimated"] * 3 + ["infeasible"]
     assert "feasible only up to w_ref = 21.33 m/s" in rows[-1]["reason"]
     assert np.isnan(rows[-1]["altitude_m"]) and result.problem is None
+    net_from, (peak_w, peak), last = result.headline()
+    assert (net_from, peak_w, peak, last) == (8.0, 10.0, p[1], 12.0)    # p: 10.6, 12.6, 12.4 kW
 
 
 def test_fewer_than_two_cycles_is_a_named_problem_not_a_number():

@@ -295,10 +295,9 @@ def _assess_quasi_steady(args, configuration, resources, speeds, folder) -> None
     paths = write_quasi_steady(result, folder)
     if result.problem:
         raise SolveFailure(f"no energy yield: {result.problem}; see {paths[0]}")
-    w, p = result.curve()
-    best = max(range(len(p)), key=lambda i: p[i])
-    print(f"quasi-steady: net power from {w[p > 0][0]:g} m/s, maximum {p[best] / 1e3:.2f} kW at "
-          f"{w[best]:g} m/s, last cycle at {w[-1]:g} m/s ({time.perf_counter() - start:.1f} s)")
+    net_from, (peak_w, peak), last = result.headline()
+    print(f"quasi-steady: net power from {net_from:g} m/s, maximum {peak / 1e3:.2f} kW at "
+          f"{peak_w:g} m/s, last cycle at {last:g} m/s ({time.perf_counter() - start:.1f} s)")
     print_yields(result.yields)
     print("wrote " + ", ".join(str(p) for p in paths[:2]))
 

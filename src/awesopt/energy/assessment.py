@@ -9,7 +9,7 @@ from pathlib import Path
 
 from awesopt.config import Configuration
 from awesopt.curve.power_curve import PowerCurve
-from awesopt.curve.ledger import ProgressCallback
+from awesopt.curve.execution import RunSetup
 from awesopt.curve.sweep import sweep
 from awesopt.energy.aep import (
     HOUSEHOLD_ENERGY,
@@ -123,25 +123,23 @@ def default_resources(configuration: Configuration) -> list[WindResource]:
     return [iec_class(c, site=configuration.system.site) for c in DEFAULT_CLASSES]
 
 
-def power_curve(configuration: Configuration, wind_speeds=None, store: str | Path | None = None,
-                progress: ProgressCallback | None = None, workers: int | None = None,
-                executor=None) -> PowerCurve:
+def power_curve(configuration: Configuration, wind_speeds=None, setup: RunSetup | None = None,
+                **options) -> PowerCurve:
     """The power curve as ``awesopt power-curve`` makes it: by default on the adaptive grid
     that :func:`assess` uses for :func:`default_resources` (1 to 25 m/s by 1 and the midpoints
-    the AEP's interpolation needs), or exactly ``wind_speeds``; the other parameters as
+    the AEP's interpolation needs), or exactly ``wind_speeds``; ``setup`` (or its fields as
+    keywords: ``store``, ``progress``, ``workers``, ``executor``, ...) as
     :func:`awesopt.curve.sweep.sweep`'s."""
     errors = (relative_interval_errors(default_resources(configuration)) if wind_speeds is None
               else None)
-    return sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers,
-                 executor=executor, interval_errors=errors)
+    return sweep(configuration, wind_speeds, interval_errors=errors,
+                 setup=RunSetup.of(setup, **options))
 
 
 def assess(configuration: Configuration, resources: list[WindResource] | None = None,
-           store: str | Path | None = None, wind_speeds=None,
-           progress: ProgressCallback | None = None, rated_power=None,
-           household_energy: float = HOUSEHOLD_ENERGY, workers: int | None = None,
-           executor=None, adaptive: bool | None = None,
-           base: dict | None = None) -> Assessment:
+           wind_speeds=None, rated_power=None, household_energy: float = HOUSEHOLD_ENERGY,
+           adaptive: bool | None = None, base: dict | None = None,
+           setup: RunSetup | None = None, **options) -> Assessment:
     """Run the whole study: the power curve, then the energy yield for each resource.
 
     Parameters
@@ -151,30 +149,25 @@ def assess(configuration: Configuration, resources: list[WindResource] | None = 
     resources : list of WindResource, optional
         Wind distributions at the reference height (default, as ``awesopt assess``: IEC classes
         I and II at the site, :func:`default_resources`).
-    store : path, optional
-        Folder of the sweep's solved points (a rerun resumes; see :mod:`awesopt.curve.store`).
     wind_speeds : array, optional
         Reference wind speeds of the power curve [m/s] (default: an adaptive grid, 1 to 25 by
         1 and the midpoints the AEP's interpolation needs for ``resources``, down to 0.5 m/s;
         see :meth:`awesopt.curve.sweep.Sweep.infill`).
-    progress : callable, optional
-        Progress callback of :func:`awesopt.curve.sweep.sweep`.
     rated_power : float, optional
         P_max of the capacity factor [W] (default: the curve's maximum).
     household_energy : float
         Consumption per household [J per year] (default 3500 kWh).
-    workers : int, optional
-        Processes of the sweep (default, as ``awesopt assess``: the cores up to 2; see
-        :func:`awesopt.curve.sweep.sweep`).
-    executor : concurrent.futures.Executor, optional
-        Where the sweep's solves run (see :func:`awesopt.curve.sweep.sweep`); ``workers`` is then
-        unused.
     adaptive : bool, optional
         Add midpoints to the grid where the AEP needs them (default: only when ``wind_speeds``
         is not given; given, exactly that grid is solved).
     base : dict of float -> CycleResult, optional
         Another system's verified cycles to start the sweep from (a study case from its base
         case's curve: :meth:`awesopt.curve.sweep.Sweep.from_base`).
+    setup : RunSetup, optional
+        Where and how the sweep runs (:class:`~awesopt.curve.execution.RunSetup`), or its fields
+        as keywords: ``store`` (the folder of the solved points; a rerun resumes),
+        ``progress``, ``workers`` (default, as ``awesopt assess``: the cores up to 2),
+        ``executor`` (e.g. a Dask client's), ``solver``, ``ahead``.
 
     Returns
     -------
@@ -186,9 +179,9 @@ def assess(configuration: Configuration, resources: list[WindResource] | None = 
     check_household_energy(household_energy)
     resources = default_resources(configuration) if resources is None else resources
     adaptive = wind_speeds is None if adaptive is None else adaptive
-    curve = sweep(configuration, wind_speeds, store=store, progress=progress, workers=workers,
-                  executor=executor, base=base,
-                  interval_errors=relative_interval_errors(resources) if adaptive else None)
+    curve = sweep(configuration, wind_speeds, base=base,
+                  interval_errors=relative_interval_errors(resources) if adaptive else None,
+                  setup=RunSetup.of(setup, **options))
     problem = _too_few_points(curve)
     speeds = [p.wind_speed_reference for p in curve.points if p.verified]
     quasi_steady = {c.wind_speed_reference: c.average_power

@@ -37,6 +37,17 @@ class QuasiSteadyAssessment:
         return tuple(np.array(v, dtype=float) for v in zip(*points)) if points else (
             np.zeros(0), np.zeros(0))
 
+    def headline(self) -> tuple[float, tuple[float, float], float]:
+        """The lowest wind speed of net power [m/s] (NaN: none), the maximum power with its wind
+        speed ((w [m/s], P [W])), and the highest wind speed with a cycle [m/s]."""
+        w, p = self.curve()
+        if w.size == 0:
+            return math.nan, (math.nan, math.nan), math.nan
+        net = w[p > 0]
+        best = int(np.argmax(p))
+        return (float(net[0]) if net.size else math.nan, (float(w[best]), float(p[best])),
+                float(w[-1]))
+
     def rows(self) -> list[dict]:
         """One row per wind speed, the column names with their units, ``model`` first."""
         rows = []
