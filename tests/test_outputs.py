@@ -3,14 +3,19 @@
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
+from stubs import CONFIG, STUDY_SPEEDS, stub_study
 
 from awesopt.model.units import MWH
-from awesopt.outputs.awesio import awesio_document, operational_constraints_document
+from awesopt.outputs.awesio import (
+    PHASE_SAMPLES,
+    TIME_HISTORY_CHANNELS,
+    awesio_document,
+    operational_constraints_document,
+)
 from awesopt.outputs.write import write_assessment
-
-from stubs import CONFIG, STUDY_SPEEDS, stub_study
 
 
 def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
@@ -19,8 +24,8 @@ def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
     written = write_assessment(study, out)
     assert {p.name for p in written if p.parent == out} == {
         "power_curve.csv", "families.csv", "summary.json", "power_curve.awesio.yml",
-        "operational_constraints.awesio.yml", "assessment.png", "report.html", "plotly.min.js",
-        "config.toml", "manifest.json"}
+        "power_curve.awesio.npz", "operational_constraints.awesio.yml", "assessment.png",
+        "report.html", "plotly.min.js", "config.toml", "manifest.json"}
     # the cycle behind each point, found by its wind speed, and named in power_curve.csv
     cycles = {p.relative_to(out).as_posix() for p in written if p.parent != out}
     assert cycles == {f"cycles/w_{w:05.2f}/{n}" for w in STUDY_SPEEDS
@@ -31,15 +36,26 @@ def test_every_output_is_written_and_agrees_with_the_study(tmp_path):
     first = summary["wind_resources"][0]
     assert first["annual_energy_MWh"] == pytest.approx(study.yields[0].annual_energy / MWH)
     doc = yaml.safe_load((tmp_path / "new" / "power_curve.awesio.yml").read_text())
-    assert doc["reference_wind_speeds_m_s"] == STUDY_SPEEDS
-    assert doc["power_curves"][0]["cycle_power_w"] == pytest.approx([1e3 * w for w in STUDY_SPEEDS])
+    assert doc["reference_wind_speeds"] == STUDY_SPEEDS
+    data = doc["power_curves"][0]["wind_speed_data"]
+    assert [d["performance"]["electrical_power"]["average_cycle_power"] for d in data] == \
+        pytest.approx([1e3 * w for w in STUDY_SPEEDS])
+    assert doc["time_history"] == {"channels": list(TIME_HISTORY_CHANNELS),
+                                   "filename": "power_curve.awesio.npz"}
+    with np.load(out / "power_curve.awesio.npz") as history:        # arrays only: no pickle
+        np.testing.assert_array_equal(history["wind_speed"], STUDY_SPEEDS)
+        assert history["tension"].shape == (len(STUDY_SPEEDS), PHASE_SAMPLES)
+        # the stand-in's power is constant over its cycle: every sample is the point's power
+        np.testing.assert_allclose(history["power_electrical"],
+                                   np.outer([1e3 * w for w in STUDY_SPEEDS], np.ones(PHASE_SAMPLES)))
+        np.testing.assert_allclose(history["period"], 60.0)
     lines = (tmp_path / "new" / "power_curve.csv").read_text().splitlines()
     assert len(lines) == 1 + len(STUDY_SPEEDS)
 
 
 def test_without_figures_only_the_tables_are_written(tmp_path):
     written = write_assessment(stub_study(), tmp_path, figures=False)
-    assert {p.suffix for p in written} == {".csv", ".yml", ".json", ".toml"}
+    assert {p.suffix for p in written} == {".csv", ".yml", ".json", ".toml", ".npz"}
     # a run with fewer points removes the cycles of the points it does not have
     write_assessment(stub_study(speeds=STUDY_SPEEDS[:2]), tmp_path, figures=False)
     assert sorted(p.name for p in (tmp_path / "cycles").iterdir()) == [
@@ -48,10 +64,24 @@ def test_without_figures_only_the_tables_are_written(tmp_path):
 
 def test_the_awesio_profile_is_normalised_at_the_reference_height():
     doc = awesio_document(stub_study())
-    profile = dict(zip(doc["altitudes_m"], doc["power_curves"][0]["u_normalized"]))
+    profile = dict(zip(doc["altitudes"], doc["power_curves"][0]["wind_profile"]["u_normalized"]))
     assert profile[CONFIG.system.site.reference_height] == pytest.approx(1.0)
-    assert profile[100.0] > 1.0                                     # shear: faster aloft
-    assert doc["metadata"]["model_config"]["nominal_power_w"] == pytest.approx(12000.0)
+    # the log law, eq. 1: w(100) / w(10) = ln(100 / 0.1) / ln(10 / 0.1) = 1.5
+    assert CONFIG.system.site.roughness_length == 0.1
+    assert profile[100.0] == pytest.approx(1.5, rel=1e-12)
+    assert doc["metadata"]["model_config"]["nominal_electrical_power"] == pytest.approx(12000.0)
+
+
+def test_the_awesio_curve_lists_no_power_beyond_the_cut_out_and_reads_across_a_failed_point():
+    from awesopt.outputs.awesio import curve_speeds
+
+    study = stub_study(fails=lambda w: w in (8.0,), speeds=[6.0, 8.0, 10.0, 12.0, 22.0])
+    speeds = [p.wind_speed_reference for p in curve_speeds(study.power_curve)]
+    assert speeds == [6.0, 10.0, 12.0, 22.0]                # 8 m/s failed: read across it
+    doc = awesio_document(study)
+    beyond = doc["power_curves"][0]["wind_speed_data"][-1]
+    assert beyond["wind_speed"] == 22.0 and beyond["successful"] is False      # above 21.33 m/s
+    assert beyond["performance"]["electrical_power"]["average_cycle_power"] == 0.0
 
 
 def test_a_results_folder_keeps_its_configuration_and_what_made_it(tmp_path):
@@ -72,11 +102,11 @@ def test_a_results_folder_keeps_its_configuration_and_what_made_it(tmp_path):
 
 
 def test_a_finished_assessment_is_read_back_from_its_folder_solving_nothing(tmp_path):
+    from stubs import FamilySolver
+
     from awesopt.curve.sweep import sweep
     from awesopt.energy import wind_resource as wr
     from awesopt.energy.assessment import Assessment, yields_of
-
-    from stubs import FamilySolver
 
     curve = sweep(CONFIG, STUDY_SPEEDS, store=tmp_path / "points", solver=FamilySolver())
     measured = wr.HistogramResource("measured", (0.0, 5.0, 10.0, 15.0), (0.3, 0.5, 0.2))
@@ -92,13 +122,13 @@ def test_a_finished_assessment_is_read_back_from_its_folder_solving_nothing(tmp_
 
 
 def test_an_adaptive_assessment_is_read_back_with_its_infill_and_says_so(tmp_path):
+    from stubs import FamilySolver
+
     from awesopt.curve.sweep import sweep
     from awesopt.energy import wind_resource as wr
     from awesopt.energy.aep import relative_interval_errors
     from awesopt.energy.assessment import Assessment, yields_of
     from awesopt.outputs.report import write_report
-
-    from stubs import FamilySolver
 
     resources = [wr.iec_class("I"), wr.iec_class("II")]
     knee = lambda f, w: min(1.0, 11.0 / w)  # noqa: E731

@@ -152,9 +152,10 @@ def test_awesio_export_validates_against_the_schema(study):
     jsonschema = pytest.importorskip("jsonschema")
     doc = yaml.safe_load((study["out"] / "power_curve.awesio.yml").read_text())
     jsonschema.validate(doc, yaml.safe_load(SCHEMA.read_text()))
-    assert doc["reference_wind_speeds_m_s"] == SPEEDS
-    assert doc["power_curves"][0]["cycle_power_w"] == pytest.approx(
-        list(study["result"].power_curve.power))
+    assert doc["reference_wind_speeds"] == SPEEDS
+    data = doc["power_curves"][0]["wind_speed_data"]
+    assert [d["performance"]["electrical_power"]["average_cycle_power"] for d in data] == \
+        pytest.approx(list(study["result"].power_curve.power))
 
 
 @slow

@@ -119,3 +119,68 @@ def test_a_wind_resource_of_a_gigabyte_is_refused_before_it_is_read(tmp_path):
         fh.truncate(1 << 30)                                  # sparse: no gigabyte written
     with pytest.raises(DataError, match="is 1073741824 bytes, more than the 16 MiB"):
         read_profiled_resource(path)
+
+
+#: The recorded ap2 curve (benchmarks/power_curve.py --record), read as a run's own CSV.
+RECORD = Path(__file__).resolve().parents[1] / "benchmarks" / "records" / "power_curve_ap2.csv"
+SCHEMA = Path(__file__).parent / "data" / "power_curves_schema.yml"
+
+
+def _recorded_assessment(resources):
+    from awesopt import load_preset
+    from awesopt.curve.power_curve import PowerCurve
+    from awesopt.curve.records import points_from_csv
+    from awesopt.energy.assessment import Assessment, yields_of
+
+    curve = PowerCurve(points_from_csv(RECORD.read_text(), str(RECORD)))
+    return Assessment(load_preset("ap2"), curve, yields_of(curve, resources))
+
+
+def test_the_power_curve_awesopt_writes_is_awesios_current_layout_and_reads_back(tmp_path):
+    jsonschema = pytest.importorskip("jsonschema")
+    from awesopt.outputs.awesio import write_awesio
+
+    study = _recorded_assessment([])
+    written = write_awesio(study, tmp_path / "power_curve.awesio.yml")
+    assert [p.name for p in written] == ["power_curve.awesio.yml", "power_curve.awesio.npz"]
+    doc = yaml.safe_load(written[0].read_text())
+    jsonschema.validate(doc, yaml.safe_load(SCHEMA.read_text()))     # awesIO 120b741's schema
+    height, (curve,) = read_power_curves(written[0])
+    assert height == 10.0
+    pc = study.power_curve
+    w, p = pc.verified_curve()
+    beyond = [q.wind_speed_reference for q in pc.points if q.wind_speed_reference > w[-1]]
+    np.testing.assert_array_equal(curve.wind_speeds, [*w, *beyond])
+    np.testing.assert_array_equal(curve.power, [*p, *[0.0] * len(beyond)])
+    assert beyond == [22.0, 23.0, 24.0, 25.0]                  # above the envelope's 21.33 m/s
+
+
+@needs_awespa
+def test_awespa_reads_the_power_curve_awesopt_writes_and_its_aep_agrees_with_awesopts(tmp_path):
+    from awesopt.energy import wind_resource as wr
+    from awesopt.energy.aep import energy_yield
+    from awesopt.outputs.awesio import write_awesio
+
+    resource = wr.iec_class("I")                    # Rayleigh, mean 10 m/s at 10 m
+    study = _recorded_assessment([resource])
+    (curve_file, _) = write_awesio(study, tmp_path / "power_curve.awesio.yml")
+    # the same wind as one awesIO profile in 0.25 m/s bins, one direction, in percent as AWESPA
+    edges = np.arange(0.0, 40.0 + 1e-9, 0.25)
+    percent = 100.0 * np.diff(resource.cdf(edges))
+    site = {"metadata": {"reference_height": 10.0, "n_profiles": 1, "n_wind_direction_bins": 1,
+                         "wind_direction_bin_width": 360.0},
+            "altitudes": [10.0, 100.0],
+            "wind_speed_bins": {"bin_edges": edges.tolist(),
+                                "bin_centers": (0.5 * (edges[1:] + edges[:-1])).tolist()},
+            "wind_direction_bins": {"bin_edges": [0.0, 360.0], "bin_centers": [180.0]},
+            "profiles": [{"id": 1, "u_normalized": [1.0, 1.5], "v_normalized": [0.0, 0.0]}],
+            "probability_matrix": {"data": percent.reshape(1, -1, 1).tolist()}}
+    (tmp_path / "site.yml").write_text(yaml.safe_dump(site))
+    theirs = awespa_aep()(curve_file, tmp_path / "site.yml")["annual_energy_production"]
+    w, p = study.power_curve.verified_curve()
+    ours = energy_yield(w, p, resource).annual_energy / MWH
+    assert ours == pytest.approx(study.yields[0].annual_energy / MWH) and ours > 60.0
+    # AWESPA reads the curve linearly at each bin's centre, awesopt integrates the cubic: 66.42
+    # against 66.31 MWh (+0.17 %; classes II and III -0.02 % and -0.11 %)
+    assert ours == pytest.approx(66.31, abs=0.01)
+    assert theirs["total"]["aep_mwh"] == pytest.approx(ours, rel=0.005)

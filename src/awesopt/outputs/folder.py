@@ -42,7 +42,8 @@ LOCK = ".awesopt.lock"
 #: The files each kind of run writes at the top of its folder (beside ``cycles/`` or ``cases/``).
 KIND_FILES = {
     "assess": ("power_curve.csv", "families.csv", "power_curve.awesio.yml",
-               "operational_constraints.awesio.yml", "summary.json", "assessment.png",
+               "power_curve.awesio.npz", "operational_constraints.awesio.yml", "summary.json",
+               "assessment.png",
                "report.html", "plotly.min.js", "config.toml", MANIFEST),
     "power-curve": ("power_curve.csv", "families.csv", "power_curve.png", "config.toml",
                     MANIFEST),

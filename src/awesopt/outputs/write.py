@@ -145,13 +145,14 @@ def write_assessment(study: Assessment, out, figures: bool = True,
         curve = study.power_curve
         speeds = None if every_cycle_figure else report.shown_speeds(curve)
         top = ["power_curve.csv", "families.csv", "power_curve.awesio.yml",
-               "operational_constraints.awesio.yml", "summary.json", "config.toml"]
+               "power_curve.awesio.npz", "operational_constraints.awesio.yml", "summary.json",
+               "config.toml"]
         top += ["assessment.png", "report.html"] if figures else []
         top += [report.PLOTLY_SCRIPT] if figures and script is None else []
         folder.claim(top + _cycle_names(curve, figures, speeds))
         written = [curve.to_csv(root / "power_curve.csv"),
                    curve.families_to_csv(root / "families.csv"),
-                   write_awesio(study, root / "power_curve.awesio.yml"),
+                   *write_awesio(study, root / "power_curve.awesio.yml"),
                    write_operational_constraints(study, root / "operational_constraints.awesio.yml"),
                    write_atomically(root / "summary.json",
                                     json.dumps(study.summary().to_json(), indent=2) + "\n"),
