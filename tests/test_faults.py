@@ -569,10 +569,10 @@ def test_a_store_that_cannot_be_locked_is_one_line(tmp_path, capsys, monkeypatch
 
 def test_the_store_lock_is_taken_before_a_solver_is_built(tmp_path, capsys, monkeypatch):
     import awesopt.curve.store as store
-    import awesopt.curve.sweep as sweep_module
+    import awesopt.cycle.solvers as solvers
 
     built = []
-    monkeypatch.setattr(sweep_module, "CycleSolver", lambda *a: built.append(a))
+    monkeypatch.setattr(solvers, "CycleSolver", lambda *a: built.append(a))
     monkeypatch.setattr(store, "lock_file", lambda path: None)      # held by another process
     code, _, err = run(capsys, "power-curve", "--wind-speeds", 10, 10, 1, "--workers", 2,
                        "--out", tmp_path)

@@ -144,7 +144,7 @@ def test_a_progress_line_names_case_phase_speed_power_and_outcome():
     message = {"case": "01-envelope-altitude-min-130", "phase": "continuation", "done": 3,
                "total": 41, "wind": 10.5, "power": 10460.0, "status": "verified",
                "outcome": "verified", "resumed": False}
-    step = study_run.CaseProgress.from_event(message)
+    step = study_run.CaseProgress.from_event(message | {"worker": "tcp://127.0.0.1:4321"})
     assert step.to_event() == message                  # the event a worker sends, and back
     line = step.line(12.3)
     assert line.split() == ["01-envelope-altitude-min-130", "continuation", "3/41", "w",

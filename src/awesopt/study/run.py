@@ -78,7 +78,8 @@ class CaseProgress:
 
     @classmethod
     def from_event(cls, event: dict) -> CaseProgress:
-        return cls(**event)
+        """The step an event holds (the keys Dask adds, such as ``worker``, left out)."""
+        return cls(**{f.name: event[f.name] for f in dataclasses.fields(cls)})
 
     def line(self, elapsed: float) -> str:
         """A progress line (at most 100 characters): the sweep phase, the position in the
