@@ -17,9 +17,12 @@ from awesopt.errors import ConfigError
 
 def quantity(unit: str, doc: str, *, gt: float | None = None, ge: float | None = None,
        lt: float | None = None, le: float | None = None, default: Any = dataclasses.MISSING,
-       length: int | None = None):
-    """Field with unit, description and allowed range in its metadata."""
-    meta = {"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "length": length}
+       length: int | None = None, optional: bool = False):
+    """Field with unit, description and allowed range in its metadata. ``optional``: a field
+    that files leave out while it has its default (a configuration without it is written, and
+    keyed, as before the field existed)."""
+    meta = {"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "length": length,
+            "optional": optional}
     return field(default=default, metadata=meta)
 
 

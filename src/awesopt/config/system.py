@@ -175,22 +175,61 @@ class Envelope(Validated):
                               "reach the lowest allowed altitude, so no cycle exists")
 
 
+#: A tabulated wind profile has at least this many altitudes (a cubic through them).
+MIN_TABLE_POINTS = 4
+
+
 @dataclass(frozen=True)
 class Site(Validated):
-    """Air density and wind profile (eq. 1)."""
+    """Air density and wind profile: the log law (eq. 1), a power law, or a table of the wind
+    over altitude (an awesIO profile shape, :mod:`awesopt.model.profile_table`)."""
 
     density_model: Literal["constant", "isa"] = field(metadata={"unit": "-"})
     air_density: float = _q("kg/m^3", "air density (at the ground for ISA)", gt=0)
-    wind_profile: Literal["log", "power"] = field(metadata={"unit": "-"})
+    wind_profile: Literal["log", "power", "table"] = field(metadata={"unit": "-"})
     reference_height: float = _q("m", "height h_ref of the wind measurement", gt=0)
-    roughness_length: float = _q("m", "surface roughness h_r of the log law", gt=0)
+    roughness_length: float = _q("m", "surface roughness h_r of the log law (and of a table's "
+                                 "continuation below its lowest altitude)", gt=0)
     shear_exponent: float = _q("-", "exponent of the power law", ge=0, le=1)
     gravity: float = _q("m/s^2", "gravitational acceleration", gt=0, default=9.81)
+    profile_altitudes: tuple[float, ...] = _q(
+        "m", "altitudes of a tabulated profile (wind_profile = table), increasing", gt=0,
+        default=(), optional=True)
+    profile_u: tuple[float, ...] = _q(
+        "-", "a tabulated profile's wind along x (north, downwind at the reference height) at "
+        "each altitude, in any unit (scaled to a speed of 1 at the reference height)",
+        default=(), optional=True)
+    profile_v: tuple[float, ...] = _q(
+        "-", "a tabulated profile's wind along y (east) at each altitude, in the unit of "
+        "profile_u (0 everywhere: no veer)", default=(), optional=True)
 
     def _check(self) -> None:
         if not self.roughness_length < self.reference_height:
             raise ConfigError(f"roughness_length = {self.roughness_length!r} must be below "
                               f"reference_height = {self.reference_height!r}")
+        table = (self.profile_altitudes, self.profile_u, self.profile_v)
+        if self.wind_profile != "table":
+            if any(table):
+                raise ConfigError(f"profile_altitudes, profile_u, profile_v: given, but "
+                                  f"wind_profile = {self.wind_profile!r}; set wind_profile = "
+                                  "'table' to use them")
+            return
+        h, u, v = table
+        if len(h) < MIN_TABLE_POINTS or len(u) != len(h) or len(v) != len(h):
+            raise ConfigError(f"wind_profile = 'table': profile_altitudes, profile_u and "
+                              f"profile_v need the same length, at least {MIN_TABLE_POINTS} "
+                              f"(got {len(h)}, {len(u)}, {len(v)})")
+        if any(b <= a for a, b in zip(h, h[1:])):
+            raise ConfigError("profile_altitudes: must increase strictly")
+        if not (h[0] <= self.reference_height <= h[-1]):
+            raise ConfigError(f"reference_height = {self.reference_height!r} [m]: outside the "
+                              f"table's altitudes {h[0]!r} to {h[-1]!r} m")
+        if not h[0] > self.roughness_length:
+            raise ConfigError(f"profile_altitudes[0] = {h[0]!r} [m] must be above "
+                              f"roughness_length = {self.roughness_length!r} [m]")
+        if any(a * a + b * b <= 0 for a, b in zip(u, v)):
+            raise ConfigError("profile_u, profile_v: the wind must not vanish at a tabulated "
+                              "altitude")
 
 
 @dataclass(frozen=True)

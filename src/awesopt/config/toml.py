@@ -155,7 +155,8 @@ def to_dict(config: Configuration) -> dict:
     """The configuration as plain TOML-ready tables (tuples become lists)."""
     def plain(obj: Any) -> Any:
         if dataclasses.is_dataclass(obj):
-            return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+            return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+                    if not (f.metadata.get("optional") and getattr(obj, f.name) == f.default)}
         if isinstance(obj, tuple):
             return [plain(v) for v in obj]
         return obj

@@ -1,4 +1,5 @@
-"""Air density (constant or ISA troposphere) and wind shear (logarithmic and power law).
+"""Air density (constant or ISA troposphere) and wind shear (logarithmic and power law, or a
+tabulated profile: :mod:`awesopt.model.profile_table`).
 
 Every function works on floats, NumPy arrays and CasADi symbols alike.
 """
@@ -8,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from awesopt.config import Site
+from awesopt.model.profile_table import table_wind
 
 #: ISA troposphere constants: lapse rate [K/m], sea-level temperature [K], gas constant of dry air
 #: [J/(kg K)] and standard gravity [m/s^2] (ISO 2533:1975).
@@ -94,8 +96,22 @@ def wind_power_law(altitude, wind_speed_reference, reference_height=10.0, expone
     return wind_speed_reference * (altitude / reference_height) ** exponent
 
 
+def wind_vector(site: Site, altitude, wind_speed_reference):
+    """The wind's horizontal components (along x, north; along y, east) at ``altitude`` [m] for
+    the site's profile, given the reference-height speed [m/s]: the log and power laws blow
+    along x (``(w(h), 0)``); a tabulated profile may veer (:mod:`awesopt.model.profile_table`)."""
+    if site.wind_profile == "table":
+        u, v = table_wind(site, altitude)
+        return wind_speed_reference * u, wind_speed_reference * v
+    return wind_speed(site, altitude, wind_speed_reference), 0
+
+
 def wind_speed(site: Site, altitude, wind_speed_reference):
-    """Wind speed at ``altitude`` [m] for the site's profile, given the reference-height speed [m/s]."""
+    """Wind speed at ``altitude`` [m] for the site's profile, given the reference-height speed
+    [m/s] (a tabulated profile's: the magnitude of :func:`wind_vector`)."""
+    if site.wind_profile == "table":
+        u, v = table_wind(site, altitude)
+        return wind_speed_reference * (u * u + v * v) ** 0.5
     if site.wind_profile == "power":
         return wind_power_law(altitude, wind_speed_reference, site.reference_height,
                               site.shear_exponent)

@@ -10,7 +10,8 @@ Conventions (each pinned by a test):
   written for the transpose; we use v_b = R^T v_r.
 - R is stored row by row as the states R_11, R_12, ..., R_33.
 - Tether force F_t = -lambda p with lambda >= 0 when the tether pulls; tension T = lambda l.
-- The wind blows towards north: v_w = [w(h), 0, 0].
+- The wind blows towards north: v_w = [w(h), 0, 0] (a tabulated profile may veer:
+  [u(h), v(h), 0], :func:`awesopt.model.atmosphere.wind_vector`).
 
 Optionally (``orthonormality_gain`` kappa > 0) the attitude kinematics carry a stabilising term,
 dR/dt = R Omega + (kappa / 2) R (I - R^T R), which vanishes on SO(3) and makes a drift
@@ -134,9 +135,11 @@ class TetheredAircraft:
         deflections = x[STATES.block("deflections")]
 
         altitude = -p[2]
-        wind = atmosphere.wind_speed(s.site, altitude, w_ref)
+        wind_x, wind_y = atmosphere.wind_vector(s.site, altitude, w_ref)
+        wind = (atmosphere.wind_speed(s.site, altitude, w_ref) if s.site.wind_profile == "table"
+                else wind_x)
         rho = atmosphere.density(s.site, altitude)
-        v_air = v - ca.vertcat(wind, 0, 0)                       # eq. 7
+        v_air = v - ca.vertcat(wind_x, wind_y, 0)                # eq. 7
         v_body = R.T @ v_air                                     # eq. 8 (column convention)
         cos2 = tether_model.cos2_from_vectors(ca.vertsplit(v_air), ca.vertsplit(p))
         c_dt = tether_model.tether_drag_coefficient(length, s.tether.diameter,

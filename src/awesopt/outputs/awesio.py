@@ -77,7 +77,9 @@ def awesio_document(study: Assessment, time_history: str | None = None) -> dict:
     operating_altitude = float(np.median(alt_mean)) if alt_mean else 0.0
     tether = float(np.median([p.summary.tether_length_max for p in verified])) if verified else 0.0
     at_reference = atmosphere.wind_speed(site, site.reference_height, 1.0)
-    profile = [float(atmosphere.wind_speed(site, h, 1.0) / at_reference) for h in AWESIO_ALTITUDES]
+    components = [atmosphere.wind_vector(site, h, 1.0) for h in AWESIO_ALTITUDES]
+    profile = [float(u / at_reference) for u, _ in components]
+    veer = [float(v / at_reference) for _, v in components]
     tension = [p.summary.tension_max for p in verified]
     document = {
         "metadata": {
@@ -105,9 +107,9 @@ def awesio_document(study: Assessment, time_history: str | None = None) -> dict:
                 "n_clusters": 1,
                 "reference_height": site.reference_height,
                 "data_source": (f"the {site.wind_profile} wind profile of awesopt's configuration"
-                                + (f" (roughness {site.roughness_length:g} m)"
-                                   if site.wind_profile == "log" else
-                                   f" (exponent {site.shear_exponent:g})")),
+                                + {"log": f" (roughness {site.roughness_length:g} m)",
+                                   "power": f" (exponent {site.shear_exponent:g})"}.get(
+                                       site.wind_profile, "")),
             },
         },
         "altitudes": list(AWESIO_ALTITUDES),
@@ -115,7 +117,7 @@ def awesio_document(study: Assessment, time_history: str | None = None) -> dict:
         "power_curves": [{
             "profile_id": 1,
             "probability_weight": 1.0,
-            "wind_profile": {"u_normalized": profile, "v_normalized": [0.0] * len(profile)},
+            "wind_profile": {"u_normalized": profile, "v_normalized": veer},
             "wind_speed_data": [{
                 "wind_speed": p.wind_speed_reference, "successful": p.verified,
                 "performance": _performance(p.summary) if p.verified else _without_cycle()}
