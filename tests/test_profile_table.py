@@ -182,8 +182,9 @@ def test_a_veering_profile_turns_the_optimum_with_the_wind_and_it_still_verifies
     turned = CycleSolver(veer).warm(10.0, optimum_10, fallback=False)
     assert turned.verified, turned.message
     shift = _azimuth(turned) - _azimuth(optimum_10)
-    # towards the veer (east), by less than the wind turns where it flies: measured +2.4 deg
-    altitude = np.mean(turned.outputs["altitude"])
-    assert 0.5 < shift < 20.0 * (altitude - 100.0) / 400.0
+    # towards the veer (east), by less than the wind turns at the highest altitude it flies:
+    # measured +2.4 deg, flying from 100 m (the floor) up
+    top = turned.summary.altitude_max
+    assert 0.5 < shift < 20.0 * (min(top, 500.0) - 100.0) / 400.0
     # the same speeds: the power within the log law's by the wind's turn alone, measured -0.007 %
     assert turned.average_power == pytest.approx(optimum_10.average_power, rel=2e-3)
