@@ -188,3 +188,10 @@ def test_a_veering_profile_turns_the_optimum_with_the_wind_and_it_still_verifies
     assert 0.5 < shift < 20.0 * (min(top, 500.0) - 100.0) / 400.0
     # the same speeds: the power within the log law's by the wind's turn alone, measured -0.007 %
     assert turned.average_power == pytest.approx(optimum_10.average_power, rel=2e-3)
+
+
+def test_the_quasi_steady_model_reads_a_table_as_its_law():
+    from awesopt.qsm.cycle import optimal_curve
+
+    (table,), (law,) = optimal_curve(LOG.system, [10.0]), optimal_curve(AP2.system, [10.0])
+    assert table.average_power == pytest.approx(law.average_power, rel=1e-6)   # measured 7e-9

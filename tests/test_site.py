@@ -3,6 +3,7 @@ that AWESPA 1.0.0 writes, read as they are, and the AEP by profile against AWESP
 its own example (../shared/reference/awespa, MIT; skipped where ../shared is absent)."""
 
 import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,7 @@ import pytest
 import yaml
 
 from awesopt.cli import main
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.energy.site import read_power_curves, read_profiled_resource, site_yield
 from awesopt.errors import DataError
 from awesopt.model.units import MWH
@@ -184,3 +186,68 @@ def test_awespa_reads_the_power_curve_awesopt_writes_and_its_aep_agrees_with_awe
     # against 66.31 MWh (+0.17 %; classes II and III -0.02 % and -0.11 %)
     assert ours == pytest.approx(66.31, abs=0.01)
     assert theirs["total"]["aep_mwh"] == pytest.approx(ours, rel=0.005)
+
+
+def _site_file(path: Path) -> Path:
+    """A small awesIO site as AWESPA writes one (profiles, bins, a probability matrix in
+    percent), of awesopt's own making: the log law of the AP2's site and a veering profile
+    (20 deg east from 100 to 500 m), at a reference height of 100 m, wind speeds 10 to 10.5 m/s,
+    two direction sectors."""
+    h = np.arange(10.0, 601.0, 10.0)
+    speed = np.log(h / 0.1) / np.log(100.0 / 0.1)
+    turn = np.radians(np.clip((h - 100.0) / 400.0, 0.0, 1.0) * 20.0)
+    percent = np.array([[[20.0, 10.0], [15.0, 5.0], [10.0, 5.0]],
+                        [[10.0, 5.0], [5.0, 5.0], [5.0, 5.0]]])
+    document = {
+        "metadata": {"name": "two profiles", "schema": "wind_resource_schema.yml",
+                     "reference_height": 100.0, "n_profiles": 2},
+        "altitudes": h.tolist(),
+        # three bins: AWESPA reads a curve of as many speeds as bins at the bins' centres
+        "wind_speed_bins": {"bin_edges": [10.0, 10.2, 10.3, 10.5],
+                            "bin_centers": [10.1, 10.25, 10.4]},
+        "wind_direction_bins": {"bin_edges": [0.0, 180.0, 360.0], "bin_centers": [90.0, 270.0]},
+        "profiles": [{"id": 1, "u_normalized": speed.tolist(), "v_normalized": [0.0] * h.size},
+                     {"id": 2, "u_normalized": (speed * np.cos(turn)).tolist(),
+                      "v_normalized": (speed * np.sin(turn)).tolist()}],
+        "probability_matrix": {"data": percent.tolist()},
+    }
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+@pytest.mark.slow
+def test_a_site_is_a_power_curve_per_profile_and_its_aep_what_awespa_computes(tmp_path):
+    site_file = _site_file(tmp_path / "site.yml")
+    out = tmp_path / "out"
+    code = main(["assess", "--wind-resource", str(site_file), "--wind-speeds", "10", "10.5",
+                 "0.5", "--intervals", "30", "--out", str(out)])
+    assert code == 0
+    record = json.loads((out / "site.json").read_text())
+    assert [p["profile_id"] for p in record["by_profile"]] == [1, 2]
+    assert [p["probability"] for p in record["by_profile"]] == pytest.approx([0.65, 0.35])
+    assert record["by_wind_speed"]["bin_edges_m_s"] == [10.0, 10.2, 10.3, 10.5]
+    total = record["annual_energy_MWh"]
+    assert sum(p["annual_energy_MWh"] for p in record["by_profile"]) == pytest.approx(total)
+    assert sum(record["by_direction"]["annual_energy_MWh"]) == pytest.approx(total)
+    assert sum(record["by_wind_speed"]["annual_energy_MWh"]) == pytest.approx(total)
+    # each profile's curve is its own case, the second from the first's cycles
+    table = (out / "study.csv").read_text().splitlines()
+    assert len(table) == 3 and "site" in (out / "study.html").read_text()
+    curves = [read_power_curve(out / "cases" / key / "power_curve.csv")
+              for key in ("00-profile-1", "01-profile-2")]
+    for w, p in curves:
+        np.testing.assert_array_equal(w, [10.0, 10.5])
+    # by hand: each profile's curve is linear between its two points, so each bin's energy is
+    # its probability times the power at its centre, times a year
+    hours = 8760.0
+    expected = sum(
+        (share / 100.0) * np.interp(centre, w, p) * hours / 1e6
+        for (w, p), rows in zip(curves, [[[20, 10], [15, 5], [10, 5]], [[10, 5], [5, 5], [5, 5]]])
+        for centre, row in zip((10.1, 10.25, 10.4), rows) for share in row)
+    assert total == pytest.approx(expected, rel=1e-9)
+    # the veering profile's curve is not the log law's
+    assert abs(curves[1][1][0] / curves[0][1][0] - 1) > 1e-4
+    if AWESPA.is_dir():                 # AWESPA's own code on our curves and the same site
+        theirs = awespa_aep()(out / "power_curves.awesio.yml", site_file)
+        assert theirs["annual_energy_production"]["total"]["aep_mwh"] == pytest.approx(
+            total, rel=1e-6)

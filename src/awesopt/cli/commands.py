@@ -239,6 +239,8 @@ def assess_command(args) -> None:
     configuration = _numerics_configuration(args)
     from awesopt.energy.wind_resource import DEFAULT_CLASSES
 
+    if args.wind_resource is not None and args.model == "optimal-control":
+        return _assess_site(args, configuration)
     resources = _resources(args, configuration.system.site, DEFAULT_CLASSES)
     check_household_energy(args.household_kwh * KWH)
     speeds = _wind_speeds(args)
@@ -279,6 +281,41 @@ def assess_command(args) -> None:
               "(points over P_max / 4; each in the report)")
     print_yields(study.yields)
     print(f"report: {Path(args.out) / 'report.html'}")
+
+def _assess_site(args, configuration) -> None:
+    """``awesopt assess --wind-resource FILE.yml``: a power curve per wind profile of the awesIO
+    site, the profiles on Dask (the first from its own search, the others from its cycles), and
+    the site's annual energy by profile, direction and wind speed."""
+    from awesopt import study as study_module
+    from awesopt.energy.site import read_profiled_resource
+    from awesopt.outputs.site import run_site
+    from awesopt.study.site import site_study, site_wind_speeds
+
+    others = [name for name, value in (("--wind-class", args.wind_class),
+                                       ("--mean-wind", args.mean_wind),
+                                       ("--weibull", args.weibull), ("--wind-data", args.wind_data),
+                                       ("--wind-histogram", args.wind_histogram))
+              if value is not None]
+    if others:
+        raise UsageError(f"--wind-resource: a site's own wind (its profiles and their "
+                         f"probabilities); {', '.join(others)} cannot be added to it")
+    resource = read_profiled_resource(args.wind_resource)
+    speeds = _wind_speeds(args)
+    study = site_study(configuration, resource, speeds if speeds is not None
+                       else site_wind_speeds(resource))
+    print(f"assessing {configuration.name} at the site {resource.name}: a power curve for each "
+          f"of its {len(resource.profiles)} wind profiles at {resource.reference_height:g} m, "
+          "then the AEP", file=sys.stderr)
+    try:
+        with _results(args, "site", study.cases[0].configuration) as folder:
+            site = run_site(study, resource, folder, scheduler=args.scheduler,
+                            workers=args.workers)
+    except study_module.StudyIncomplete as exc:
+        raise SolveFailure(str(exc)) from None
+    print_profile_yields(site.energy, resource)
+    print(f"capacity factor {100 * site.capacity_factor:.1f} % at "
+          f"{site.rated_power / 1e3:.2f} kW; report: {Path(args.out) / 'study.html'}")
+
 
 def _assess_quasi_steady(args, configuration, resources, speeds, folder) -> None:
     """``awesopt assess --model quasi-steady``: the quasi-steady curve and its yields."""

@@ -79,7 +79,11 @@ def _add_resource_options(parser: argparse.ArgumentParser, default_classes) -> N
     parser.add_argument("--wind-histogram", metavar="FILE", help="a measured histogram (CSV: bin "
                         "centre [m/s], frequency) at the reference height, used as it is")
     parser.add_argument("--wind-resource", metavar="FILE", help="an awesIO wind-resource file "
-                        "(wind_resource_schema.yml) at the reference height")
+                        "(wind_resource_schema.yml, e.g. AWESPA's ERA5 profiles): assess solves "
+                        "a power curve for each of its wind profiles, on Dask, and the site's "
+                        "AEP by profile, direction and wind speed; aep reads it with awesIO "
+                        "power curves (--power-curve FILE.yml), or as one distribution at the "
+                        "reference height")
     parser.add_argument("--measurement-height", type=float, default=None, metavar="H",
                         help="height of the measured wind speeds [m] (default: the reference height)")
     parser.add_argument("--column", metavar="NAME", help="wind-speed column of --wind-data")

@@ -72,7 +72,7 @@ def table_wind(site: Site, altitude):
     [-]: on CasADi symbols, CasADi expressions; on floats or arrays, arrays of their shape (a
     float's: 0-d)."""
     u, v = profile_functions(site)
-    if isinstance(altitude, (ca.SX, ca.MX)):
+    if isinstance(altitude, (ca.SX, ca.MX, ca.ArrayInterface)):   # the latter: NumPy on CasADi
         return u(altitude), v(altitude)
     z = np.asarray(altitude, dtype=float)
     row = ca.DM(z.reshape(1, -1))

@@ -53,6 +53,8 @@ KIND_FILES = {
                      MANIFEST),
     "study": ("study.csv", "study_aep.png", "study_power_curves.png", "study.html",
               "plotly.min.js", "config.toml", MANIFEST),
+    "site": ("study.csv", "study_aep.png", "study_power_curves.png", "study.html",
+             "plotly.min.js", "config.toml", "site.json", "power_curves.awesio.yml", MANIFEST),
 }
 #: Folders below which runs write (a cycle per point, a study's cases, the point store).
 TREES = ("cycles", "cases", "points")

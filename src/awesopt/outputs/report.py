@@ -125,6 +125,19 @@ def _grid_line(s: AssessmentSummary) -> str:
     return "The wind speeds are the grid given."
 
 
+def _profile_words(site) -> str:
+    """The site's wind profile in the report's words."""
+    if site.wind_profile != "table":
+        return (f"{site.wind_profile} law, reference height {site.reference_height:g} m, "
+                f"roughness {site.roughness_length:g} m")
+    h, u, v = site.profile_altitudes, site.profile_u, site.profile_v
+    turn = math.degrees(math.atan2(v[-1], u[-1]) - math.atan2(v[0], u[0]))
+    return (f"tabulated at {len(h)} altitudes from {h[0]:g} to {h[-1]:g} m (its direction turning "
+            f"{turn:+.1f} deg from the lowest to the highest, towards east positive), read as a "
+            f"smooth monotone cubic, the log law below it and held above it; reference height "
+            f"{site.reference_height:g} m")
+
+
 def _assumptions(cfg, s: AssessmentSummary, household: float) -> str:
     """The report's list of what the numbers assume: model, profile, ground station, envelope,
     AEP ("s": the assessment's summary)."""
@@ -134,8 +147,8 @@ def _assumptions(cfg, s: AssessmentSummary, household: float) -> str:
 speed (6-DOF tethered-aircraft DAE, Radau collocation with {s.grid.intervals if s.grid else '?'} intervals
 of degree {s.grid.degree if s.grid else '?'}, IPOPT). Only cycles that passed verification (constraint
 residuals, tether and attitude drift, re-simulation with an independent integrator) are used.</li>
-<li>Wind profile: {site.wind_profile} law, reference height {site.reference_height:g} m, roughness
-{site.roughness_length:g} m; air density {site.air_density:g} kg/m&sup3; ({site.density_model}).</li>
+<li>Wind profile: {_profile_words(site)}; air density {site.air_density:g} kg/m&sup3;
+({site.density_model}).</li>
 <li>Ground station: {gs.efficiency_model} efficiency {gs.efficiency:g} (generating; P<sub>m</sub>/&eta;
 when motoring).</li>
 <li>Envelope: airspeed {env.airspeed_min:g} to {env.airspeed_max:g} m/s, tension up to
@@ -265,7 +278,8 @@ runs it again):</p>
     return written
 
 
-def write_study_report(result: StudyResult, path: str | Path, figures: list[Path]) -> Path:
+def write_study_report(result: StudyResult, path: str | Path, figures: list[Path],
+                       section: str = "") -> list[Path]:
     """Write ``study.html`` (the table of cases, the study's figures embedded, and a link to
     each case's own report in ``cases/<key>/``) and the one copy of plotly.js that the cases'
     reports load; returns both."""
@@ -289,7 +303,7 @@ def write_study_report(result: StudyResult, path: str | Path, figures: list[Path
 <p>{len(study.cases)} cases, each a power curve and its energy yield for
 {html.escape("; ".join(r.name for r in study.resources))}. Varied:
 {html.escape(", ".join(study.fields))}.</p>
-<table><tr>{header}</tr>{rows}</table>{images}
+<table><tr>{header}</tr>{rows}</table>{images}{section}
 <h2>Cases</h2><ul>{links}</ul></body></html>
 """
     return [write_atomically(path, text), write_plotly_script(Path(path).parent)]

@@ -76,7 +76,7 @@ def open_results(out: str | Path, kind: str, configuration: Configuration,
 
 
 @contextlib.contextmanager
-def _held(out, kind: str, configuration: Configuration):
+def held(out, kind: str, configuration: Configuration):
     """``out`` as a held results folder: as it is if the caller holds it, else held for the
     block."""
     if isinstance(out, ResultsFolder):
@@ -140,7 +140,7 @@ def write_assessment(study: Assessment, out, figures: bool = True,
         The files written; those of an earlier run of the same owner there that this one does
         not write are removed (:meth:`~awesopt.outputs.folder.ResultsFolder.finish`).
     """
-    with _held(out, "assess", study.configuration) as folder:
+    with held(out, "assess", study.configuration) as folder:
         root = folder.path
         curve = study.power_curve
         speeds = None if every_cycle_figure else report.shown_speeds(curve)
@@ -175,7 +175,7 @@ def write_power_curve(curve: PowerCurve, out, configuration: Configuration,
                       figures: bool = True) -> list[Path]:
     """``awesopt power-curve``'s outputs: ``power_curve.csv``, ``families.csv``, the figure
     ``power_curve.png`` (with ``figures``), the cycles and ``config.toml``."""
-    with _held(out, "power-curve", configuration) as folder:
+    with held(out, "power-curve", configuration) as folder:
         root = folder.path
         top = ["power_curve.csv", "families.csv", "config.toml"]
         folder.claim(top + (["power_curve.png"] if figures else [])
@@ -195,7 +195,7 @@ def write_power_curve(curve: PowerCurve, out, configuration: Configuration,
 def write_cycle(result, out, configuration: Configuration, figures: bool = True) -> list[Path]:
     """``awesopt cycle``'s outputs: ``cycle.json``, ``trajectory.csv``, the figures ``path.png``
     and ``timeseries.png`` (with ``figures``) and ``config.toml``."""
-    with _held(out, "cycle", configuration) as folder:
+    with held(out, "cycle", configuration) as folder:
         root = folder.path
         folder.claim([CYCLE_JSON, TRAJECTORY_CSV, "config.toml"]
                      + (list(CYCLE_FIGURES) if figures else []))
@@ -229,7 +229,7 @@ def write_quasi_steady(result: QuasiSteadyAssessment, out) -> list[Path]:
                                    "capacity_factor": y.capacity_factor,
                                    column_name("rated_power"): y.rated_power}
                                   for y in result.yields]}
-    with _held(out, "quasi-steady", result.configuration) as folder:
+    with held(out, "quasi-steady", result.configuration) as folder:
         root = folder.path
         folder.claim(["power_curve_quasi_steady.csv", "summary_quasi_steady.json", "config.toml"])
         written = [write_atomically(root / "power_curve_quasi_steady.csv", table.getvalue()),
@@ -251,33 +251,50 @@ def write_study_case(result: studies.CaseResult, folder: Path) -> list[Path]:
                             script=f"../../{report.PLOTLY_SCRIPT}")
 
 
+#: The files of a study's own (beside its cases').
+STUDY_FILES = ["study.csv", "config.toml", "study_aep.png", "study_power_curves.png",
+               "study.html", report.PLOTLY_SCRIPT]
+
+
 def write_study(result: studies.StudyResult, folder=None) -> list[Path]:
     """``study.csv``, the figures and ``study.html`` of a finished (or incomplete) study, in
     ``folder`` (a held :class:`ResultsFolder`; default: the study's folder)."""
-    with _held(folder if folder is not None else result.folder, "study",
-               result.study.cases[0].configuration) as held:
-        out = held.path
-        held.claim(["study.csv", "config.toml", "study_aep.png", "study_power_curves.png",
-                    "study.html", report.PLOTLY_SCRIPT])
-        written = [write_atomically(out / "study.csv", result.table.to_csv(index=False)),
-                   write_configuration(out, result.study.cases[0].configuration)]
-        written += plots.save_study_figures(result, out)
-        written += report.write_study_report(result, out / "study.html",
-                                             [p for p in written if p.suffix == ".png"])
-        written.append(held.finish(written))
+    with held(folder if folder is not None else result.folder, "study",
+              result.study.cases[0].configuration) as folder:
+        folder.claim(STUDY_FILES)
+        written = study_files(result, folder.path)
+        written.append(folder.finish(written))
     return written
 
 
+def study_files(result: studies.StudyResult, out: Path, section: str = "") -> list[Path]:
+    """Write :data:`STUDY_FILES` into ``out`` (claimed by the caller), with ``section`` (HTML)
+    in ``study.html``; the files written."""
+    written = [write_atomically(out / "study.csv", result.table.to_csv(index=False)),
+               write_configuration(out, result.study.cases[0].configuration)]
+    written += plots.save_study_figures(result, out)
+    written += report.write_study_report(result, out / "study.html",
+                                         [p for p in written if p.suffix == ".png"], section)
+    return written
+
+
+def run_study_cases(study: studies.Study, folder: ResultsFolder,
+                    **options) -> studies.StudyResult:
+    """Run a study's cases (:func:`awesopt.study.run.run`, with its ``options``) into the held
+    ``folder``, writing each case's outputs as it finishes; when the study ends incomplete, its
+    own outputs are written before :class:`~awesopt.study.result.StudyIncomplete` is raised
+    again."""
+    try:
+        return run_cases(study, folder.path, on_case=write_study_case, **options)
+    except studies.StudyIncomplete as incomplete:
+        write_study(incomplete.result, folder)
+        raise
+
+
 def run_study(study: studies.Study, out, **options) -> studies.StudyResult:
-    """Run a study (:func:`awesopt.study.run.run`, with its ``options``) into ``out`` (a path,
-    or a :class:`ResultsFolder` the caller holds), writing each case's outputs as it finishes,
-    then the study's: also when it ends incomplete, before
-    :class:`~awesopt.study.result.StudyIncomplete` is raised again."""
-    with _held(out, "study", study.cases[0].configuration) as folder:
-        try:
-            result = run_cases(study, folder.path, on_case=write_study_case, **options)
-        except studies.StudyIncomplete as incomplete:
-            write_study(incomplete.result, folder)
-            raise
+    """Run a study (:func:`run_study_cases`) into ``out`` (a path, or a :class:`ResultsFolder`
+    the caller holds), then write the study's outputs."""
+    with held(out, "study", study.cases[0].configuration) as folder:
+        result = run_study_cases(study, folder, **options)
         write_study(result, folder)
     return result
