@@ -24,6 +24,7 @@ def main(argv: list[str] | None = None) -> int:
     # from the first step: a Ctrl-C while the parser's imports load is one line too
     return run_command(lambda: build_parser().parse_args(argv))
 
+
 def entry() -> None:
     """The ``awesopt`` command: :func:`main`, then the process's exit with its status. After an
     interrupt during a solver's build, which goes on in a helper thread, the process leaves at

@@ -21,11 +21,13 @@ def _configuration(args) -> cfg.Configuration:
         return cfg.load(args.config)
     return cfg.load_preset(getattr(args, "preset", None) or "ap2")
 
+
 def _numerics_configuration(args) -> cfg.Configuration:
     """The configuration with the command line's grid options applied (validated)."""
     configuration = _configuration(args)
     changes = {k: getattr(args, k) for k in ("intervals", "degree") if getattr(args, k) is not None}
     return cfg.replace(configuration, numerics=changes) if changes else configuration
+
 
 def _output_folder(path: str) -> Path:
     """The --out folder, created and proved writable before any work is done."""
@@ -40,6 +42,7 @@ def _output_folder(path: str) -> Path:
         raise UsageError(f"--out {folder}: cannot write there ({exc.strerror})") from None
     return folder
 
+
 def _results(args, kind: str, configuration: cfg.Configuration):
     """The --out folder as this run's results folder, to be entered before any expensive work:
     locked, refused when it holds another run's results (unless --force moves them aside)."""
@@ -48,12 +51,15 @@ def _results(args, kind: str, configuration: cfg.Configuration):
     return open_results(_output_folder(args.out), kind, configuration,
                         force=getattr(args, "force", False))
 
+
 def preset_list_command(args) -> None:
     for name in cfg.preset_names():
         print(f"{name:<16} {cfg.load_preset(name).description}")
 
+
 def preset_show_command(args) -> None:
     print(cfg.preset_text(args.name), end="")
+
 
 def model_info_command(args) -> None:
     from awesopt.model.dynamics import TetheredAircraft
@@ -66,6 +72,7 @@ def model_info_command(args) -> None:
     print(f"aerodynamic model: {configuration.system.aerodynamics.model}")
     print("dimensions: " + ", ".join(f"{k} {v}" for k, v in dims.items()))
     print(model.describe())
+
 
 def cycle_command(args) -> None:
     from awesopt.cycle.seeds import folder_seeds, shipped_seeds
@@ -81,6 +88,7 @@ def cycle_command(args) -> None:
                  else shipped_seeds(configuration))
     with _results(args, "cycle", configuration) as folder:
         _solve_and_write_cycle(args, configuration, seeds, folder)
+
 
 def _solve_and_write_cycle(args, configuration, seeds, folder) -> None:
     """``awesopt cycle`` in its held results folder."""
@@ -120,6 +128,7 @@ def _solve_and_write_cycle(args, configuration, seeds, folder) -> None:
         raise SolveFailure(f"the cycle at {args.wind:g} m/s is {result.status}: {result.message}"
                            + ("; " + "; ".join(result.checks.failures) if result.checks else ""))
 
+
 def _resources(args, site, default_classes):
     from awesopt.energy import wind_resource as wr
 
@@ -149,6 +158,7 @@ def _resources(args, site, default_classes):
                          "--wind-histogram or --wind-resource")
     return resources
 
+
 def _wind_speeds(args):
     from awesopt.curve.grid import grid_from_range
 
@@ -159,6 +169,7 @@ def _wind_speeds(args):
         return grid_from_range(start, stop, step)
     except InputError as exc:
         raise UsageError(f"--wind-speeds {start:g} {stop:g} {step:g}: {exc}") from None
+
 
 @contextlib.contextmanager
 def _sweep_executor(args):
@@ -176,6 +187,7 @@ def _sweep_executor(args):
         yield client.get_executor(pure=False)
     finally:
         client.close()
+
 
 def power_curve_command(args) -> None:
     from awesopt.energy.assessment import power_curve
@@ -202,6 +214,7 @@ def power_curve_command(args) -> None:
     print(f"cut-in {curve.cut_in:.2f} m/s, {rated_power_text(curve)}, cut-out {curve.cut_out:.1f} m/s")
     print_sweep(curve)
 
+
 def aep_command(args) -> None:
     from awesopt.curve.csv_reader import read_power_curve
     from awesopt.energy.aep import energy_yield
@@ -213,6 +226,7 @@ def aep_command(args) -> None:
     w, p = read_power_curve(args.power_curve)
     print_yields([energy_yield(w, p, r, args.rated_power, args.household_kwh * KWH)
                    for r in resources])
+
 
 def _aep_of_profiles(args) -> None:
     """``awesopt aep --power-curve FILE.yml --wind-resource FILE.yml``: awesIO power curves, one
@@ -282,6 +296,7 @@ def assess_command(args) -> None:
     print_yields(study.yields)
     print(f"report: {Path(args.out) / 'report.html'}")
 
+
 def _assess_site(args, configuration) -> None:
     """``awesopt assess --wind-resource FILE.yml``: a power curve per wind profile of the awesIO
     site, the profiles on Dask (the first from its own search, the others from its cycles), and
@@ -337,6 +352,7 @@ def _assess_quasi_steady(args, configuration, resources, speeds, folder) -> None
           f"{peak_w:g} m/s, last cycle at {last:g} m/s ({time.perf_counter() - start:.1f} s)")
     print_yields(result.yields)
     print("wrote " + ", ".join(str(p) for p in paths[:2]))
+
 
 def study_command(args) -> None:
     from awesopt import study as study_module

@@ -16,6 +16,7 @@ def rated_power_text(curve) -> str:
     return (f"maximum (rated) power {curve.rated_power / 1e3:.2f} kW at "
             f"{curve.peak_wind_speed:.1f} m/s, 99 % of it from {curve.rated_wind_speed:.1f} m/s")
 
+
 def print_sweep(curve) -> None:
     """Seconds per phase of the sweep, and the families its search found."""
     meta = curve.meta
@@ -27,6 +28,7 @@ def print_sweep(curve) -> None:
         print(f"  family {row.family:<24} {text}, {row.strokes} stroke(s), winding "
               f"{row.winding:+d}, tether {row.tether_length_min:.0f}-"
               f"{row.tether_length_max:.0f} m; followed by {row.curve_points} points")
+
 
 def print_yields(yields) -> None:
     print(f"{'wind resource':<52} {'AEP [MWh]':>10} {'+-interp.':>9} {'bins [MWh]':>10} "
@@ -55,5 +57,6 @@ def show_warning(message, category, filename, lineno, file=None, line=None) -> N
         print(f"awesopt: warning: {message}", file=sys.stderr)
     else:
         _default_show_warning(message, category, filename, lineno, file, line)
+
 
 _default_show_warning = warnings.showwarning

@@ -17,6 +17,7 @@ from awesopt.runtime import Interrupted, interrupts_raise
 class UsageError(Exception):
     """A mistake in the command line (reported without a traceback)."""
 
+
 class SolveFailure(Exception):
     """A computation that ran but gave no trustworthy result (exit status 1)."""
 
@@ -31,6 +32,7 @@ FILE_SYSTEM_ADVICE = {
     errno.ENOENT: "it was removed while awesopt ran: rerun the same command to resume",
 }
 
+
 def file_system_message(exc: OSError) -> str:
     """One line for a file-system error: the path, the error, what to do (a file awesopt
     refuses to read is not a reason to resume; a dangling link is not a removed file)."""
@@ -44,6 +46,7 @@ def file_system_message(exc: OSError) -> str:
         advice = (f"a symbolic link to {os.readlink(exc.filename)}, which does not exist: "
                   "remove the link or restore its target")
     return f"{where}: {exc.strerror or exc}; {advice}"
+
 
 def run_command(parse) -> int:
     """Parse the command line (``parse()``) and run its command; map each kind of failure to

@@ -10,6 +10,7 @@ from awesopt import __version__
 from awesopt.cli import commands
 from awesopt.runtime import default_workers
 
+
 #: Processes of a sweep: its two passes at once where there are two cores (the API's default).
 DEFAULT_WORKERS = default_workers()
 
@@ -19,39 +20,44 @@ def _add_system_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--preset", metavar="NAME", help="a shipped preset (default: ap2)")
     group.add_argument("--config", metavar="FILE", help="a TOML configuration file")
 
+
 def _add_numerics_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--intervals", type=int, metavar="N", help="collocation intervals")
     parser.add_argument("--degree", type=int, metavar="D", help="collocation degree")
 
+
+def _number(value: str, kind: type = float):
+    """``value`` as a ``kind`` (float or int), or the parser's one-line error."""
+    try:
+        return kind(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{value!r} is not a {'number' if kind is float else 'whole number'}") from None
+
+
 def _wind(value: str) -> float:
     from awesopt.curve.grid import MAX_WIND_SPEED
 
-    try:
-        wind = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
+    wind = _number(value)
     if not (0.0 <= wind <= MAX_WIND_SPEED):
         raise argparse.ArgumentTypeError(f"{wind:g} m/s is outside the allowed range 0 to "
                                          f"{MAX_WIND_SPEED:g} m/s")
     return wind
 
+
 def _positive(value: str) -> float:
-    try:
-        number = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
+    number = _number(value)
     if not (math.isfinite(number) and number > 0):
         raise argparse.ArgumentTypeError(f"{value!r}: must be a finite number > 0")
     return number
 
+
 def _at_least_one(value: str) -> int:
-    try:
-        number = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a whole number") from None
+    number = _number(value, int)
     if number < 1:
         raise argparse.ArgumentTypeError(f"{value!r}: must be at least 1")
     return number
+
 
 def _add_force_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true",
@@ -59,6 +65,7 @@ def _add_force_option(parser: argparse.ArgumentParser) -> None:
                              "configuration) or holding files of an output's name that no run "
                              "wrote: move those aside into superseded-<time>/ (nothing is "
                              "deleted) instead of refusing")
+
 
 def _add_resource_options(parser: argparse.ArgumentParser, default_classes) -> None:
     parser.add_argument("--wind-class", nargs="+", metavar="CLASS", default=None,
@@ -92,6 +99,7 @@ def _add_resource_options(parser: argparse.ArgumentParser, default_classes) -> N
     parser.add_argument("--rated-power", type=_positive, metavar="P",
                         help="P_max of the capacity factor [W] (default: the curve's maximum)")
 
+
 def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
     parser.add_argument("--wind-speeds", nargs=3, type=float, metavar=("START", "STOP", "STEP"),
                         help="reference wind speeds of the power curve [m/s], solved exactly "
@@ -110,6 +118,7 @@ def _add_sweep_options(parser: argparse.ArgumentParser, out_default) -> None:
                              "unused; the curve is the same")
     _add_numerics_options(parser)
     _add_force_option(parser)
+
 
 def _add_cycle_command(sub) -> None:
     from awesopt.ocp.guess import GUESSES
@@ -136,6 +145,7 @@ def _add_cycle_command(sub) -> None:
     cycle.add_argument("--no-plots", action="store_true", help="skip the figures")
     _add_force_option(cycle)
     cycle.set_defaults(func=commands.cycle_command)
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
