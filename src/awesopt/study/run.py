@@ -209,39 +209,71 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
     return finished
 
 
+def run_base_on_cluster(case: Case, resources, wind_speeds, store: str, client,
+                        progress=None) -> CaseResult:
+    """A study's base case when the others start from its cycles: its sweep in this process,
+    its solves on the cluster's workers, as many at once as the sweep has independent solves
+    (as ``awesopt assess --scheduler`` runs one curve), so that the cases waiting for its cycles
+    wait for a curve on the whole cluster, not on one worker."""
+    start = time.perf_counter()
+    workers = max(1, len(client.scheduler_info()["workers"]))
+    assessment = assess(case.configuration, list(resources), store=store,
+                        wind_speeds=wind_speeds, progress=progress, workers=workers,
+                        executor=client.get_executor(pure=False))
+    return CaseResult(case, assessment, time.perf_counter() - start)
+
+
 def _run_pending(study, pending, out, store, results, scheduler, workers, dashboard, stream,
                  start, on_case) -> dict[str, str]:
-    """Run the pending cases on the cluster, saving each as it finishes; their failures."""
+    """Run the pending cases on the cluster, saving each as it finishes; their failures. With
+    ``from_base``, a pending base case runs first, on the whole cluster
+    (:func:`run_base_on_cluster`), then the others from its cycles, side by side."""
     from distributed import as_completed
 
     failures: dict[str, str] = {}
     client, cluster = dask_client(scheduler, workers, dashboard)
+    points = {"n": 0}
+
+    def shown(step: CaseProgress):
+        points["n"] += 1
+        print(step.line(time.perf_counter() - start), file=stream, flush=True)
+
+    def finished(case, result):
+        if result is None:
+            return
+        if on_case is not None:
+            on_case(result, out / "cases" / case.key)
+        _save_record(result, out / "cases" / case.key)
+        results[case.key] = result
+        print(f"case {len(results)}/{len(study.cases)} done: {case.name} "
+              f"({result.seconds:.0f} s; {points['n']} points so far, "
+              f"{time.perf_counter() - start:.0f} s elapsed)", file=stream, flush=True)
+
+    def submit(case, base=None):
+        return client.submit(run_case, case, study.resources, study.wind_speeds, store,
+                             base=base, key=f"awesopt-case-{case.key}-{case.digest}"
+                             + ("-from-base" if base else ""), pure=False, retries=1)
+
     try:
         if client.dashboard_link:
             print(f"Dask dashboard: {client.dashboard_link}", file=stream, flush=True)
-        points = {"n": 0}
-
-        def on_point(event):
-            _, message = event
-            points["n"] += 1
-            print(CaseProgress.from_event(message).line(time.perf_counter() - start),
-                  file=stream, flush=True)
-
-        client.subscribe_topic(PROGRESS_TOPIC, on_point)
-
-        def submit(case, base=None):
-            return client.submit(run_case, case, study.resources, study.wind_speeds, store,
-                                 base=base, key=f"awesopt-case-{case.key}-{case.digest}"
-                                 + ("-from-base" if base else ""), pure=False, retries=1)
-
-        base_case = study.cases[0]
-        waiting = [c for c in pending if c is not base_case] if (
-            study.from_base and base_case in pending) else []
-        futures = {submit(c, base_cycles(results.get(base_case.key)) if study.from_base
-                          and c is not base_case else None): c
-                   for c in pending if c not in waiting}
-        queue = as_completed(futures)
-        for future in queue:
+        client.subscribe_topic(PROGRESS_TOPIC,
+                               lambda event: shown(CaseProgress.from_event(event[1])))
+        base_case, base = study.cases[0], None
+        if study.from_base and base_case in pending:
+            try:
+                finished(base_case, run_base_on_cluster(
+                    base_case, study.resources, study.wind_speeds, store, client,
+                    lambda step: shown(CaseProgress.of(base_case.key, step))))
+            except Exception as exc:         # the base's own error: the others run cold
+                failures[base_case.key] = f"{type(exc).__name__}: {exc}"
+                print(f"case failed: {base_case.name}: {failures[base_case.key]}", file=stream,
+                      flush=True)
+        if study.from_base:
+            base = base_cycles(results.get(base_case.key))
+        futures = {submit(c, base if c is not base_case else None): c
+                   for c in pending if c is not base_case or not study.from_base}
+        for future in as_completed(futures):
             case = futures[future]
             try:
                 result = future.result()
@@ -249,21 +281,7 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
                 failures[case.key] = f"{type(exc).__name__}: {exc}"
                 print(f"case failed: {case.name}: {failures[case.key]}", file=stream, flush=True)
                 result = None
-            if case is base_case and waiting:   # the others start from its cycles (or cold)
-                for other in waiting:
-                    later = submit(other, base_cycles(result))
-                    futures[later] = other
-                    queue.add(later)
-                waiting = []
-            if result is None:
-                continue
-            if on_case is not None:
-                on_case(result, out / "cases" / case.key)
-            _save_record(result, out / "cases" / case.key)
-            results[case.key] = result
-            print(f"case {len(results)}/{len(study.cases)} done: {case.name} "
-                  f"({result.seconds:.0f} s; {points['n']} points so far, "
-                  f"{time.perf_counter() - start:.0f} s elapsed)", file=stream, flush=True)
+            finished(case, result)
     except BaseException:                   # an interrupt: stop the workers now, not politely
         _stop(client, cluster)
         raise
