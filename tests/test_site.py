@@ -232,7 +232,9 @@ def test_a_site_is_a_power_curve_per_profile_and_its_aep_what_awespa_computes(tm
     assert sum(record["by_wind_speed"]["annual_energy_MWh"]) == pytest.approx(total)
     # each profile's curve is its own case, the second from the first's cycles
     table = (out / "study.csv").read_text().splitlines()
-    assert len(table) == 3 and "site" in (out / "study.html").read_text()
+    assert len(table) == 3 and "The site: two profiles" in (out / "study.html").read_text()
+    assert (out / "site.png").stat().st_size > 10_000
+    assert record["households"] == pytest.approx(total * 1e3 / 3500.0)    # 3500 kWh each
     curves = [read_power_curve(out / "cases" / key / "power_curve.csv")
               for key in ("00-profile-1", "01-profile-2")]
     for w, p in curves:

@@ -54,7 +54,8 @@ KIND_FILES = {
     "study": ("study.csv", "study_aep.png", "study_power_curves.png", "study.html",
               "plotly.min.js", "config.toml", MANIFEST),
     "site": ("study.csv", "study_aep.png", "study_power_curves.png", "study.html",
-             "plotly.min.js", "config.toml", "site.json", "power_curves.awesio.yml", MANIFEST),
+             "plotly.min.js", "config.toml", "site.json", "power_curves.awesio.yml", "site.png",
+             MANIFEST),
 }
 #: Folders below which runs write (a cycle per point, a study's cases, the point store).
 TREES = ("cycles", "cases", "points")

@@ -343,3 +343,35 @@ def save_study_figures(result, folder) -> list[Path]:
     fig.tight_layout()
     paths.append(_save(fig, folder / "study_power_curves.png", dpi=110))
     return paths
+
+
+@_plain_text
+def save_site_figure(site, path) -> Path:
+    """``site.png``: each profile's wind speed and direction over altitude (per unit reference
+    speed), each profile's power curve, and the annual energy by profile and by direction."""
+    resource, energy = site.resource, site.energy
+    fig, ((shape, turn), (curves, parts)) = _subplots(2, 2, figsize=(11, 8))
+    for profile in resource.profiles:
+        label = f"profile {profile.id}"
+        speed = np.hypot(profile.u, profile.v)
+        shape.plot(speed, profile.altitudes, label=label)
+        turn.plot(np.degrees(np.arctan2(profile.v, profile.u)), profile.altitudes, label=label)
+    for curve in site.curves:
+        curves.plot(curve.wind_speeds, curve.power / 1e3, ".-", label=f"profile {curve.profile_id}")
+    ids = list(energy.by_profile)
+    parts.bar([str(i) for i in ids], [energy.by_profile[i] / MWH for i in ids])
+    sectors = 0.5 * (energy.direction_edges[:-1] + energy.direction_edges[1:])
+    inset = parts.twiny()
+    inset.plot(sectors, energy.by_direction / MWH, "k.-", label="by direction")
+    shape.set(xlabel="wind speed / reference wind speed [-]", ylabel="altitude [m]",
+              title="profiles")
+    turn.set(xlabel="direction from the profile's x, towards east [deg]", ylabel="altitude [m]")
+    curves.set(xlabel=f"wind speed at {resource.reference_height:g} m [m/s]",
+               ylabel="power [kW]", title="power curves")
+    parts.set(xlabel="profile (bars)", ylabel="AEP [MWh]", title="contributions")
+    inset.set_xlabel("direction [deg] (line)")
+    for ax in (shape, turn, curves):
+        ax.grid(alpha=0.3)
+    shape.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, path)

@@ -6,23 +6,26 @@ site's own wind-resource file)."""
 
 from __future__ import annotations
 
+import base64
 import html
 import json
 from datetime import datetime, timezone
+from pathlib import Path
 
 import numpy as np
 import yaml
 from scipy.interpolate import PchipInterpolator
 
 from awesopt import __version__
-from awesopt.files import write_atomically
 from awesopt.energy.aep import HOUSEHOLD_ENERGY
+from awesopt.files import write_atomically
 from awesopt.model.units import KWH, MWH
+from awesopt.outputs.plots import save_site_figure
 from awesopt.outputs.write import STUDY_FILES, held, run_study_cases, study_files
 from awesopt.study.site import KIND, SiteAssessment, site_assessment
 
 #: The files of a site's run (beside its cases').
-SITE_FILES = ["site.json", "power_curves.awesio.yml"]
+SITE_FILES = ["site.json", "power_curves.awesio.yml", "site.png"]
 
 
 def site_record(site: SiteAssessment) -> dict:
@@ -99,9 +102,9 @@ def site_power_curves_document(site: SiteAssessment) -> dict:
     }
 
 
-def site_section(site: SiteAssessment) -> str:
-    """The site's section of ``study.html``: the annual energy by profile, direction and wind
-    speed."""
+def site_section(site: SiteAssessment, figure: Path) -> str:
+    """The site's section of ``study.html``: ``figure`` (:func:`~awesopt.outputs.plots.save_site_figure`)
+    embedded, and the annual energy by profile, direction and wind speed."""
     energy, resource = site.energy, site.resource
     profiles = "".join(f"<tr><td>{pid}</td><td>{resource.weight(i):.4f}</td>"
                        f"<td>{e / MWH:.2f}</td></tr>"
@@ -118,6 +121,8 @@ def site_section(site: SiteAssessment) -> str:
 at the highest power of any profile's curve ({site.rated_power / 1e3:.2f} kW); each profile's
 curve read over its own wind-speed distribution in each direction (reference height
 {resource.reference_height:g} m).</p>
+<img alt="the site's profiles, power curves and contributions" style="max-width:100%"
+ src="data:image/png;base64,{base64.b64encode(figure.read_bytes()).decode()}">
 <table><tr><th>profile</th><th>probability</th><th>AEP [MWh]</th></tr>{profiles}</table>
 <table><tr><th>direction [deg]</th><th>AEP [MWh]</th></tr>{directions}</table>
 <table><tr><th>wind speed [m/s]</th><th>AEP [MWh]</th></tr>{speeds}</table>"""
@@ -134,7 +139,8 @@ def run_site(study, resource, out, **options) -> SiteAssessment:
         site = site_assessment(result, resource)
         folder.claim(STUDY_FILES + SITE_FILES)
         root = folder.path
-        written = study_files(result, root, site_section(site))
+        figure = save_site_figure(site, root / "site.png")
+        written = [figure, *study_files(result, root, site_section(site, figure))]
         written += [write_atomically(root / "site.json",
                                      json.dumps(site_record(site), indent=2) + "\n"),
                     write_atomically(root / "power_curves.awesio.yml",
