@@ -234,6 +234,10 @@ def test_a_site_is_a_power_curve_per_profile_and_its_aep_what_awespa_computes(tm
     table = (out / "study.csv").read_text().splitlines()
     assert len(table) == 3 and "The site: two profiles" in (out / "study.html").read_text()
     assert (out / "site.png").stat().st_size > 10_000
+    jsonschema = pytest.importorskip("jsonschema")
+    curves_doc = yaml.safe_load((out / "power_curves.awesio.yml").read_text())
+    jsonschema.validate(curves_doc, yaml.safe_load(SCHEMA.read_text()))     # one per profile
+    assert [c["profile_id"] for c in curves_doc["power_curves"]] == [1, 2]
     assert record["households"] == pytest.approx(total * 1e3 / 3500.0)    # 3500 kWh each
     curves = [read_power_curve(out / "cases" / key / "power_curve.csv")
               for key in ("00-profile-1", "01-profile-2")]
