@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import json
+import logging
 import os
 import signal
 import sys
@@ -294,6 +295,9 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
 def _stop(client, cluster) -> None:
     """End a cluster at once: its worker processes killed (their solves are of no use: nothing
     of a case is stored but its points, each whole), then the client and scheduler closed."""
+    # an interrupt inside one of the client's calls leaves Dask's event loop cancelling it, which
+    # logs a traceback of its own after awesopt's one line: not a failure of the run
+    logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
     if cluster is not None:
         for worker in list(cluster.workers.values()):
             process = getattr(getattr(worker, "process", None), "pid", None)
