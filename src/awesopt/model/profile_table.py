@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import functools
 
-import casadi as ca
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
@@ -54,9 +53,12 @@ def _reading(site: Site):
 
 
 @functools.lru_cache(maxsize=16)
-def profile_functions(site: Site) -> tuple[ca.Function, ca.Function]:
+def profile_functions(site: Site):
     """The site's tabulated profile as two CasADi functions of the altitude [m], the wind's x and
-    y components per unit reference wind speed (the module notes)."""
+    y components per unit reference wind speed (the module notes). (CasADi is imported here, on
+    a table's first use: reading a curve and its energy loads no solver.)"""
+    import casadi as ca
+
     read = _reading(site)
     fine = np.union1d(np.arange(BOTTOM, TOP + FINE_STEP / 2, FINE_STEP),
                       np.asarray(site.profile_altitudes, dtype=float))
@@ -71,6 +73,8 @@ def table_wind(site: Site, altitude):
     """The tabulated wind's components (u, v) at ``altitude`` [m] per unit reference wind speed
     [-]: on CasADi symbols, CasADi expressions; on floats or arrays, arrays of their shape (a
     float's: 0-d)."""
+    import casadi as ca
+
     u, v = profile_functions(site)
     if isinstance(altitude, (ca.SX, ca.MX, ca.ArrayInterface)):   # the latter: NumPy on CasADi
         return u(altitude), v(altitude)
