@@ -64,7 +64,9 @@ def _curve_at(curve, speeds: np.ndarray) -> tuple[list[float], list[bool]]:
 def site_power_curves_document(site: SiteAssessment) -> dict:
     """The profiles' curves as one awesIO power-curve document (the current layout): the speeds
     of every profile's verified points together (each profile read between its own points as
-    the AEP reads it, with no power outside them), and each profile's shape."""
+    the AEP reads it, with no power outside them), and each profile's shape. The cycle-average
+    electrical power only (AWESPA's ``electrical_power``): the mechanical power and the timing
+    of each point are in the profile's own ``power_curve.awesio.yml`` in ``cases/``."""
     resource = site.resource
     speeds = np.unique(np.concatenate([c.wind_speeds for c in site.curves]))
     entries = []
@@ -75,8 +77,7 @@ def site_power_curves_document(site: SiteAssessment) -> dict:
             "wind_profile": {"u_normalized": [float(u) for u in profile.u],
                              "v_normalized": [float(v) for v in profile.v]},
             "wind_speed_data": [{"wind_speed": float(w), "successful": ok,
-                                 "performance": {"power": {"average_cycle_power": p},
-                                                 "electrical_power": {"average_cycle_power": p}}}
+                                 "performance": {"electrical_power": {"average_cycle_power": p}}}
                                 for w, p, ok in zip(speeds, power, inside)]})
     configuration = site.study.study.cases[0].configuration
     return {
