@@ -18,7 +18,7 @@ MODULES = sorted(".".join(p.relative_to(PACKAGE).with_suffix("").parts).removesu
 #: The layers from the bottom: the base modules, then the packages whose order is the
 #: architecture (README), then the CLI. A layer imports only the layers before it.
 LAYERS = ("files", "errors", "runtime", "data", "config", "model", "qsm", "ocp", "cycle",
-          "curve", "energy", "study", "outputs", "cli")
+          "curve", "energy", "study", "validation", "outputs", "cli")
 
 
 def _path(module: str) -> Path:

@@ -14,9 +14,11 @@ from pathlib import Path
 #: Size limits of what awesopt reads [bytes], by kind: a configuration or study file is a page
 #: of TOML, a power curve a few hundred rows; a wind record of ten years of 10-minute means is
 #: about 20 MB; a saved cycle (its trajectory CSV) of the finest grids is under 2 MB, a record
-#: of the store or of a study (JSON) a few kB.
+#: of the store or of a study (JSON) a few kB; a measured flight (MAT) of 50 s at 50 Hz 0.6 MB,
+#: an hour of it about 40 MB.
 SIZE_LIMITS = {"configuration": 1 << 20, "study": 1 << 20, "power curve": 16 << 20,
-               "wind data": 256 << 20, "cycle": 16 << 20, "record": 1 << 20, "awesio": 16 << 20}
+               "wind data": 256 << 20, "cycle": 16 << 20, "record": 1 << 20, "awesio": 16 << 20,
+               "flight data": 64 << 20}
 
 #: How deep a YAML document awesopt reads may nest (awesIO files nest six levels).
 YAML_DEPTH = 32

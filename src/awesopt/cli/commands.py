@@ -9,7 +9,12 @@ import tempfile
 from pathlib import Path
 
 from awesopt import config as cfg
-from awesopt.cli.console import print_profile_yields, print_sweep, print_yields, rated_power_text
+from awesopt.cli.console import (
+    print_profile_yields,
+    print_sweep,
+    print_yields,
+    rated_power_text,
+)
 from awesopt.cli.exits import SolveFailure, UsageError
 from awesopt.errors import InputError
 from awesopt.model.units import KWH
@@ -92,8 +97,8 @@ def cycle_command(args) -> None:
 
 def _solve_and_write_cycle(args, configuration, seeds, folder) -> None:
     """``awesopt cycle`` in its held results folder."""
-    from awesopt.cycle.serialization import summary_table
     from awesopt.cycle.multistart import DESCENT, solve_cycle
+    from awesopt.cycle.serialization import summary_table
     from awesopt.ocp.guess import GUESSES
     from awesopt.outputs.write import write_cycle
 
@@ -231,7 +236,11 @@ def aep_command(args) -> None:
 def _aep_of_profiles(args) -> None:
     """``awesopt aep --power-curve FILE.yml --wind-resource FILE.yml``: awesIO power curves, one
     per wind profile, at an awesIO site: the AEP in total, by profile and by direction."""
-    from awesopt.energy.site import read_power_curves, read_profiled_resource, site_yield
+    from awesopt.energy.site import (
+        read_power_curves,
+        read_profiled_resource,
+        site_yield,
+    )
 
     if args.wind_resource is None:
         raise UsageError("--power-curve of awesIO power curves (one per wind profile): give the "
@@ -352,6 +361,33 @@ def _assess_quasi_steady(args, configuration, resources, speeds, folder) -> None
           f"{peak_w:g} m/s, last cycle at {last:g} m/s ({time.perf_counter() - start:.1f} s)")
     print_yields(result.yields)
     print("wrote " + ", ".join(str(p) for p in paths[:2]))
+
+
+def validate_command(args) -> None:
+    """``awesopt validate FLIGHT.mat``: the configuration's model against a measured flight."""
+    from awesopt.outputs.validation import KIND, write_validation
+    from awesopt.validation.flight import read_flight
+    from awesopt.validation.validate import check_aircraft, validate, validation_of
+
+    configuration = _configuration(args)
+    check_aircraft(configuration)
+    flight = read_flight(args.flight)                 # a bad file: one line, before any work
+    with _results(args, KIND, configuration) as folder:
+        print(f"validating {configuration.name} against {validation_of(flight)}"
+              + ("" if args.no_optimum else "; and the optimum at the flight's wind (tens of "
+                 "seconds)"), file=sys.stderr)
+        result = validate(flight, configuration, solve_optimum=not args.no_optimum,
+                          workers=args.workers)
+        for m in result.metrics:
+            mark = {True: "ok  ", False: "NO  ", None: "    "}[m.passed]
+            print(f"{mark}{m.section:<10} {m.name:<78} {m.value:>11.4g} {m.unit}")
+        paths = write_validation(result, folder, figures=not args.no_plots)
+        print(f"wrote {len(paths)} files in {folder.path} (validation.html, validation.csv, "
+              "validation.json, refit.toml)", file=sys.stderr)
+    failed = result.failed_checks()
+    if failed:
+        raise SolveFailure(f"{len(failed)} checks of the flight data failed: "
+                           + "; ".join(m.name for m in failed))
 
 
 def study_command(args) -> None:

@@ -10,7 +10,6 @@ from awesopt import __version__
 from awesopt.cli import commands
 from awesopt.runtime import default_workers
 
-
 #: Processes of a sweep: its two passes at once where there are two cores (the API's default).
 DEFAULT_WORKERS = default_workers()
 
@@ -147,6 +146,24 @@ def _add_cycle_command(sub) -> None:
     cycle.set_defaults(func=commands.cycle_command)
 
 
+def _add_validate_command(sub) -> None:
+    validate = sub.add_parser("validate", help="the model against a measured flight (the AP2's "
+                              "power cycle of 3 October 2017): checks, forces, prediction, the "
+                              "optimum beside it")
+    validate.add_argument("flight", metavar="FLIGHT.mat",
+                          help="the flight data (the layout of validationDataFC114_1_v2_pc.mat)")
+    _add_system_options(validate)
+    validate.add_argument("--out", default="awesopt-validation", metavar="DIR",
+                          help="output folder (default awesopt-validation)")
+    validate.add_argument("--no-optimum", action="store_true",
+                          help="skip the power-optimal cycle at the flight's wind")
+    validate.add_argument("--workers", type=_at_least_one, default=1, metavar="N",
+                          help="processes of the optimum's search, where it runs (default 1)")
+    validate.add_argument("--no-plots", action="store_true", help="skip the figures")
+    _add_force_option(validate)
+    validate.set_defaults(func=commands.validate_command)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="awesopt",
@@ -198,6 +215,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "verified cycles; writes power_curve_quasi_steady.csv and "
                         "summary_quasi_steady.json)")
     assess.set_defaults(func=commands.assess_command)
+
+    _add_validate_command(sub)
 
     study = sub.add_parser("study", help="a design, scaling or sensitivity study: a power curve "
                            "and AEP per case, the cases on Dask")

@@ -56,6 +56,10 @@ KIND_FILES = {
     "site": ("study.csv", "study_aep.png", "study_power_curves.png", "study.html",
              "plotly.min.js", "config.toml", "site.json", "power_curves.awesio.yml", "site.png",
              MANIFEST),
+    "validation": ("validation.csv", "validation.json", "validation.html", "refit.toml",
+                   "validation_tension.png", "validation_loads.png",
+                   "validation_coefficients.png", "validation_prediction.png",
+                   "validation_phase.png", "validation_paths.png", "config.toml", MANIFEST),
 }
 #: Folders below which runs write (a cycle per point, a study's cases, the point store).
 TREES = ("cycles", "cases", "points")
