@@ -365,6 +365,7 @@ def _assess_quasi_steady(args, configuration, resources, speeds, folder) -> None
 
 def validate_command(args) -> None:
     """``awesopt validate FLIGHT.mat``: the configuration's model against a measured flight."""
+    from awesopt.cycle.seeds import shipped_seeds
     from awesopt.outputs.validation import KIND, write_validation
     from awesopt.validation.flight import read_flight
     from awesopt.validation.validate import check_aircraft, validate, validation_of
@@ -373,9 +374,11 @@ def validate_command(args) -> None:
     check_aircraft(configuration)
     flight = read_flight(args.flight)                 # a bad file: one line, before any work
     with _results(args, KIND, configuration) as folder:
+        cost = ("tens of seconds, from the preset's shipped optima"
+                if shipped_seeds(configuration) is not None else "minutes: the family search")
         print(f"validating {configuration.name} against {validation_of(flight)}"
-              + ("" if args.no_optimum else "; and the optimum at the flight's wind (tens of "
-                 "seconds)"), file=sys.stderr)
+              + ("" if args.no_optimum else f"; and the optimum at the flight's wind ({cost})"),
+              file=sys.stderr)
         result = validate(flight, configuration, solve_optimum=not args.no_optimum,
                           workers=args.workers)
         for m in result.metrics:

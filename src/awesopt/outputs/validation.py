@@ -125,9 +125,10 @@ and removed). awesopt {__version__}, written
 <h2>Figures</h2>{images}
 <h2>Refitted coefficients</h2>
 <p><code>refit.toml</code> beside this report is the configuration with the coefficients of the
-forces table refitted to this flight; the preset is unchanged
-(<code>awesopt cycle --config refit.toml --wind 10 --out DIR</code> shows what they do to the
-optimum).</p>
+forces table refitted to this flight; the preset is unchanged. They hold over the angles of
+attack flown (the forces table says which); an optimal cycle flies beyond them, so what
+<code>awesopt cycle --config refit.toml --wind 10 --out DIR</code> gives is an extrapolation,
+not a corrected curve.</p>
 </body></html>
 """
     return write_atomically(path, text)

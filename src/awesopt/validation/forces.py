@@ -168,6 +168,12 @@ def force_metrics(configuration: Configuration, flight: Flight, model: Loads,
                          "winch's delay found from the reel speed; a weak minimum where the "
                          "model's force error dominates (the reel speed's delay is the one "
                          "applied)")]
+    measured_power = float(np.mean(flight.tension * flight.reel_speed))
+    rows.append(Metric("forces", "mechanical power: the model's tension x the measured reel "
+                       "speed, over the measured", float(np.mean(model.tension
+                                                                 * flight.reel_speed))
+                       / measured_power, "-",
+                       note=f"measured {measured_power:.0f} W over the record on one clock"))
     air_data = model_loads(configuration, flight, air_velocity_body=measured_air_velocity(flight))
     bias, rms, corr = _stats(air_data.tension, flight.tension)
     rows += [Metric("forces", "tension from the air data (measured airspeed, vane alpha, beta): "
@@ -345,8 +351,14 @@ def refitted_configuration(configuration: Configuration, fits: list[Refit]) -> C
                    aerodynamics=tree)
 
 
-def refit_metrics(fits: list[Refit]) -> list[Metric]:
-    rows = []
+def refit_metrics(fits: list[Refit], flight: Flight) -> list[Metric]:
+    """A row per refitted group, and the range of angle of attack the refit holds over."""
+    va = flight.air_velocity_body
+    alpha = np.degrees(np.arctan2(va[2], va[0]))
+    rows = [Metric("forces", "refit: highest angle of attack in the data", float(alpha.max()),
+                   "deg", note=f"lowest {float(alpha.min()):.1f} deg; beyond these the refitted "
+                               "coefficients are an extrapolation (an optimal cycle flies up to "
+                               "the envelope's alpha_max)")]
     for fit in fits:
         rows.append(Metric("forces", f"{fit.group} coefficients: RMS residual before and after "
                            "the refit", fit.rms_after, "-",
