@@ -431,13 +431,17 @@ def _base_cycles(speeds, family="B"):
     return cycles
 
 
+#: From a base without the family search beside it (the route as it was before 0.14.0).
+NO_SEARCH = SweepPolicy(base_search=False)
+
+
 def test_a_curve_from_a_base_starts_every_speed_from_the_base_and_searches_nothing(tmp_path):
     # issue 22: a study case from its base case's cycles, each speed independent; the base's
     # family (B, 10 % above A) is kept, and no cold start runs
     stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0)
     speeds = [8, 9, 10, 11, 12]
     curve = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points",
-                  base=_base_cycles(speeds))
+                  base=_base_cycles(speeds), policy=NO_SEARCH)
     assert not any(tag.startswith("cold") for _, tag in stub.calls)
     for p in curve.points:
         assert p.verified and p.power == pytest.approx(1100 * p.wind_speed_reference)
@@ -450,9 +454,9 @@ def test_a_curve_from_a_base_starts_every_speed_from_the_base_and_searches_nothi
     assert sorted(stub.calls) == [(float(w), "B") for w in speeds]
     stub.calls.clear()                        # the base is part of the store's key: a rerun
     again = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points",
-                  base=_base_cycles(speeds))
+                  base=_base_cycles(speeds), policy=NO_SEARCH)
     assert stub.calls == [] and [p.power for p in again.points] == [p.power for p in curve.points]
-    cold = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points")
+    cold = sweep(CONFIG, speeds, solver=stub, store=tmp_path / "points", policy=NO_SEARCH)
     assert any(tag.startswith("cold") for _, tag in stub.calls)     # another key: solved
     assert cold.points[0].power == pytest.approx(8000)
 
@@ -491,7 +495,8 @@ def test_from_a_base_an_adaptive_grid_begins_with_the_bases_speeds_solved_from_t
     # fallback search; here the infill asks for it again (and fails: every warm start at
     # 10.5 m/s runs past its limit), and the refinement solves it
     stub = FamilySolver(factor=knee, slow=lambda w: w == 10.5)
-    curve = sweep(CONFIG, coarse, solver=stub, interval_errors=errors, base=base)
+    curve = sweep(CONFIG, coarse, solver=stub, interval_errors=errors, base=base,
+                  policy=NO_SEARCH)
     assert not any(tag.startswith("cold") for _, tag in stub.calls)
     assert "continuation" not in curve.meta.phases_s
     assert by_speed(curve)[10.5].provenance.phase == "refinement"
@@ -507,7 +512,8 @@ def test_from_a_base_an_adaptive_grid_begins_with_the_bases_speeds_solved_from_t
 def test_from_a_base_a_failed_speed_is_filled_by_its_neighbour_or_by_the_cases_own_sweep():
     # the base has cycles at 8 and 12 m/s only; a warm solve over more than 1.5 m/s fails
     stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0, max_step=1.5)
-    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, base=_base_cycles([8, 12]))
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, base=_base_cycles([8, 12]),
+                  policy=NO_SEARCH)
     points = by_speed(curve)
     assert all(p.verified for p in curve.points)
     assert points[10].provenance.phase == "continuation"     # from 9 m/s, 2 m/s from the base
@@ -522,17 +528,52 @@ def test_from_a_base_a_failed_speed_is_filled_by_its_neighbour_or_by_the_cases_o
     # steps over 0.5 m/s fail: 9 to 11 m/s fail from the base, and the neighbours' steps are
     # subdivided (8 -> 8.5 -> 9, ...)
     stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0, max_step=0.5)
-    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, base=_base_cycles([8, 12]))
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, base=_base_cycles([8, 12]),
+                  policy=NO_SEARCH)
     assert all(p.verified for p in curve.points) and "search" not in curve.meta.phases_s
     assert by_speed(curve)[9].provenance.via == (8.5,)
     # a speed no neighbour reaches: the case's own search and continuation run, and the curve
     # takes the better at each speed (the base's family where both exist)
     stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0, fails=lambda w: w == 10)
-    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub, policy=SweepPolicy(anchors=(11,)),
+    curve = sweep(CONFIG, [8, 9, 10, 11, 12], solver=stub,
+                  policy=SweepPolicy(anchors=(11,), base_search=False),
                   base=_base_cycles([8, 12]))
     assert {"base", "search", "continuation"} <= set(curve.meta.phases_s)
     assert [p.status for p in curve.points] == ["verified"] * 2 + ["failed"] + ["verified"] * 2
     assert by_speed(curve)[12].power == pytest.approx(1100 * 12)
+
+
+def test_from_a_base_the_search_runs_beside_and_a_better_family_takes_over():
+    # issue 33: the base's family B is 10 % above A, and A is the family of every cold start:
+    # the search runs beside the base phase and changes nothing (its optima are below)
+    speeds = [8, 9, 10, 11, 12]
+    stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0)
+    curve = sweep(CONFIG, speeds, solver=stub, base=_base_cycles(speeds))
+    assert "search" in curve.meta.phases_s and "continuation" not in curve.meta.phases_s
+    assert all(p.provenance.phase == "base" for p in curve.points)
+    assert {f.family for f in curve.meta.families} >= {"lemniscate at 10 m/s"}
+    # the design change makes the cold family A 0.6 % better than B from 10 m/s up: the
+    # search at its 10 m/s anchor lands above the curve by more than the 0.5 % margin, the
+    # case's own continuation runs from it, and the curve takes A where A is better
+    better = lambda f, w: (1.006 if f == "A" else 1.0) if w >= 10 else (1.1 if f == "B" else 1.0)  # noqa: E731
+    stub = FamilySolver(factor=better)
+    curve = sweep(CONFIG, speeds, solver=stub, base=_base_cycles(speeds))
+    points = by_speed(curve)
+    assert "continuation" in curve.meta.phases_s
+    for w in (10, 11, 12):
+        assert points[w].power == pytest.approx(1006 * w)
+    for w in (8, 9):
+        assert points[w].power == pytest.approx(1100 * w) and points[w].provenance.phase == "base"
+    # within the margin (0.3 % better) the base's curve stands
+    stub = FamilySolver(factor=lambda f, w: (1.003 if f == "A" else 1.0) if w >= 10 else 1.0)
+    curve = sweep(CONFIG, speeds, solver=stub, base=_base_cycles(speeds))
+    assert "continuation" not in curve.meta.phases_s
+    assert by_speed(curve)[10].power == pytest.approx(10000)
+    # on this grid the one anchor is 10 m/s, with two cold starts (lemniscate, stroke): the
+    # continuation takes their optima, solving no start again
+    stub = FamilySolver(factor=better)
+    sweep(CONFIG, speeds, solver=stub, base=_base_cycles(speeds))
+    assert sorted(w for w, tag in stub.calls if tag.startswith("cold")) == [10.0, 10.0]
 
 
 def test_the_continuation_begins_before_the_search_has_ended():

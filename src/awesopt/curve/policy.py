@@ -1,6 +1,7 @@
 """The sweep's policy: every knob of the power-curve sweep in one frozen record, passed in and
-hashed into the store key (``asdict(policy)``). What each value is and why is said here in a
-line; the measurements that chose them are in ``docs/tuning.md``."""
+hashed into the store key (``asdict(policy)``; the ``base_`` knobs only from a base). What each
+value is and why is said here in a line; the measurements that chose them are in
+``docs/tuning.md``."""
 
 from __future__ import annotations
 
@@ -62,6 +63,13 @@ class SweepPolicy:
         the grid of this step from the coarse grid's points.
     infill_rounds : int
         At most this many rounds of midpoints.
+    base_search : bool
+        From a base (:meth:`~awesopt.curve.sweep.Sweep.from_base`), the search's cold starts
+        run too, beside the base phase, and decide whether the case's own continuation runs.
+    base_margin : float
+        ... it runs where a cold start's verified optimum lands more than this fraction above
+        the curve from the base at its anchor [-] (0.5 %: above the from-base curve's own
+        spread against a cold curve where both find the same family, 0.03 %, docs/tuning.md).
     """
 
     anchors: tuple[float, ...] = (10.0, 4.0, 16.0, 7.0)
@@ -82,10 +90,14 @@ class SweepPolicy:
     grid_tolerance: float = 1e-3
     finest_step: float = 0.5
     infill_rounds: int = 3
+    base_search: bool = True
+    base_margin: float = 0.005
 
     def __post_init__(self):
         object.__setattr__(self, "anchors", tuple(float(a) for a in self.anchors))
         object.__setattr__(self, "starts", tuple((str(g), int(i)) for g, i in self.starts))
+        if not 0.0 <= self.base_margin < 1.0:
+            raise ValueError(f"base_margin = {self.base_margin!r}: expected a fraction, 0 to 1")
         for guess, index in self.starts:
             if guess not in GUESSES:
                 raise ValueError(f"guess {guess!r}: expected one of {sorted(GUESSES)}")

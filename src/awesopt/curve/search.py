@@ -44,11 +44,12 @@ class FamilySearch:
 
     def start(self, submit: Callable[[Request], futures.Future]) -> None:
         """A cold start from each of :attr:`starts`, all submitted at once (those stored are read
-        back). It does not wait for them (:meth:`at`). (In this process, one worker, each start
-        is solved as it is submitted, and shown.)"""
-        self.running.clear()
-        self.ends.clear()
+        back), but those started before. It does not wait for them (:meth:`at`). (In this
+        process, one worker, each start is solved as it is submitted, and shown.)"""
+        self.running = {k: f for k, f in self.running.items() if k not in self.found}
         for guess, anchor in self.starts:
+            if (guess, anchor) in self.found or (guess, anchor) in self.running:
+                continue                      # started before (a sweep from a base)
             saved = self.ledger.load(search_section(guess), anchor)
             if saved is not None:
                 self.found[(guess, anchor)] = saved
@@ -101,4 +102,4 @@ class FamilySearch:
 
     def seconds(self, since: float) -> float:
         """The search's seconds from ``since`` [perf_counter s] until its last start ended."""
-        return max(self.ends, default=since) - since
+        return max(0.0, max(self.ends, default=since) - since)

@@ -47,9 +47,13 @@ them that does not converge is left out). A speed that fails is continued from i
 converged neighbour below, then above (subdivided steps), and the consistency pass follows,
 where a point is not from the base's cycle at its speed (between two points continued from
 neighbouring cycles of the base, the base's curve being a fixed point, it warm-starts
-nothing); only where a speed within the base's verified range has still failed (neither
-converged nor proved infeasible by IPOPT) do the search and the continuation run, and the
-curve takes the better at each speed (:meth:`Sweep.from_base`).
+nothing). A continuation in the design keeps each speed's family, so it cannot see a family the
+change of design makes the best: the family search's cold starts therefore run beside the base
+phase (``SweepPolicy.base_search``), and where one of them lands more than
+``SweepPolicy.base_margin`` above the curve at its anchor, or where a speed within the base's
+verified range has still failed (neither converged nor proved infeasible by IPOPT), the case's
+own continuation from the search runs, and the curve takes the better at each speed
+(:meth:`Sweep.from_base`).
 
 Determinism: the two passes of a phase never read each other's results (a pass's own
 independent solves run at once, and it decides only when all are back), every decision depends
@@ -168,9 +172,12 @@ class Sweep:
     @property
     def plan(self) -> dict:
         """What, beyond the configuration, decides the curve (part of the store key)."""
+        policy = asdict(self.policy)
+        if not self.base:                   # the base's knobs decide nothing without one
+            policy = {k: v for k, v in policy.items() if not k.startswith("base_")}
         plan = {"wind_speeds": list(self.grid.asked), "starts": [list(s) for s in self.starts],
                 "guesses": {g: GUESSES[g].as_dict() for g, _ in self.starts},
-                "policy": asdict(self.policy)}
+                "policy": policy}
         if self.base:
             plan["base"] = {f"{w:g}": cycle_digest(o.cycle) for w, o in self.base.items()}
         return plan
@@ -224,7 +231,8 @@ class Sweep:
 
     def _phases(self) -> tuple[Curve, int]:
         if self.base:
-            self.ledger.tally.planned = 3 * len(self.grid.feasible)
+            self.ledger.tally.planned = (3 * len(self.grid.feasible)
+                                         + (len(self.starts) if self.policy.base_search else 0))
             curve, rounds = self.from_base()
         else:
             up, down = self.grid.passes(self.anchors)
@@ -247,6 +255,11 @@ class Sweep:
         is left out where its base solve did not converge: it is neither continued nor a reason
         for the fallback. Returns the curve and the consistency rounds run."""
         feasible = self.feasible
+        checked = self.policy.base_search and bool(self.starts)
+        started = time.perf_counter()
+        if checked:                                  # the search's cold starts, beside the base
+            self.ledger.begin("search", len(self.starts))
+            self.search.start(self._submit)
         self.ledger.begin("base", len(feasible))
         solved = self._timed("base", self._drive,
                              {"base": passes.base_pass(self.the, feasible, self.base)})["base"]
@@ -264,12 +277,32 @@ class Sweep:
             curve.update(repaired["repair"])
         curve, rounds = self._timed("consistency", self.consistency, curve)
         low, high = min(self.base), max(self.base)
-        if all(curve[w].point.status != "failed" for w in self.grid.feasible if low <= w <= high):
+        failed = any(curve[w].point.status == "failed" for w in self.grid.feasible
+                     if low <= w <= high)
+        below = self._below_the_search(curve, started) if checked else []
+        if not failed and not below:
             return curve, rounds
         cold = self._search_and_continuation()
         curve = {w: self.the.best([curve[w], cold[w]]) for w in curve}
         curve, more = self._timed("consistency", self.consistency, curve)
         return curve, rounds + more
+
+    def _below_the_search(self, curve: Curve, started: float) -> list[float]:
+        """The anchors where a verified optimum of the search lands more than the policy's
+        ``base_margin`` above ``curve`` (or where the curve has none), once every cold start
+        is back; the search's seconds since ``started`` [perf_counter s] are kept."""
+        self.search.finish()
+        self.timings["search"] = self.search.seconds(started)
+        margin = self.policy.base_margin
+        below = set()
+        for (_, anchor), found in self.search.found.items():
+            point = curve[anchor].point if anchor in curve else None
+            if found.point.status != "verified":
+                continue
+            if point is None or point.status != "verified" or (
+                    found.point.power - point.power > margin * abs(point.power)):
+                below.add(anchor)
+        return sorted(below)
 
     def _search_and_continuation(self) -> Curve:
         """Phases 1 and 2 together (the search's starts overlap the passes); their seconds are

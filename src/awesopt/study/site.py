@@ -6,7 +6,9 @@ Each profile is the configuration's system with the site's wind tabulated
 (:mod:`awesopt.model.profile_table`) at the file's reference height: a curve's wind speed is the
 file's reference wind speed. The first profile's curve is found by the family search; the
 others start from its verified cycles (the study's ``from_base``: a continuation in the wind's
-shape, with the search where a speed fails, :meth:`awesopt.curve.sweep.Sweep.from_base`). The
+shape, :meth:`awesopt.curve.sweep.Sweep.from_base`), with their own family search beside it:
+where a point fails, or where a cold start lands more than 0.5 % above the curve at its anchor,
+the profile's own continuation runs too and the better is kept at each speed. The
 adaptive grid is read for the site's wind-speed distribution over all profiles, within the
 file's wind-speed range."""
 

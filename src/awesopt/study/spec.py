@@ -14,10 +14,12 @@ wind speeds, optional numerics for every case, and its cases in one of three kin
 The base is always the first case. Every case is built and validated before any solve, with the
 configuration's one-line errors naming the field. With ``from_base = true`` every other case
 starts each wind speed from the base case's verified cycle there, once the base is solved: a
-continuation in the design instead of the case's own family search
-(:meth:`awesopt.curve.sweep.Sweep.from_base`): a few times faster, and at a speed where the
-case's own search finds a family the base does not have, below the case's own curve
-(``benchmarks/from_base.py``, docs/tuning.md). So it is not the default. Each case is one Dask task
+continuation in the design instead of the case's own continuation
+(:meth:`awesopt.curve.sweep.Sweep.from_base`). The case's family search still runs beside it,
+and where it finds a family more than 0.5 % above the curve at an anchor, the case's own
+continuation runs too and the better is kept at each speed; between the anchors a family the
+base does not have can still be missed (``benchmarks/from_base.py``, docs/tuning.md). So it is
+not the default. Each case is one Dask task
 (:func:`run_case`: the case's assessment, its sweep in the worker's one process, its points saved
 in the study's store as they are solved, so a task retried after its worker died resumes). By
 default the cases run on a :class:`distributed.LocalCluster` of one single-threaded worker
