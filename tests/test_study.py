@@ -166,9 +166,10 @@ def test_a_study_reports_the_dashboard_and_each_solved_point_of_each_case(small)
         mine = [line.split() for line in lines if line.split()[0] == case.key]
         assert {w[4] for w in mine} == {"10.00", "10.50"}       # the study's two speeds
         phases = {w[1] for w in mine}
-        # the base searches; the other case starts from the base's cycles (from_base)
-        assert phases >= ({"search", "continuation"} if case is base else {"base"})
-        assert case is base or not phases & {"search", "continuation"}
+        # the base searches; the other case starts from the base's cycles (from_base), its
+        # own search beside (here it finds nothing better: no continuation of its own)
+        assert phases >= ({"search", "continuation"} if case is base else {"base", "search"})
+        assert case is base or "continuation" not in phases
     assert sum(line.startswith("case ") for line in lines) == 2
 
 
