@@ -73,7 +73,7 @@ def wind_log(altitude, wind_speed_reference, reference_height=10.0, roughness_le
     References
     ----------
     Licitra et al., "Viability assessment of a rigid wing airborne wind energy pumping system",
-    IEEE PowerTech 2017, doi:10.1109/PC.2017.7976256.
+    21st International Conference on Process Control (PC 2017), doi:10.1109/PC.2017.7976256.
     """
     return wind_speed_reference * np.log(altitude / roughness_length) / np.log(
         reference_height / roughness_length)
