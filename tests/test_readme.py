@@ -27,11 +27,9 @@ def test_ci_runs_the_readme_quick_start_in_order():
     assert not any("[" in ln and "pip install" in ln for ln in lines[:main_job[0]])
 
 
-@pytest.mark.slow
-def test_readme_python_example_runs(capsys):
-    code = re.search(r"```python\n(.*?)```", README.read_text(), re.S).group(1)
-    exec(compile(code, "README.md", "exec"), {})
-    assert "IEC class I (Rayleigh, mean 10 m/s): AEP " in capsys.readouterr().out
+def test_the_readme_is_an_entry_point_of_at_most_150_lines():
+    assert len(README.read_text().splitlines()) <= 150
+    assert "Process Control (PC 2017)" in README.read_text()
 
 
 @pytest.mark.slow

@@ -16,7 +16,7 @@ PACKAGE = Path(awesopt.__file__).parent
 MODULES = sorted(".".join(p.relative_to(PACKAGE).with_suffix("").parts).removesuffix(".__init__")
                  for p in PACKAGE.rglob("*.py") if p.name != "__main__.py" and p != PACKAGE / "__init__.py")
 #: The layers from the bottom: the base modules, then the packages whose order is the
-#: architecture (README), then the CLI. A layer imports only the layers before it.
+#: architecture (docs/architecture.md), then the CLI. A layer imports only the layers before it.
 LAYERS = ("files", "errors", "runtime", "data", "config", "model", "qsm", "ocp", "cycle",
           "curve", "energy", "study", "validation", "outputs", "cli")
 
