@@ -564,11 +564,16 @@ def test_from_a_base_the_search_runs_beside_and_a_better_family_takes_over():
         assert points[w].power == pytest.approx(1006 * w)
     for w in (8, 9):
         assert points[w].power == pytest.approx(1100 * w) and points[w].provenance.phase == "base"
-    # within the margin (0.3 % better) the base's curve stands
+    # within the margin (0.3 % better) no continuation runs: the search's optimum is taken at
+    # its anchor (the ranking rule prefers it), the consistency pass carries it to a neighbour
+    # where it is better there too, and elsewhere the base's curve stands
     stub = FamilySolver(factor=lambda f, w: (1.003 if f == "A" else 1.0) if w >= 10 else 1.0)
     curve = sweep(CONFIG, speeds, solver=stub, base=_base_cycles(speeds))
+    points = by_speed(curve)
     assert "continuation" not in curve.meta.phases_s
-    assert by_speed(curve)[10].power == pytest.approx(10000)
+    assert points[10].power == pytest.approx(10030) and points[10].provenance.phase == "search"
+    assert points[11].power == pytest.approx(11033)                # A from 10 m/s
+    assert points[9].power == pytest.approx(9000)                  # B: A is no better there
     # on this grid the one anchor is 10 m/s, with two cold starts (lemniscate, stroke): the
     # continuation takes their optima, solving no start again
     stub = FamilySolver(factor=better)

@@ -281,6 +281,11 @@ class Sweep:
                      if low <= w <= high)
         below = self._below_the_search(curve, started) if checked else []
         if not failed and not below:
+            if checked:                 # within the margin: the better at each anchor, kept
+                taken = self._search_optima_taken(curve)
+                if taken is not curve:
+                    curve, more = self._timed("consistency", self.consistency, taken)
+                    rounds += more
             return curve, rounds
         cold = self._search_and_continuation()
         curve = {w: self.the.best([curve[w], cold[w]]) for w in curve}
@@ -303,6 +308,16 @@ class Sweep:
                     found.point.power - point.power > margin * abs(point.power)):
                 below.add(anchor)
         return sorted(below)
+
+    def _search_optima_taken(self, curve: Curve) -> Curve:
+        """``curve`` with the search's optimum at an anchor where the ranking rule prefers it
+        (a copy; ``curve`` itself where none is)."""
+        at: dict[float, list[Outcome]] = {}
+        for (_, anchor), found in self.search.found.items():
+            at.setdefault(anchor, []).append(found)
+        better = {w: self.the.best([curve[w], *found]) for w, found in at.items() if w in curve}
+        changed = {w: o for w, o in better.items() if o is not curve[w]}
+        return {**curve, **changed} if changed else curve
 
     def _search_and_continuation(self) -> Curve:
         """Phases 1 and 2 together (the search's starts overlap the passes); their seconds are
