@@ -103,3 +103,31 @@ class FamilySearch:
     def seconds(self, since: float) -> float:
         """The search's seconds from ``since`` [perf_counter s] until its last start ended."""
         return max(0.0, max(self.ends, default=since) - since)
+
+
+def below_the_search(found: dict[Start, Outcome], curve: dict[float, Outcome],
+                     margin: float) -> list[float]:
+    """The anchors where a verified optimum of the search (``found``, by start) lies more than
+    ``margin`` (a fraction) above ``curve``'s point, or where the curve has no verified point
+    (a curve from a base, :meth:`awesopt.curve.sweep.Sweep.from_base`)."""
+    below = set()
+    for (_, anchor), outcome in found.items():
+        if outcome.point.status != "verified":
+            continue
+        point = curve[anchor].point if anchor in curve else None
+        if point is None or point.status != "verified" or (
+                outcome.point.power - point.power > margin * abs(point.power)):
+            below.add(anchor)
+    return sorted(below)
+
+
+def search_optima_taken(found: dict[Start, Outcome], curve: dict[float, Outcome],
+                        best: Callable[[list[Outcome]], Outcome]) -> dict[float, Outcome]:
+    """``curve`` with the search's optimum at an anchor where ``best`` (the ranking rule)
+    prefers it: a copy, or ``curve`` itself where none is."""
+    at: dict[float, list[Outcome]] = {}
+    for (_, anchor), outcome in found.items():
+        at.setdefault(anchor, []).append(outcome)
+    better = {w: best([curve[w], *outcomes]) for w, outcomes in at.items() if w in curve}
+    changed = {w: o for w, o in better.items() if o is not curve[w]}
+    return {**curve, **changed} if changed else curve

@@ -95,7 +95,7 @@ from awesopt.curve.infill import IntervalErrors, SolvesAhead, infill_pass, midpo
 from awesopt.curve.ledger import Ledger, family_rows
 from awesopt.curve.policy import SweepPolicy, anchor_speeds, placed_starts
 from awesopt.curve.power_curve import CurveMeta, PowerCurve, PowerCurvePoint, Provenance
-from awesopt.curve.search import FamilySearch
+from awesopt.curve.search import FamilySearch, below_the_search, search_optima_taken
 from awesopt.curve.stepping import Stepper
 from awesopt.curve.store import PointStore, fingerprint
 from awesopt.cycle.result import CycleResult, cycle_digest
@@ -279,10 +279,14 @@ class Sweep:
         low, high = min(self.base), max(self.base)
         failed = any(curve[w].point.status == "failed" for w in self.grid.feasible
                      if low <= w <= high)
-        below = self._below_the_search(curve, started) if checked else []
+        below = []
+        if checked:                     # every cold start back: how the curve stands to them
+            self.search.finish()
+            self.timings["search"] = self.search.seconds(started)
+            below = below_the_search(self.search.found, curve, self.policy.base_margin)
         if not failed and not below:
             if checked:                 # within the margin: the better at each anchor, kept
-                taken = self._search_optima_taken(curve)
+                taken = search_optima_taken(self.search.found, curve, self.the.best)
                 if taken is not curve:
                     curve, more = self._timed("consistency", self.consistency, taken)
                     rounds += more
@@ -291,33 +295,6 @@ class Sweep:
         curve = {w: self.the.best([curve[w], cold[w]]) for w in curve}
         curve, more = self._timed("consistency", self.consistency, curve)
         return curve, rounds + more
-
-    def _below_the_search(self, curve: Curve, started: float) -> list[float]:
-        """The anchors where a verified optimum of the search lands more than the policy's
-        ``base_margin`` above ``curve`` (or where the curve has none), once every cold start
-        is back; the search's seconds since ``started`` [perf_counter s] are kept."""
-        self.search.finish()
-        self.timings["search"] = self.search.seconds(started)
-        margin = self.policy.base_margin
-        below = set()
-        for (_, anchor), found in self.search.found.items():
-            point = curve[anchor].point if anchor in curve else None
-            if found.point.status != "verified":
-                continue
-            if point is None or point.status != "verified" or (
-                    found.point.power - point.power > margin * abs(point.power)):
-                below.add(anchor)
-        return sorted(below)
-
-    def _search_optima_taken(self, curve: Curve) -> Curve:
-        """``curve`` with the search's optimum at an anchor where the ranking rule prefers it
-        (a copy; ``curve`` itself where none is)."""
-        at: dict[float, list[Outcome]] = {}
-        for (_, anchor), found in self.search.found.items():
-            at.setdefault(anchor, []).append(found)
-        better = {w: self.the.best([curve[w], *found]) for w, found in at.items() if w in curve}
-        changed = {w: o for w, o in better.items() if o is not curve[w]}
-        return {**curve, **changed} if changed else curve
 
     def _search_and_continuation(self) -> Curve:
         """Phases 1 and 2 together (the search's starts overlap the passes); their seconds are
