@@ -4,7 +4,7 @@ the store key as data."""
 import dataclasses
 
 import pytest
-from stubs import CONFIG
+from stubs import CONFIG, FamilySolver
 
 from awesopt.curve.policy import SweepPolicy, anchor_speeds, placed_starts
 from awesopt.curve.store import fingerprint
@@ -44,5 +44,15 @@ def test_the_policy_is_frozen_and_goes_into_the_store_key():
         dataclasses.replace(policy, improvement=2e-3))}
     assert len(keys) == 3                  # equal policies, one key; each change, its own
     plan = Sweep(CONFIG, speeds, policy).plan
-    assert plan["policy"] == dataclasses.asdict(policy)
+    # without a base the base's knobs decide nothing, and are left out of the key (a cold
+    # sweep's store stays valid when they change); from a base every knob is in it
+    mine = {k: v for k, v in dataclasses.asdict(policy).items() if not k.startswith("base_")}
+    assert plan["policy"] == mine and len(mine) == len(dataclasses.asdict(policy)) - 2
+    assert fingerprint(CONFIG, plan) == fingerprint(CONFIG, Sweep(
+        CONFIG, speeds, dataclasses.replace(policy, base_margin=0.01)).plan)
+    base = {10.0: FamilySolver().cold(10.0)}
+    from_base = [Sweep(CONFIG, speeds, p, base=base).plan for p in (
+        policy, dataclasses.replace(policy, base_margin=0.01))]
+    assert from_base[0]["policy"] == dataclasses.asdict(policy)
+    assert fingerprint(CONFIG, from_base[0]) != fingerprint(CONFIG, from_base[1])
     assert plan["starts"] == [["lemniscate", 10.0], ["stroke", 10.0]]
