@@ -313,3 +313,10 @@ def test_a_bad_flight_on_the_command_line_is_one_line_before_any_work(tmp_path, 
     code, _, err = run(capsys, "validate", path, "--out", tmp_path / "out")
     assert code == 2
     assert "a cycle of 10 samples" in one_line(err)
+
+
+def test_the_turn_brings_the_winds_azimuth_to_north():
+    east = fl.turn_matrix(np.pi / 2) @ np.array([0.0, 5.0, -1.0])
+    assert east == pytest.approx([5.0, 0.0, -1.0], abs=1e-12)     # the vertical unchanged
+    south_east = fl.turn_matrix(np.radians(135)) @ np.array([-1.0, 1.0, 0.0])
+    assert south_east == pytest.approx([np.sqrt(2), 0.0, 0.0], abs=1e-12)

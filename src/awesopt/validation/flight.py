@@ -137,8 +137,7 @@ class Flight:
     def rotated(self, angle: float) -> "Flight":
         """The flight in a frame turned by ``angle`` [rad] about the vertical (down) axis: a
         horizontal vector at azimuth ``angle`` (from north, towards east) comes to north."""
-        c, s = np.cos(angle), np.sin(angle)
-        turn = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+        turn = turn_matrix(angle)
         return replace(self, position=turn @ self.position, velocity=turn @ self.velocity,
                        wind=turn @ self.wind,
                        attitude=np.einsum("ij,jkn->ikn", turn, self.attitude))
@@ -148,6 +147,13 @@ class Flight:
         """The azimuth the mean wind blows to [rad], from north towards east."""
         mean = self.wind.mean(axis=1)
         return float(np.arctan2(mean[1], mean[0]))
+
+
+def turn_matrix(angle: float) -> np.ndarray:
+    """The rotation about the vertical (down) axis that brings a horizontal vector at azimuth
+    ``angle`` [rad] (from north, towards east) to north."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _odd(samples: float) -> int:

@@ -23,7 +23,7 @@ import numpy as np
 from awesopt.config import Configuration, replace
 from awesopt.model.variables import STATES
 from awesopt.validation.checks import rotation_angle
-from awesopt.validation.flight import Flight, derivative
+from awesopt.validation.flight import Flight, derivative, turn_matrix
 from awesopt.validation.metric import Metric
 
 #: The horizons of the table [s].
@@ -64,11 +64,6 @@ class Prediction:
         return ~np.isfinite(error) | (error > DIVERGED)
 
 
-def _rotation(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def predict(configuration: Configuration, flight: Flight, horizon: float = max(HORIZONS),
             spacing: float = WINDOW_SPACING) -> Prediction:
     """The model's and the baseline's errors over windows of ``horizon`` [s], one every
@@ -85,7 +80,7 @@ def predict(configuration: Configuration, flight: Flight, horizon: float = max(H
     # each window in its own frame, its mean wind along x
     wind_mean = np.stack([flight.wind[:, s:s + steps + 1].mean(axis=1) for s in starts], axis=1)
     azimuth = np.arctan2(wind_mean[1], wind_mean[0])
-    turns = np.stack([_rotation(a) for a in azimuth])                   # (n, 3, 3)
+    turns = np.stack([turn_matrix(a) for a in azimuth])                   # (n, 3, 3)
     w_ref = np.hypot(wind_mean[0], wind_mean[1])
 
     def turned(vectors, index):               # (3, samples) at sample index -> (3, n) per window
