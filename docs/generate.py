@@ -5,8 +5,9 @@ the ``ap2`` preset's value and that value's source, from the schema and the pres
 ``docs/reference/outputs.md`` (the files of each kind of run and the columns of the tables, from
 the results folders' own lists and the quantity registry).
 
-    python docs/generate.py          # write both
-    python docs/generate.py --check  # exit 1 where a committed page differs (tests/test_docs.py)
+    python docs/generate.py           # write the pages
+    python docs/generate.py --check   # exit 1 where a committed page differs (tests/test_docs.py)
+    python docs/generate.py --figure  # the README's figure, docs/power-curve.png
 """
 
 from __future__ import annotations
@@ -310,8 +311,49 @@ GENERATORS = {"configuration": configuration_reference, "cli": cli_reference,
               "outputs": outputs_reference}
 
 
+def front_figure(path: Path = DOCS / "power-curve.png") -> Path:
+    """The README's figure: the `ap2` power curve (``tests/data/ap2_power_curve_half_m_s.csv``,
+    every verified point) beside the path of its optimal cycle at 10 m/s (the shipped seed)."""
+    import csv
+
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from awesopt.config import load_preset
+    from awesopt.cycle.seeds import shipped_seeds
+
+    rows = list(csv.DictReader(open(DOCS.parent / "tests" / "data" /
+                                    "ap2_power_curve_half_m_s.csv")))
+    w = [float(r["wind_speed_reference_m_s"]) for r in rows if r["status"] == "verified"]
+    p = [float(r["average_power_electrical_W"]) / 1e3 for r in rows if r["status"] == "verified"]
+    seed = shipped_seeds(load_preset("ap2")).neighbours(10.0)[0]
+    x, y, z = (np.asarray(seed.states[n]) for n in ("p_x", "p_y", "p_z"))
+    figure = Figure(figsize=(10, 3.8))
+    curve = figure.add_subplot(1, 2, 1)
+    curve.plot(w, p, "o-", ms=3, color="#1f77b4")
+    curve.axhline(0, color="#999", lw=0.6)
+    curve.set_xlabel("wind speed at 10 m [m/s]")
+    curve.set_ylabel("electrical power [kW]")
+    curve.set_title("ap2: the power curve, every point verified", fontsize=10)
+    path3d = figure.add_subplot(1, 2, 2, projection="3d")
+    reel = np.asarray(seed.states["reel_speed"]) > 0
+    path3d.scatter(x, y, -z, c=np.where(reel, "#1f77b4", "#d62728"), s=4)
+    path3d.plot(x, y, -z, color="#777", lw=0.6)
+    path3d.set_title("its optimal cycle at 10 m/s (blue: reel-out)", fontsize=10)
+    path3d.set_xlabel("x downwind [m]")
+    path3d.set_ylabel("y [m]")
+    path3d.set_zlabel("altitude [m]")
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    return path
+
+
 def main(argv=None) -> int:
-    check = "--check" in (argv if argv is not None else sys.argv[1:])
+    args = argv if argv is not None else sys.argv[1:]
+    if "--figure" in args:
+        print(front_figure())
+        return 0
+    check = "--check" in args
     stale = []
     for name, generate in GENERATORS.items():
         text = generate() + "\n"
