@@ -294,7 +294,7 @@ def winch_delay(time, radial_speed, reel_speed, max_delay: float = MAX_DELAY) ->
     lags = lags[np.abs(lags) < n // 2]
 
     def rms(lag):
-        a, b = _overlap(radial_speed, reel_speed, lag)
+        a, b = overlap(radial_speed, reel_speed, lag)
         return float(np.sqrt(np.mean((a - b) ** 2)))
 
     costs = np.array([rms(k) for k in lags])
@@ -313,7 +313,7 @@ def winch_delay(time, radial_speed, reel_speed, max_delay: float = MAX_DELAY) ->
                  float(np.corrcoef(radial_speed[keep], shifted[keep])[0, 1]))
 
 
-def _overlap(a, b, lag: int):
+def overlap(a, b, lag: int):
     """a[i] against b[i + lag] where both exist."""
     if lag >= 0:
         return a[:len(a) - lag], b[lag:]

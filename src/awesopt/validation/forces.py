@@ -29,7 +29,7 @@ import numpy as np
 from awesopt.config import Configuration, replace, to_dict
 from awesopt.model import aerodynamics, atmosphere
 from awesopt.model import tether as tether_model
-from awesopt.validation.flight import Flight
+from awesopt.validation.flight import Flight, overlap
 from awesopt.validation.metric import Metric
 
 AXES = ("x", "y", "z")
@@ -129,8 +129,7 @@ def residual_delay(time, model_tension, measured_tension, max_delay: float = 2.0
     lags = np.arange(-int(max_delay / dt), int(max_delay / dt) + 1)
 
     def rms(lag):
-        a = model_tension[max(0, -lag):len(time) - max(0, lag)]
-        b = measured_tension[max(0, lag):len(time) - max(0, -lag)]
+        a, b = overlap(model_tension, measured_tension, lag)
         return float(np.mean((a - b) ** 2))
 
     return float(lags[int(np.argmin([rms(k) for k in lags]))] * dt)

@@ -56,7 +56,7 @@ def fitted_shear(altitude, speed) -> tuple[float, float]:
     """Least-squares exponent of ln w = a + alpha ln h, and its standard error [-]."""
     x, y = np.log(altitude), np.log(speed)
     A = np.column_stack([np.ones_like(x), x])
-    coef, res, *_ = np.linalg.lstsq(A, y, rcond=None)
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
     dof = max(len(x) - 2, 1)
     sigma2 = float(np.sum((y - A @ coef) ** 2)) / dof
     cov = sigma2 * np.linalg.inv(A.T @ A)
