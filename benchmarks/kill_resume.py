@@ -105,6 +105,7 @@ def interrupt_and_resume(folder: Path, kills: int, seed: int, speeds, intervals:
             stats["stops"].append({"signal": name, "workers": n, "status": process.returncode,
                                    "seconds": time.perf_counter() - sent,
                                    "last_line": lines[-1] if lines else "",
+                                   "said": err.count(INTERRUPTED),
                                    "traceback": "Traceback" in err})
             stats["kills"] += 1
             stats["lost"] += len(before - saved_points(out / "points"))

@@ -199,6 +199,56 @@ with interrupts_raise():
     assert not any(_alive(pid) for pid in workers)
 
 
+@pytest.mark.parametrize("stuck", [True, False])
+def test_a_stop_that_does_not_come_is_forced_within_the_deadline_with_its_one_line(tmp_path,
+                                                                                    stuck):
+    # the command's stop held up (here: a cleanup that sleeps; in the field, once, 8 s of a C++
+    # call): stop_deadline kills the children, writes the line once and exits with 130 after
+    # its 1 s; a stop that comes in time is the command's own, with the line once as well
+    ready = tmp_path / "child.pid"
+    script = f"""
+import multiprocessing, os, sys, time
+sys.path[:0] = [{SRC!r}]
+from awesopt.cli.exits import INTERRUPTED_LINE
+from awesopt.runtime import interrupts_raise, say_stopped, stop_deadline
+
+def sleeper():
+    time.sleep(60)
+
+if __name__ == "__main__":
+    child = multiprocessing.get_context("fork").Process(target=sleeper)
+    child.start()
+    with stop_deadline(INTERRUPTED_LINE, seconds=1.0):
+        try:
+            with interrupts_raise():
+                open({str(ready)!r}, "w").write(str(child.pid))
+                time.sleep(60)
+        except KeyboardInterrupt:
+            if {stuck!r}:
+                time.sleep(60)
+            child.kill()
+            say_stopped(INTERRUPTED_LINE)
+    sys.exit(5)
+"""
+    process = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not ready.exists() or not ready.read_text():
+        assert time.monotonic() < deadline and process.poll() is None
+        time.sleep(0.05)
+    child = int(ready.read_text())
+    sent = time.perf_counter()
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=30)
+    seconds = time.perf_counter() - sent
+    assert err.count("awesopt: interrupted; rerun the same command to resume") == 1, err
+    if stuck:
+        assert process.returncode == 130 and 1.0 <= seconds < 2.5
+    else:
+        assert process.returncode == 5 and seconds < 1.0
+    time.sleep(0.2)
+    assert not _alive(child)
+
+
 def _alive(pid: int) -> bool:
     try:
         with open(f"/proc/{pid}/stat") as fh:

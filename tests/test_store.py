@@ -249,5 +249,7 @@ def test_a_sweep_stopped_by_ctrl_c_and_term_at_random_moments_resumes_to_the_sam
     assert [(s["signal"], s["workers"]) for s in stops] == [("INT", 1), ("TERM", 2)]
     for s in stops:
         assert s["status"] == 128 + getattr(signal, f"SIG{s['signal']}"), s
-        assert s["last_line"] == bench.INTERRUPTED and not s["traceback"], s
-        assert s["seconds"] < 3.0, s    # measured: 0.01 to 0.12 s in a build, 0.38 to 0.54 s in a solve
+        assert s["last_line"] == bench.INTERRUPTED and s["said"] == 1 and not s["traceback"], s
+        # measured: 0.01 to 0.12 s in a build, 0.4 to 1.1 s in a solve; once in ten stops 8 s
+        # (CI, 2026-12-24; cause not found), since bounded by runtime.STOP_DEADLINE (2 s)
+        assert s["seconds"] < 3.0, s

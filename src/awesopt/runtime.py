@@ -16,7 +16,9 @@ import ctypes
 import functools
 import multiprocessing
 import os
+import select
 import signal
+import sys
 import threading
 import time
 import warnings
@@ -157,6 +159,7 @@ def interrupts_raise(signals=STOP_SIGNALS):
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    _said[0] = False
     previous = {s: signal.signal(s, _raise) for s in signals}
     try:
         yield
@@ -164,6 +167,80 @@ def interrupts_raise(signals=STOP_SIGNALS):
         for s, handler in previous.items():
             signal.signal(s, handler)
         _received.clear()
+
+
+#: Seconds a command may take to stop after an interrupt before :func:`stop_deadline` ends it.
+STOP_DEADLINE = 2.0
+#: Whether the interrupted command's line has been written (:func:`say_stopped`), and its lock.
+_said: list[bool] = [False]
+_said_lock = threading.Lock()
+
+
+def say_stopped(line: str) -> None:
+    """Write an interrupted command's one line to stderr, once in the process, whoever gets
+    there first: the command's own exit or :func:`stop_deadline`'s."""
+    with _said_lock:
+        if not _said[0]:
+            _said[0] = True
+            print(line, file=sys.stderr, flush=True)
+
+
+@contextlib.contextmanager
+def stop_deadline(line: str, seconds: float = STOP_DEADLINE, signals=STOP_SIGNALS):
+    """For its duration, a stop signal (Ctrl-C, SIGTERM, SIGHUP) ends the process within
+    ``seconds`` whatever the main thread is doing: if the command has not left by then, its
+    child processes are killed, ``line`` is written (:func:`say_stopped`) and the process exits
+    with the signal's status (128 + its number) at once.
+
+    The command's own stop (an :class:`Interrupted` at the next IPOPT iteration, the helper of
+    a build abandoned) takes well under a second; this is the bound on it, for a main thread
+    held where no Python handler can run (in a C++ call). The C-level handler writes each
+    signal to a wake-up pipe (:func:`signal.set_wakeup_fd`) that a daemon thread watches, so
+    the bound holds however long that call is. Ending there is no worse than a kill: every
+    piece of work is stored atomically the moment it ends. For an entry point (the command
+    line), not for a library's caller: outside the main thread it does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    numbers = {int(s) for s in signals}
+    read, write = os.pipe()
+    os.set_blocking(write, False)
+    previous = signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+    left = threading.Event()
+
+    def watch():
+        while not left.is_set():
+            select.select([read], [], [])
+            stops = [b for b in os.read(read, 64) if b in numbers]
+            if stops and not left.is_set():
+                if not left.wait(seconds):
+                    _end_now(stops[0], line)
+                return
+
+    watcher = threading.Thread(target=watch, name="awesopt-stop-deadline", daemon=True)
+    watcher.start()
+    try:
+        yield
+    finally:
+        left.set()
+        signal.set_wakeup_fd(previous)
+        os.write(write, b"\0")                    # wakes the watcher, which then returns
+        watcher.join()
+        os.close(read)
+        os.close(write)
+
+
+def _end_now(signum: int, line: str) -> None:
+    """The end :func:`stop_deadline` forces: the children killed, the line, the exit."""
+    for child in multiprocessing.active_children():
+        child.kill()
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        pass
+    say_stopped(line)
+    os._exit(128 + signum)
 
 
 def interruptible(build, /, *args, **kwargs):

@@ -11,9 +11,9 @@ from __future__ import annotations
 import os
 import sys
 
-from awesopt.cli.exits import SolveFailure, UsageError, run_command
+from awesopt.cli.exits import INTERRUPTED_LINE, SolveFailure, UsageError, run_command
 from awesopt.cli.parser import build_parser
-from awesopt.runtime import abandoned, limit_blas_threads
+from awesopt.runtime import abandoned, limit_blas_threads, stop_deadline
 
 __all__ = ["SolveFailure", "UsageError", "build_parser", "entry", "main"]
 
@@ -29,8 +29,10 @@ def entry() -> None:
     """The ``awesopt`` command: :func:`main`, then the process's exit with its status. After an
     interrupt during a solver's build, which goes on in a helper thread, the process leaves at
     once (``os._exit``, its output flushed) instead of waiting seconds for the build or
-    tearing the interpreter down under it."""
-    status = main()
+    tearing the interpreter down under it. Whatever holds it, a stop signal ends the process
+    within :data:`~awesopt.runtime.STOP_DEADLINE` seconds (:func:`~awesopt.runtime.stop_deadline`)."""
+    with stop_deadline(INTERRUPTED_LINE):
+        status = main()
     if abandoned():
         sys.stdout.flush()
         sys.stderr.flush()

@@ -11,7 +11,10 @@ import warnings
 
 from awesopt.cli.console import show_warning
 from awesopt.errors import AwesoptWarning, InputError
-from awesopt.runtime import Interrupted, interrupts_raise
+from awesopt.runtime import Interrupted, interrupts_raise, say_stopped
+
+#: The one line of a command that a signal stopped.
+INTERRUPTED_LINE = "awesopt: interrupted; rerun the same command to resume"
 
 
 class UsageError(Exception):
@@ -64,7 +67,7 @@ def run_command(parse) -> int:
         print(f"awesopt: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as exc:                  # Interrupted (SIGINT, SIGTERM) included
-        print("awesopt: interrupted; rerun the same command to resume", file=sys.stderr)
+        say_stopped(INTERRUPTED_LINE)
         return exc.exit_status if isinstance(exc, Interrupted) else 130
     except OSError as exc:                            # disk full, read-only, removed folder
         print(f"awesopt: error: {file_system_message(exc)}", file=sys.stderr)
