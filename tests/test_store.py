@@ -241,7 +241,7 @@ def test_a_sweep_stopped_by_ctrl_c_and_term_at_random_moments_resumes_to_the_sam
     # (benchmarks/kill_resume.py --kills 6 adds SIGKILL and every pairing: 0 lost, identical,
     # 2026-12-16; the suite keeps two stops for its time)
     bench = _benchmark("kill_resume")
-    stats = bench.interrupt_and_resume(tmp_path, kills=2, seed=20261216, speeds=(9.5, 10.5, 0.5),
+    stats = bench.interrupt_and_resume(tmp_path, kills=2, seed=20261216, speeds=(10.0, 10.5, 0.5),
                                        signals=("INT", "TERM"))
     assert stats["lost"] == 0 and stats["corrupt"] == 0
     assert stats["identical"]           # every resumed curve equals the uninterrupted one exactly

@@ -210,17 +210,19 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
     return finished
 
 
-def run_base_on_cluster(case: Case, resources, wind_speeds, store: str, client,
-                        progress=None) -> CaseResult:
-    """A study's base case when the others start from its cycles: its sweep in this process,
-    its solves on the cluster's workers, as many at once as the sweep has independent solves
-    (as ``awesopt assess --scheduler`` runs one curve), so that the cases waiting for its cycles
-    wait for a curve on the whole cluster, not on one worker."""
+def run_on_cluster(case: Case, resources, wind_speeds, store: str, client, progress=None,
+                   base: dict | None = None) -> CaseResult:
+    """One case's sweep in this process, its solves on the cluster's workers, as many at once
+    as the sweep has independent solves (as ``awesopt assess --scheduler`` runs one curve):
+    a study's base case when the others start from its cycles, so that they wait for a curve
+    on the whole cluster, not on one worker, and a case that is left alone, so that the other
+    workers do not idle. ``base``: the base case's cycles (:func:`base_cycles`). The curve is
+    the one :func:`run_case` gives on one worker."""
     start = time.perf_counter()
     workers = max(1, len(client.scheduler_info()["workers"]))
     assessment = assess(case.configuration, list(resources), store=store,
                         wind_speeds=wind_speeds, progress=progress, workers=workers,
-                        executor=client.get_executor(pure=False))
+                        executor=client.get_executor(pure=False), base=base)
     return CaseResult(case, assessment, time.perf_counter() - start)
 
 
@@ -228,7 +230,8 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
                  start, on_case) -> dict[str, str]:
     """Run the pending cases on the cluster, saving each as it finishes; their failures. With
     ``from_base``, a pending base case runs first, on the whole cluster
-    (:func:`run_base_on_cluster`), then the others from its cycles, side by side."""
+    (:func:`run_on_cluster`), then the others from its cycles, side by side; a case that is
+    the only one left runs on the whole cluster too."""
     from distributed import as_completed
 
     failures: dict[str, str] = {}
@@ -260,20 +263,26 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
             print(f"Dask dashboard: {client.dashboard_link}", file=stream, flush=True)
         client.subscribe_topic(PROGRESS_TOPIC,
                                lambda event: shown(CaseProgress.from_event(event[1])))
+        def alone(case, base=None):          # a case on the whole cluster, in this process
+            try:
+                finished(case, run_on_cluster(
+                    case, study.resources, study.wind_speeds, store, client,
+                    lambda step: shown(CaseProgress.of(case.key, step)), base=base))
+            except Exception as exc:         # its own error: the others go on (from a base
+                failures[case.key] = f"{type(exc).__name__}: {exc}"          # case: cold)
+                print(f"case failed: {case.name}: {failures[case.key]}", file=stream,
+                      flush=True)
+
         base_case, base = study.cases[0], None
         if study.from_base and base_case in pending:
-            try:
-                finished(base_case, run_base_on_cluster(
-                    base_case, study.resources, study.wind_speeds, store, client,
-                    lambda step: shown(CaseProgress.of(base_case.key, step))))
-            except Exception as exc:         # the base's own error: the others run cold
-                failures[base_case.key] = f"{type(exc).__name__}: {exc}"
-                print(f"case failed: {base_case.name}: {failures[base_case.key]}", file=stream,
-                      flush=True)
+            alone(base_case)
         if study.from_base:
             base = base_cycles(results.get(base_case.key))
-        futures = {submit(c, base if c is not base_case else None): c
-                   for c in pending if c is not base_case or not study.from_base}
+        rest = [c for c in pending if c is not base_case or not study.from_base]
+        if len(rest) == 1 and len(client.scheduler_info()["workers"]) > 1:
+            alone(rest[0], base if rest[0] is not base_case else None)
+            rest = []
+        futures = {submit(c, base if c is not base_case else None): c for c in rest}
         for future in as_completed(futures):
             case = futures[future]
             try:
