@@ -35,8 +35,9 @@ def test_the_readme_is_an_entry_point_of_at_most_150_lines():
 @pytest.mark.slow
 def test_assess_command_on_a_short_range(tmp_path, capsys):
     out = tmp_path / "results"
-    code = main(["assess", "--wind-speeds", "9.5", "10.5", "0.5", "--out", str(out),
-                 "--wind-class", "1A", "2A"])
+    # the CI's main job on a coarser grid (.ci/run), here with what it prints
+    code = main(["assess", "--wind-speeds", "9.5", "10.5", "0.5", "--intervals", "30",
+                 "--out", str(out), "--wind-class", "1A", "2A"])
     printed = capsys.readouterr()
     assert code == 0, printed.err
     assert "IEC class I (Rayleigh, mean 10 m/s)" in printed.out

@@ -191,8 +191,8 @@ def test_awespa_reads_the_power_curve_awesopt_writes_and_its_aep_agrees_with_awe
 def _site_file(path: Path) -> Path:
     """A small awesIO site as AWESPA writes one (profiles, bins, a probability matrix in
     percent), of awesopt's own making: the log law of the AP2's site and a veering profile
-    (20 deg east from 100 to 500 m), at a reference height of 100 m, wind speeds 10 to 10.5 m/s,
-    two direction sectors."""
+    (20 deg east from 100 to 500 m), at a reference height of 100 m, wind speeds 15 to 15.5 m/s
+    (about 10 m/s at the AP2's 10 m), two direction sectors."""
     h = np.arange(10.0, 601.0, 10.0)
     speed = np.log(h / 0.1) / np.log(100.0 / 0.1)
     turn = np.radians(np.clip((h - 100.0) / 400.0, 0.0, 1.0) * 20.0)
@@ -203,8 +203,8 @@ def _site_file(path: Path) -> Path:
                      "reference_height": 100.0, "n_profiles": 2},
         "altitudes": h.tolist(),
         # three bins: AWESPA reads a curve of as many speeds as bins at the bins' centres
-        "wind_speed_bins": {"bin_edges": [10.0, 10.2, 10.3, 10.5],
-                            "bin_centers": [10.1, 10.25, 10.4]},
+        "wind_speed_bins": {"bin_edges": [15.0, 15.2, 15.3, 15.5],
+                            "bin_centers": [15.1, 15.25, 15.4]},
         "wind_direction_bins": {"bin_edges": [0.0, 180.0, 360.0], "bin_centers": [90.0, 270.0]},
         "profiles": [{"id": 1, "u_normalized": speed.tolist(), "v_normalized": [0.0] * h.size},
                      {"id": 2, "u_normalized": (speed * np.cos(turn)).tolist(),
@@ -219,13 +219,13 @@ def _site_file(path: Path) -> Path:
 def test_a_site_is_a_power_curve_per_profile_and_its_aep_what_awespa_computes(tmp_path):
     site_file = _site_file(tmp_path / "site.yml")
     out = tmp_path / "out"
-    code = main(["assess", "--wind-resource", str(site_file), "--wind-speeds", "10", "10.5",
+    code = main(["assess", "--wind-resource", str(site_file), "--wind-speeds", "15", "15.5",
                  "0.5", "--intervals", "30", "--out", str(out)])
     assert code == 0
     record = json.loads((out / "site.json").read_text())
     assert [p["profile_id"] for p in record["by_profile"]] == [1, 2]
     assert [p["probability"] for p in record["by_profile"]] == pytest.approx([0.65, 0.35])
-    assert record["by_wind_speed"]["bin_edges_m_s"] == [10.0, 10.2, 10.3, 10.5]
+    assert record["by_wind_speed"]["bin_edges_m_s"] == [15.0, 15.2, 15.3, 15.5]
     total = record["annual_energy_MWh"]
     assert sum(p["annual_energy_MWh"] for p in record["by_profile"]) == pytest.approx(total)
     assert sum(record["by_direction"]["annual_energy_MWh"]) == pytest.approx(total)
@@ -242,14 +242,14 @@ def test_a_site_is_a_power_curve_per_profile_and_its_aep_what_awespa_computes(tm
     curves = [read_power_curve(out / "cases" / key / "power_curve.csv")
               for key in ("00-profile-1", "01-profile-2")]
     for w, p in curves:
-        np.testing.assert_array_equal(w, [10.0, 10.5])
+        np.testing.assert_array_equal(w, [15.0, 15.5])
     # by hand: each profile's curve is linear between its two points, so each bin's energy is
     # its probability times the power at its centre, times a year
     hours = 8760.0
     expected = sum(
         (share / 100.0) * np.interp(centre, w, p) * hours / 1e6
         for (w, p), rows in zip(curves, [[[20, 10], [15, 5], [10, 5]], [[10, 5], [5, 5], [5, 5]]])
-        for centre, row in zip((10.1, 10.25, 10.4), rows) for share in row)
+        for centre, row in zip((15.1, 15.25, 15.4), rows) for share in row)
     assert total == pytest.approx(expected, rel=1e-9)
     # the veering profile's curve is not the log law's
     assert abs(curves[1][1][0] / curves[0][1][0] - 1) > 1e-4
