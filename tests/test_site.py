@@ -215,6 +215,27 @@ def _site_file(path: Path) -> Path:
     return path
 
 
+def test_a_sites_first_profile_starts_from_the_presets_seeds_moved_to_its_wind(tmp_path):
+    from awesopt import load_preset
+    from awesopt.config import replace
+    from awesopt.cycle.seeds import moved_seeds
+    from awesopt.energy.site import read_profiled_resource
+    from awesopt.study.run import first_base
+    from awesopt.study.site import profile_configuration, site_study
+
+    resource = read_profiled_resource(_site_file(tmp_path / "site.yml"))
+    study = site_study(load_preset("ap2"), resource, [7.5, 15.0, 30.0])
+    # the log law of the AP2's site at 100 m: 1.5 times its speed at 10 m (ln 1000 / ln 100)
+    # at any altitude, so each speed takes the seed at two thirds of it
+    first = first_base(study)
+    assert {w: c.wind_speed_reference for w, c in first.items()} == {7.5: 5.0, 15.0: 10.0,
+                                                                     30.0: 20.0}
+    assert all(c.verified for c in first.values())
+    # a system that is no preset's but for its site has no seeds to start from
+    heavier = replace(load_preset("ap2"), aircraft={"mass": 40.0})
+    assert moved_seeds(profile_configuration(heavier, resource, 0), [15.0]) is None
+
+
 @pytest.mark.slow
 def test_a_site_is_a_power_curve_per_profile_and_its_aep_what_awespa_computes(tmp_path):
     site_file = _site_file(tmp_path / "site.yml")
@@ -243,6 +264,10 @@ def test_a_site_is_a_power_curve_per_profile_and_its_aep_what_awespa_computes(tm
               for key in ("00-profile-1", "01-profile-2")]
     for w, p in curves:
         np.testing.assert_array_equal(w, [15.0, 15.5])
+    # the log-law profile is the ap2 preset's wind: its curve is the ap2 optimum's family, from
+    # the preset's seeds (10.22 kW at 10 m/s at 10 m on this grid; its cold search alone found a
+    # family 14.7 % below, docs/tuning.md)
+    assert curves[0][1][0] == pytest.approx(10219.69, rel=2e-3)
     # by hand: each profile's curve is linear between its two points, so each bin's energy is
     # its probability times the power at its centre, times a year
     hours = 8760.0

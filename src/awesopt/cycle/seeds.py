@@ -60,13 +60,14 @@ def numerics_key(numerics: Numerics) -> str:
     return json.dumps(dataclasses.asdict(numerics), sort_keys=True, default=float)
 
 
-def system_key(system: System | Configuration) -> str:
+def system_key(system: System | Configuration, sections=SYSTEM_SECTIONS) -> str:
     """A system (or a configuration's) as canonical JSON: equal for two systems whose cycles
-    have the same optima on the same grid."""
+    have the same optima on the same grid (``sections``: of :data:`SYSTEM_SECTIONS`, those
+    compared)."""
     if isinstance(system, System):
         system = Configuration(name="system", description="", system=system)
     document = to_dict(system)
-    return json.dumps({k: document[k] for k in SYSTEM_SECTIONS}, sort_keys=True, default=float)
+    return json.dumps({k: document[k] for k in sections}, sort_keys=True, default=float)
 
 
 @dataclass(frozen=True)
@@ -256,3 +257,35 @@ def folder_seeds(folder: str | Path, configuration: Configuration) -> Seeds:
         raise InputError(f"{folder}: no verified cycle in cycles/")
     cycles.sort(key=lambda c: c.wind_speed_reference)
     return Seeds(system_key(configuration), f"the verified cycles of {folder}", tuple(cycles))
+
+
+def moved_seeds(configuration: Configuration, wind_speeds) -> dict[float, CycleResult] | None:
+    """Starts for a configuration of a preset's system on another site (a site's wind
+    profile): the preset's shipped seeds, by wind speed of ``wind_speeds`` [m/s] on the
+    configuration's site. Each seed is moved to the reference wind speed that gives its own
+    wind at its cycle's mean altitude on the configuration's site; each speed takes the seed
+    moved nearest to it. None where no preset has the same aircraft, aerodynamics, tether,
+    ground station and envelope, or where its seeds are not shipped.
+
+    A seed is only a start: the sweep's warm solve from it finds the optimum of the new site
+    (docs/tuning.md: on a site's first profile the cold family search alone can end in a
+    worse family).
+    """
+    from awesopt.model.atmosphere import wind_speed
+
+    machine = tuple(s for s in SYSTEM_SECTIONS if s != "site")
+    key = system_key(configuration, machine)
+    name = next((n for n in preset_names() if shipped_path(n).is_file()
+                 and system_key(load_preset(n), machine) == key), None)
+    if name is None:
+        return None
+    with resources.as_file(shipped_path(name)) as file:
+        seeds = read_seeds(file).cycles
+    theirs, ours = load_preset(name).system.site, configuration.system.site
+    moved = []
+    for c in seeds:
+        h = float(np.mean(-np.asarray(c.states["p_z"])))
+        moved.append(c.wind_speed_reference * float(wind_speed(theirs, h, 1.0))
+                     / float(wind_speed(ours, h, 1.0)))
+    moved = np.array(moved)
+    return {float(w): seeds[int(np.argmin(np.abs(moved - float(w))))] for w in wind_speeds}

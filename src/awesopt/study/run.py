@@ -181,10 +181,12 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
     start = time.perf_counter()
     store = str((out / "points").resolve())
     results: dict[str, CaseResult] = {}
+    first = first_base(study)
     for number, case in enumerate(study.cases):
         if number and study.from_base and study.cases[0].key not in results:
             continue                          # its base is to be solved first: so is the case
-        base = base_cycles(results.get(study.cases[0].key)) if number and study.from_base else None
+        base = (base_cycles(results.get(study.cases[0].key)) if number and study.from_base
+                else None if number else first)
         done = _load_done(case, out / "cases" / case.key, study.resources, study.wind_speeds,
                           store, base)
         if done is not None:
@@ -193,7 +195,7 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
     print(f"study {study.name}: {len(study.cases)} cases ({len(results)} done before), "
           f"{study.kind}", file=stream, flush=True)
     failures = _run_pending(study, pending, out, store, results, scheduler, workers, dashboard,
-                            stream, start, on_case) if pending else {}
+                            stream, start, on_case, first) if pending else {}
     finished = StudyResult(study, [results[c.key] for c in study.cases if c.key in results], out,
                            failures)
     names = {c.key: c.name for c in study.cases}
@@ -226,12 +228,24 @@ def run_on_cluster(case: Case, resources, wind_speeds, store: str, client, progr
     return CaseResult(case, assessment, time.perf_counter() - start)
 
 
+def first_base(study: Study) -> dict | None:
+    """The cycles the study's base case starts from: with ``base_from_seeds``, the shipped
+    seeds moved to its site (:func:`awesopt.cycle.seeds.moved_seeds`), else None."""
+    from awesopt.cycle.seeds import moved_seeds
+    from awesopt.curve.grid import coarse_wind_speeds
+
+    if not study.base_from_seeds:
+        return None
+    speeds = study.wind_speeds if study.wind_speeds is not None else coarse_wind_speeds()
+    return moved_seeds(study.cases[0].configuration, speeds)
+
+
 def _run_pending(study, pending, out, store, results, scheduler, workers, dashboard, stream,
-                 start, on_case) -> dict[str, str]:
+                 start, on_case, first=None) -> dict[str, str]:
     """Run the pending cases on the cluster, saving each as it finishes; their failures. With
     ``from_base``, a pending base case runs first, on the whole cluster
-    (:func:`run_on_cluster`), then the others from its cycles, side by side; a case that is
-    the only one left runs on the whole cluster too."""
+    (:func:`run_on_cluster`; from ``first``, :func:`first_base`), then the others from its
+    cycles, side by side; a case that is the only one left runs on the whole cluster too."""
     from distributed import as_completed
 
     failures: dict[str, str] = {}
@@ -275,14 +289,14 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
 
         base_case, base = study.cases[0], None
         if study.from_base and base_case in pending:
-            alone(base_case)
+            alone(base_case, first)
         if study.from_base:
             base = base_cycles(results.get(base_case.key))
         rest = [c for c in pending if c is not base_case or not study.from_base]
         if len(rest) == 1 and len(client.scheduler_info()["workers"]) > 1:
-            alone(rest[0], base if rest[0] is not base_case else None)
+            alone(rest[0], base if rest[0] is not base_case else first)
             rest = []
-        futures = {submit(c, base if c is not base_case else None): c for c in rest}
+        futures = {submit(c, base if c is not base_case else first): c for c in rest}
         for future in as_completed(futures):
             case = futures[future]
             try:

@@ -4,7 +4,9 @@ its probability matrix, in total, by profile, by direction and by wind speed.
 
 Each profile is the configuration's system with the site's wind tabulated
 (:mod:`awesopt.model.profile_table`) at the file's reference height: a curve's wind speed is the
-file's reference wind speed. The first profile's curve is found by the family search; the
+file's reference wind speed. The first profile's curve is found by the family search, and
+where the configuration's system is a preset's, from that preset's shipped curve beside it
+(its seeds moved to the profile's wind, :func:`awesopt.cycle.seeds.moved_seeds`); the
 others start from its verified cycles (the study's ``from_base``: a continuation in the wind's
 shape, :meth:`awesopt.curve.sweep.Sweep.from_base`), with their own family search beside it:
 where a point fails, or where a cold start lands more than 0.5 % above the curve at its anchor,
@@ -60,7 +62,8 @@ def site_study(configuration: Configuration, resource: ProfiledResource,
                        profile_configuration(configuration, resource, i))
                   for i, p in enumerate(resource.profiles))
     return Study(f"site {resource.name}", KIND, ("profile",), cases,
-                 (resource.speed_resource(),), wind_speeds, from_base=True)
+                 (resource.speed_resource(),), wind_speeds, from_base=True,
+                 base_from_seeds=True)
 
 
 @dataclass(frozen=True)

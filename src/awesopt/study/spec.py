@@ -109,6 +109,10 @@ class Study:
     from_base : bool
         The other cases start from the base case's verified cycles (module notes; default
         false).
+    base_from_seeds : bool
+        The base case itself starts from the shipped seeds of the preset whose system it has
+        but for its site, moved to its wind (:func:`awesopt.cycle.seeds.moved_seeds`), with
+        its family search beside (a site's first profile; default false).
     """
 
     name: str
@@ -118,6 +122,7 @@ class Study:
     resources: tuple[WindResource, ...]
     wind_speeds: np.ndarray | None
     from_base: bool = False
+    base_from_seeds: bool = False
 
 
 def _error(where: str, what: str) -> ConfigError:
