@@ -2,6 +2,7 @@
 that AWESPA 1.0.0 writes, read as they are, and the AEP by profile against AWESPA's own code on
 its own example (../shared/reference/awespa, MIT; skipped where ../shared is absent)."""
 
+import csv
 import importlib.util
 import json
 from pathlib import Path
@@ -268,6 +269,9 @@ def test_a_site_is_a_power_curve_per_profile_and_its_aep_what_awespa_computes(tm
     # the preset's seeds (10.22 kW at 10 m/s at 10 m on this grid; its cold search alone found a
     # family 14.7 % below, docs/tuning.md)
     assert curves[0][1][0] == pytest.approx(10219.69, rel=2e-3)
+    with open(out / "cases" / "00-profile-1" / "power_curve.csv", newline="") as fh:
+        first = next(csv.DictReader(fh))
+    assert first["family"] == "the shipped curve at 10 m/s"
     # by hand: each profile's curve is linear between its two points, so each bin's energy is
     # its probability times the power at its centre, times a year
     hours = 8760.0

@@ -99,6 +99,7 @@ from awesopt.curve.search import FamilySearch, below_the_search, search_optima_t
 from awesopt.curve.stepping import Stepper
 from awesopt.curve.store import PointStore, fingerprint
 from awesopt.cycle.result import CycleResult, cycle_digest
+from awesopt.cycle.seeds import SEED
 from awesopt.cycle.summary import Grid
 from awesopt.ocp.guess import GUESSES
 from awesopt.runtime import process_pool, solving_workers
@@ -108,6 +109,14 @@ __all__ = ["IntervalErrors", "RunSetup", "Sweep", "SweepPolicy", "anchor_speeds"
 #: A curve in the making: the outcome at each wind speed [m/s].
 Curve = dict[float, Outcome]
 
+
+
+def based_on(wind_speed: float, cycle: CycleResult) -> str:
+    """What a point from a base started from, in words: a shipped curve's optimum (a site's
+    first profile, :func:`awesopt.cycle.seeds.moved_seeds`) or the base case's cycle."""
+    if cycle.message == SEED:
+        return f"the shipped curve at {cycle.wind_speed_reference:g} m/s"
+    return f"the base case at {float(wind_speed):g} m/s"
 
 class Sweep:
     """The power curve of one configuration over a grid of wind speeds (see the module notes).
@@ -146,9 +155,9 @@ class Sweep:
                  base: dict[float, CycleResult] | None = None):
         self.configuration, self.policy, self.setup = configuration, policy, setup.checked()
         self.interval_errors = interval_errors
-        self.base = {float(w): outcome_of(float(w), c, Provenance("base", "given", family=(
-            f"the base case at {float(w):g} m/s")), Cost())
-            for w, c in sorted((base or {}).items()) if c.verified}
+        self.base = {float(w): outcome_of(float(w), c, Provenance("base", "given",
+                                                                  family=based_on(w, c)), Cost())
+                     for w, c in sorted((base or {}).items()) if c.verified}
         # an adaptive grid from a base begins with the base's own speeds (its infill's midpoints)
         self.grid = WindGrid.of(configuration.system, speeds,
                                 self.base if interval_errors is not None else ())

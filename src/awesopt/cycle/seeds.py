@@ -51,6 +51,8 @@ from awesopt.ocp.collocation import RadauCollocation
 SEED_FORMAT = 1
 #: The configuration's sections that decide the optimum of a cycle (numerics aside).
 SYSTEM_SECTIONS = ("aircraft", "aerodynamics", "tether", "ground_station", "envelope", "site")
+#: The message of a seed read from a seed file (a shipped curve's optimum), to start from.
+SEED = "seed"
 #: Two wind speeds closer than this are the same seed [m/s] (the curve's resolution is 0.01).
 SAME_SPEED = 1e-6
 
@@ -131,7 +133,7 @@ def _start(wind: float, period: float, power: float, states: np.ndarray, algebra
     summary = CycleSummary(**{**CycleSummary.missing().as_dict(),
                               "average_power_electrical": power, "period": period})
     return CycleResult(
-        wind_speed_reference=wind, status="verified", message="seed", steps=[], build_time=0.0,
+        wind_speed_reference=wind, status="verified", message=SEED, steps=[], build_time=0.0,
         solve_time=0.0, time=tau * period,
         states={n: states[i].astype(float) for i, n in enumerate(STATES)},
         controls={n: per_point[i].astype(float) for i, n in enumerate(CONTROLS)},

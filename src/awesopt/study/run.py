@@ -231,8 +231,8 @@ def run_on_cluster(case: Case, resources, wind_speeds, store: str, client, progr
 def first_base(study: Study) -> dict | None:
     """The cycles the study's base case starts from: with ``base_from_seeds``, the shipped
     seeds moved to its site (:func:`awesopt.cycle.seeds.moved_seeds`), else None."""
-    from awesopt.cycle.seeds import moved_seeds
     from awesopt.curve.grid import coarse_wind_speeds
+    from awesopt.cycle.seeds import moved_seeds
 
     if not study.base_from_seeds:
         return None
@@ -277,13 +277,14 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
             print(f"Dask dashboard: {client.dashboard_link}", file=stream, flush=True)
         client.subscribe_topic(PROGRESS_TOPIC,
                                lambda event: shown(CaseProgress.from_event(event[1])))
+
         def alone(case, base=None):          # a case on the whole cluster, in this process
             try:
                 finished(case, run_on_cluster(
                     case, study.resources, study.wind_speeds, store, client,
                     lambda step: shown(CaseProgress.of(case.key, step)), base=base))
-            except Exception as exc:         # its own error: the others go on (from a base
-                failures[case.key] = f"{type(exc).__name__}: {exc}"          # case: cold)
+            except Exception as exc:         # its own error: the others go on (cold if the base)
+                failures[case.key] = f"{type(exc).__name__}: {exc}"
                 print(f"case failed: {case.name}: {failures[case.key]}", file=stream,
                       flush=True)
 
