@@ -110,13 +110,13 @@ __all__ = ["IntervalErrors", "RunSetup", "Sweep", "SweepPolicy", "anchor_speeds"
 Curve = dict[float, Outcome]
 
 
-
 def based_on(wind_speed: float, cycle: CycleResult) -> str:
     """What a point from a base started from, in words: a shipped curve's optimum (a site's
     first profile, :func:`awesopt.cycle.seeds.moved_seeds`) or the base case's cycle."""
     if cycle.message == SEED:
         return f"the shipped curve at {cycle.wind_speed_reference:g} m/s"
     return f"the base case at {float(wind_speed):g} m/s"
+
 
 class Sweep:
     """The power curve of one configuration over a grid of wind speeds (see the module notes).
