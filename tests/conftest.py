@@ -1,12 +1,17 @@
 """The test suite is an entry point like the CLI: one BLAS thread (awesopt.runtime) before any
 solver is built, so that iteration counts are reproducible. The solved AP2 cycle that several
-modules' tests read is solved once per session here."""
+modules' tests read is solved once per session here. The user's cache of solved points is off
+(every test solves what it asks, and nothing is written outside its folders); the cache's tests
+turn it on in a folder of their own."""
+
+import os
 
 import pytest
 
 from awesopt.runtime import limit_blas_threads
 
 limit_blas_threads()
+os.environ["AWESOPT_CACHE"] = "off"
 
 
 @pytest.fixture(autouse=True)

@@ -66,6 +66,26 @@ def preset_show_command(args) -> None:
     print(cfg.preset_text(args.name), end="")
 
 
+def cache_info_command(args) -> None:
+    from awesopt.curve import cache
+
+    print(cache.describe(cache.cache_folder()))
+
+
+def cache_clear_command(args) -> None:
+    from awesopt.curve import cache
+
+    folder = cache.cache_folder()
+    if folder is None:
+        print(cache.describe(folder))
+        return
+    found = cache.stores(folder)
+    kept = [s for s in found if not cache.remove(s)]
+    freed = sum(s.size for s in found if s not in kept)
+    print(f"{folder}: removed {len(found) - len(kept)} store(s), {cache.size_text(freed)}"
+          + (f"; {len(kept)} in use by a run, kept" if kept else ""))
+
+
 def model_info_command(args) -> None:
     from awesopt.model.dynamics import TetheredAircraft
     from awesopt.model.variables import dimensions

@@ -186,6 +186,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_system_options(info)
     info.set_defaults(func=commands.model_info_command)
 
+    cache = sub.add_parser("cache", help="the user's cache of solved points (folder: AWESOPT_CACHE, "
+                                         "size: AWESOPT_CACHE_SIZE)")
+    cache_sub = cache.add_subparsers(dest="action", required=True, metavar="ACTION")
+    cache_sub.add_parser("info", help="where it is, its size, and the systems in it"
+                         ).set_defaults(func=commands.cache_info_command)
+    cache_sub.add_parser("clear", help="remove every store in it that no run holds"
+                         ).set_defaults(func=commands.cache_clear_command)
+
     _add_cycle_command(sub)
 
     curve = sub.add_parser("power-curve", help="the power curve alone (resumable sweep)")

@@ -140,7 +140,7 @@ class SolvesAhead:
             elif stretches[-1]:
                 stretches.append({})
         request = Request(0.0, max_iterations=the.policy.continuation_iterations)  # the infill's
-        store = the.ledger.store
+        ledger = the.ledger
         for stretch in stretches:
             for mid, below, above in midpoints(stretch, self.interval_errors, self.grid,
                                                the.policy):
@@ -150,7 +150,6 @@ class SolvesAhead:
                             or self.grid.closing(start.point.wind_speed_reference, mid)):
                         continue
                     self.looked.add(key)
-                    if store is None or store.load(
-                            mid, warm_section(cycle_digest(start.cycle))) is None:
+                    if ledger.stored(warm_section(cycle_digest(start.cycle)), mid) is None:
                         return key, replace(request, wind=mid, warm_start=start.cycle)
         return None

@@ -8,6 +8,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Callable
 
+from awesopt.curve.cache import UserCache
 from awesopt.curve.candidates import Outcome
 from awesopt.curve.power_curve import Alternative, FamilyRow, PowerCurvePoint
 from awesopt.curve.store import PointStore
@@ -89,6 +90,7 @@ class Ledger:
         self.progress = progress
         self.tally = Tally()
         self.store: PointStore | None = None
+        self.cache: UserCache | None = None                  # backs the store
         self.outcomes: dict[float, list[Outcome]] = {}      # every outcome at each speed
 
     def begin(self, phase: str, total: int) -> None:
@@ -100,20 +102,34 @@ class Ledger:
 
     def load(self, section: str, wind: float) -> Outcome | None:
         """The stored outcome of ``section`` at ``wind`` [m/s] (resumed), or None."""
-        if self.store is None:
-            return None
-        saved = self.store.load(wind, section)
+        saved = self.stored(section, wind)
         if saved is None:
             return None
         outcome = Outcome(*saved, resumed=True)
         self.remember(outcome)
         return outcome
 
+    def stored(self, section: str, wind: float):
+        """The stored point and cycle of ``section`` at ``wind`` [m/s] (:meth:`PointStore.load`),
+        from the user's cache where the store lacks it (then copied into the store, so that a
+        results folder stands alone), or None."""
+        if self.store is None:
+            return None
+        saved = self.store.load(wind, section)
+        if saved is None and self.cache is not None:
+            saved = self.cache.load(wind, section)
+            if saved is not None:
+                self.store.save(*saved, section)
+        return saved
+
     def save(self, section: str, outcome: Outcome) -> None:
-        """``outcome`` remembered, and stored under ``section`` (the moment it ends)."""
+        """``outcome`` remembered, and stored under ``section`` (the moment it ends), in the
+        user's cache too."""
         self.remember(outcome)
         if self.store is not None:
             self.store.save(outcome.point, outcome.cycle, section)
+        if self.cache is not None:
+            self.cache.save(outcome.point, outcome.cycle, section)
 
     def report(self, outcome: Outcome, word: str, resumed: bool, phase: str = "") -> None:
         """One step of ``phase`` done (default: the phase begun last; the search's cold starts

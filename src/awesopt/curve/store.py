@@ -177,19 +177,23 @@ class PointStore:
         locks in forked children would let a new sweep in beside them)."""
         self._lock_fd = lock_file(self.root / "lock")
         if self._lock_fd is None:
-            raise StoreLocked(f"{self.root}: in use by {self._holder()}; wait for it to finish or "
+            raise StoreLocked(f"{self.root}: in use by {self.holder()}; wait for it to finish or "
                               "write to another folder")
+        self.name_holder()
+        return self
+
+    def name_holder(self) -> None:
+        """Write ``holder.json``: this process, for a process refused (or waiting) to name."""
         write_atomically(self.root / "holder.json", json.dumps({
             "pid": os.getpid(), "host": socket.gethostname(), "python": platform.python_version(),
             "since": datetime.now(timezone.utc).isoformat(timespec="seconds")}) + "\n")
-        return self
 
     def __exit__(self, *exc) -> None:
         if self._lock_fd is not None:
             os.close(self._lock_fd)
             self._lock_fd = None
 
-    def _holder(self) -> str:
+    def holder(self) -> str:
         try:
             h = parse_json(read_regular(self.root / "holder.json", "record"))
             return f"process {h['pid']} on {h['host']} (since {h['since']})"

@@ -87,6 +87,7 @@ from typing import Callable
 
 from awesopt.config import Configuration
 from awesopt.curve import passes
+from awesopt.curve.cache import UserCache
 from awesopt.curve.candidates import Cost, Outcome, outcome_of
 from awesopt.curve.driver import drive
 from awesopt.curve.execution import SOLVERS, InlineExecutor, Request, RunSetup, solve_request
@@ -216,6 +217,10 @@ class Sweep:
         if setup.store is not None:
             self.ledger.store = stack.enter_context(PointStore(setup.store, key, PowerCurvePoint,
                                                                self.plan))
+            self.ledger.cache = UserCache.open(key, PowerCurvePoint, self.plan,
+                                               beside=self.ledger.store.root)
+            if self.ledger.cache is not None:
+                stack.callback(self.ledger.cache.close)
         parallel = setup.executor is None and setup.workers > 1 and bool(self.grid.feasible)
         if setup.solver is not None or parallel:
             # this process's solver, for its own solves and for the workers forked from it
