@@ -10,6 +10,7 @@ import contextlib
 import csv
 import io
 import json
+import multiprocessing
 import platform
 import shlex
 import subprocess
@@ -31,6 +32,7 @@ from awesopt.model.units import MWH, column_name
 from awesopt.outputs import plots, report
 from awesopt.outputs.awesio import write_awesio, write_operational_constraints
 from awesopt.outputs.folder import ResultsFolder, owner_of
+from awesopt.runtime import default_workers, process_pool
 
 #: The figures of a cycle (:func:`awesopt.outputs.plots.save_cycle_figures`).
 CYCLE_FIGURES = ("path.png", "timeseries.png")
@@ -101,16 +103,30 @@ def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
     """The cycle behind each point of ``curve`` in ``out/cycles/w_XX.XX/`` (``cycle.json``,
     ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``, the
     ``envelope``'s bounds on it; ``figure_speeds``: figures at these speeds only [m/s], about
-    1.2 s a cycle saved). Returns the files; the folders of an earlier run's points are removed
+    1.2 s a cycle saved, drawn on two processes where the machine has two cores). Returns the files; the folders of an earlier run's points are removed
     by the results folder, only where that run wrote them (:meth:`ResultsFolder.finish`)."""
     out = Path(out)
-    written = []
+    files, drawn = {}, []
     for wind, cycle in sorted(curve.cycles.items()):
-        folder = out / cycle_folder(wind)
-        written += save_cycle(cycle, folder)
+        files[wind] = list(save_cycle(cycle, out / cycle_folder(wind)))
         if figures and (figure_speeds is None or wind in figure_speeds):
-            written += plots.save_cycle_figures(cycle, folder, envelope)
-    return written
+            drawn.append(wind)
+    folders = [out / cycle_folder(w) for w in drawn]
+    for wind, paths in zip(drawn, _drawn([curve.cycles[w] for w in drawn], folders, envelope)):
+        files[wind] += paths
+    return [path for wind in sorted(files) for path in files[wind]]
+
+
+def _drawn(cycles: list, folders: list[Path], envelope) -> list[list[Path]]:
+    """:func:`~awesopt.outputs.plots.save_cycle_figures` of each cycle in its folder, in the
+    order given: on the solving workers' processes (forked, the cores up to 2) where there are
+    several and this process may have children (a Dask worker's may not), else here."""
+    workers = min(default_workers(), len(cycles))
+    if workers < 2 or multiprocessing.current_process().daemon:
+        return [plots.save_cycle_figures(c, f, envelope) for c, f in zip(cycles, folders)]
+    with process_pool(workers) as pool:
+        return list(pool.map(plots.save_cycle_figures, cycles, folders,
+                             [envelope] * len(cycles)))
 
 
 def write_assessment(study: Assessment, out, figures: bool = True,
