@@ -29,6 +29,25 @@ def test_continuation_speeds_end_exactly_at_the_target_in_steps_of_at_most_2(win
     assert homotopy.continuation_speeds(wind) == pytest.approx(speeds)
 
 
+def test_the_continuation_starts_at_the_same_wind_at_the_guess_altitude_on_any_site():
+    from awesopt.config import replace
+
+    h = homotopy.guess_altitude(AP2.numerics)
+    assert h == pytest.approx(420.0 * np.sin(0.45))                        # 182.6 m
+    assert homotopy.continuation_start(AP2.system.site, h) == 13.0          # exactly: tuned there
+    # the log law from 100 m over the same roughness: 13 ln(1000) / ln(100) at any altitude
+    at_100 = replace(AP2, site={"reference_height": 100.0}).system.site
+    for altitude in (h, 50.0, 400.0):
+        assert homotopy.continuation_start(at_100, altitude) == pytest.approx(19.5, rel=1e-12)
+    # a power law (exponent 0.143) from 10 m: 13 ln(h / 0.1) / ln(100) / (h / 10)^0.143
+    power = replace(AP2, site={"wind_profile": "power", "shear_exponent": 0.143}).system.site
+    expected = 13.0 * np.log(h / 0.1) / np.log(100.0) / (h / 10.0) ** 0.143   # 13.99 m/s
+    assert homotopy.continuation_start(power, h) == pytest.approx(expected, abs=1e-9)
+    assert 13.9 < expected < 14.1
+    # a site's 15 m/s at 100 m is the AP2's 10 m/s at 10 m: solved directly, no continuation
+    assert homotopy.continuation_speeds(15.0, homotopy.continuation_start(at_100, h)) == [15.0]
+
+
 def test_the_initial_point_is_the_guess_at_the_collocation_points():
     ocp = PeriodicOCP(TetheredAircraft(AP2.system), AP2.numerics)
     w0, reference = homotopy.initial_point(ocp, 10.0)

@@ -86,8 +86,10 @@ class CycleSolver:
     def cold(self, wind_speed_reference: float, guess: StartGuess | None = None) -> CycleResult:
         """The power-optimal cycle at ``wind_speed_reference`` [m/s] from nothing: the homotopy
         of :mod:`awesopt.ocp.homotopy` from the generated guess (followed by a continuation in
-        wind speed above 13 m/s). ``guess``: a variant of the generated guess (e.g.
-        ``GUESSES["circle"]``, :class:`~awesopt.ocp.guess.StartGuess`); the NLP is the same."""
+        wind speed above 13 m/s on the AP2's site, or the same wind at the guess's altitude on
+        another: :func:`~awesopt.ocp.homotopy.continuation_start`). ``guess``: a variant of the
+        generated guess (e.g. ``GUESSES["circle"]``, :class:`~awesopt.ocp.guess.StartGuess`); the
+        NLP is the same."""
         return self._solve(wind_speed_reference, None, True, False, guess, None)
 
     def warm(self, wind_speed_reference: float, start: CycleResult, fallback: bool = True,
@@ -123,7 +125,8 @@ class CycleSolver:
     def _cold(self, wind: float, steps: list[StepReport], numerics: Numerics) -> dict:
         """From the generated guess: the homotopy at the first continuation speed, then the power
         optimum followed in wind speed up to ``wind``."""
-        speeds = homotopy.continuation_speeds(wind)
+        speeds = homotopy.continuation_speeds(wind, homotopy.continuation_start(
+            self.system.site, homotopy.guess_altitude(numerics)))
         w0, reference = homotopy.initial_point(self.ocp, speeds[0], numerics)
         track = self._run(w0, reference, speeds[0], (homotopy.TRACK,), steps)
         sol = track
