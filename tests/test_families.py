@@ -78,7 +78,8 @@ def test_the_family_search_finds_two_families_at_4_m_s_on_a_coarse_grid():
     from awesopt.curve.sweep import SweepPolicy, sweep
 
     coarse = replace(CONFIG, numerics={"intervals": 20, "degree": 3})
-    curve = sweep(coarse, [4.0], policy=SweepPolicy(anchors=(4,), starts=(('lemniscate', 0), ('circle', 0))))
+    curve = sweep(coarse, [4.0], policy=SweepPolicy(anchors=(4,), starts=(('lemniscate', 0), ('circle', 0))),
+                  workers=2)                            # the two starts side by side
     rows = {row.guess: row for row in curve.meta.families}
     assert rows["lemniscate"].status == rows["circle"].status == "verified"
     assert (rows["lemniscate"].strokes, rows["lemniscate"].winding) == (3, 0)
