@@ -196,3 +196,32 @@ def test_a_cache_that_cannot_be_written_is_named_and_the_run_goes_on(tmp_path, m
     stub.calls.clear()
     sweep(CONFIG, SPEEDS, store=tmp_path / "a", solver=stub)
     assert stub.calls == []
+
+
+def test_a_curves_figures_are_kept_beside_its_points_and_copied_by_the_next_run(
+        tmp_path, cache_at, monkeypatch):
+    from awesopt.outputs import plots
+    from awesopt.outputs.write import write_cycles
+
+    curve = sweep(CONFIG, [10, 10.5], store=tmp_path / "a" / "points", solver=FamilySolver())
+    first = write_cycles(curve, tmp_path / "a", envelope=CONFIG.system.envelope)
+    kept = sorted((cache_at / curve.fingerprint[:16] / "figures").iterdir())
+    assert len([p for p in kept if p.suffix == ".png"]) == 4      # two figures of two cycles
+
+    def drawn(*args):
+        raise AssertionError("drawn again")
+
+    monkeypatch.setattr(plots, "save_cycle_figures", drawn)
+    second = write_cycles(curve, tmp_path / "b", envelope=CONFIG.system.envelope)
+    assert [p.relative_to(tmp_path / "b") for p in second] == \
+        [p.relative_to(tmp_path / "a") for p in first]
+    for a, b in zip(first, second):
+        assert a.read_bytes() == b.read_bytes()
+    # a kept figure that is not what was drawn is drawn again
+    png = next(p for p in kept if p.suffix == ".png")
+    png.write_bytes(b"not a figure")
+    with pytest.raises(AssertionError, match="drawn again"):
+        write_cycles(curve, tmp_path / "c", envelope=CONFIG.system.envelope)
+    # figures without the envelope's bounds are others
+    with pytest.raises(AssertionError, match="drawn again"):
+        write_cycles(curve, tmp_path / "d")

@@ -31,6 +31,7 @@ from awesopt.files import write_atomically
 from awesopt.model.units import MWH, column_name
 from awesopt.outputs import plots, report
 from awesopt.outputs.awesio import write_awesio, write_operational_constraints
+from awesopt.outputs.figure_cache import FigureCache
 from awesopt.outputs.folder import ResultsFolder, owner_of
 from awesopt.runtime import default_workers, process_pool
 
@@ -103,17 +104,26 @@ def write_cycles(curve: PowerCurve, out: str | Path, figures: bool = True,
     """The cycle behind each point of ``curve`` in ``out/cycles/w_XX.XX/`` (``cycle.json``,
     ``trajectory.csv`` and, with ``figures``, ``path.png`` and ``timeseries.png``, the
     ``envelope``'s bounds on it; ``figure_speeds``: figures at these speeds only [m/s], about
-    1.2 s a cycle saved, drawn on two processes where the machine has two cores). Returns the files; the folders of an earlier run's points are removed
-    by the results folder, only where that run wrote them (:meth:`ResultsFolder.finish`)."""
+    1.2 s a cycle saved). The figures are copied from the user's cache where an earlier run
+    drew them (:mod:`~awesopt.outputs.figure_cache`), and drawn on two processes where the
+    machine has two cores. Returns the files; the folders of an earlier run's points are
+    removed by the results folder, only where that run wrote them
+    (:meth:`ResultsFolder.finish`)."""
     out = Path(out)
     files, drawn = {}, []
     for wind, cycle in sorted(curve.cycles.items()):
         files[wind] = list(save_cycle(cycle, out / cycle_folder(wind)))
         if figures and (figure_speeds is None or wind in figure_speeds):
             drawn.append(wind)
-    folders = [out / cycle_folder(w) for w in drawn]
-    for wind, paths in zip(drawn, _drawn([curve.cycles[w] for w in drawn], folders, envelope)):
-        files[wind] += paths
+    kept = FigureCache(curve.fingerprint, envelope is not None)
+    copied = {w: kept.copy(curve.cycles[w], out / cycle_folder(w)) for w in drawn}
+    missing = [w for w in drawn if copied[w] is None]
+    folders = [out / cycle_folder(w) for w in missing]
+    for wind, paths in zip(missing, _drawn([curve.cycles[w] for w in missing], folders, envelope)):
+        kept.keep(curve.cycles[wind], paths)
+        copied[wind] = paths
+    for wind in drawn:
+        files[wind] += copied[wind]
     return [path for wind in sorted(files) for path in files[wind]]
 
 
