@@ -1,5 +1,6 @@
 """awesopt's Python API on a small case: the optimal cycle at 10 m/s, a power curve on three
-wind speeds, its AEP, the records as DataFrames and a figure (about two minutes on 2 cores).
+wind speeds from it, its AEP, the records as DataFrames and a figure (under a minute on 2
+cores).
 
     python examples/api_example.py [OUT_FOLDER]
 """
@@ -22,9 +23,11 @@ print(cycle.status, f"{cycle.average_power / 1e3:.2f} kW")      # verified 10.29
 frame = cycle.to_frame()                            # time-indexed: tension_N, elevation_rad, ...
 print(frame[["tension_N", "reel_speed_m_s"]].describe().loc[["min", "max"]])
 
-# a power curve: one cold start at the 10 m/s anchor, warm starts to 9.5 and 10.5 m/s
-policy = awesopt.SweepPolicy(starts=(("stroke", 0),))
-curve = sweep(config, [9.5, 10.0, 10.5], policy=policy, store=out / "points")
+# a power curve from that cycle: warm starts at 9.5, 10 and 10.5 m/s (without base=, and
+# with base_search on, the family search's cold starts run too: minutes)
+policy = awesopt.SweepPolicy(base_search=False)
+curve = sweep(config, [9.5, 10.0, 10.5], base={10.0: cycle}, policy=policy,
+              store=out / "points")
 table = curve.to_frame()                            # a row per wind speed
 print(table[["status", "average_power_electrical_W", "period_s"]])
 

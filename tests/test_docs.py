@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import importlib.util
+import os
 import re
 import runpy
 import subprocess
@@ -90,7 +91,11 @@ def test_the_python_api_page_shows_the_example_as_it_is():
 
 @pytest.mark.slow
 def test_the_python_api_example_runs(tmp_path, capsys, monkeypatch):
+    from awesopt import runtime
+
     monkeypatch.setattr(sys, "argv", ["api_example.py", str(tmp_path / "out")])
+    # as a user runs it: the API's default workers, the cores up to 2 (no stand-in solver here)
+    monkeypatch.setattr(runtime, "default_workers", lambda: min(2, os.cpu_count() or 1))
     runpy.run_path(str(ROOT / "examples" / "api_example.py"), run_name="__main__")
     printed = capsys.readouterr().out
     assert printed.startswith("verified 10.29 kW")
