@@ -200,7 +200,7 @@ def test_a_cache_that_cannot_be_written_is_named_and_the_run_goes_on(tmp_path, m
 
 def test_a_curves_figures_are_kept_beside_its_points_and_copied_by_the_next_run(
         tmp_path, cache_at, monkeypatch):
-    from awesopt.outputs import plots
+    from awesopt.outputs import write
     from awesopt.outputs.write import write_cycles
 
     curve = sweep(CONFIG, [10, 10.5], store=tmp_path / "a" / "points", solver=FamilySolver())
@@ -208,10 +208,12 @@ def test_a_curves_figures_are_kept_beside_its_points_and_copied_by_the_next_run(
     kept = sorted((cache_at / curve.fingerprint[:16] / "figures").iterdir())
     assert len([p for p in kept if p.suffix == ".png"]) == 4      # two figures of two cycles
 
-    def drawn(*args):
-        raise AssertionError("drawn again")
+    def drawn(cycles, folders, envelope):         # what would draw (in the pool or here)
+        if cycles:
+            raise AssertionError(f"drawn again: {len(cycles)} cycle(s)")
+        return []
 
-    monkeypatch.setattr(plots, "save_cycle_figures", drawn)
+    monkeypatch.setattr(write, "_drawn", drawn)
     second = write_cycles(curve, tmp_path / "b", envelope=CONFIG.system.envelope)
     assert [p.relative_to(tmp_path / "b") for p in second] == \
         [p.relative_to(tmp_path / "a") for p in first]
@@ -220,8 +222,8 @@ def test_a_curves_figures_are_kept_beside_its_points_and_copied_by_the_next_run(
     # a kept figure that is not what was drawn is drawn again
     png = next(p for p in kept if p.suffix == ".png")
     png.write_bytes(b"not a figure")
-    with pytest.raises(AssertionError, match="drawn again"):
+    with pytest.raises(AssertionError, match="drawn again: 1 cycle"):
         write_cycles(curve, tmp_path / "c", envelope=CONFIG.system.envelope)
     # figures without the envelope's bounds are others
-    with pytest.raises(AssertionError, match="drawn again"):
+    with pytest.raises(AssertionError, match="drawn again: 2 cycle"):
         write_cycles(curve, tmp_path / "d")
