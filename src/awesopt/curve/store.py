@@ -126,14 +126,15 @@ def fingerprint(configuration: Configuration, plan: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _digest(content: str | bytes) -> str:
+def content_digest(content: str | bytes) -> str:
+    """The SHA-256 of ``content`` (text as UTF-8), in hex: what names and checks a stored file."""
     data = content.encode("utf-8") if isinstance(content, str) else content
     return hashlib.sha256(data).hexdigest()
 
 
 def _record_digest(record: dict) -> str:
     """The digest a record carries: of its point and its files, in a canonical JSON form."""
-    return _digest(json.dumps({"point": record.get("point"), "files": record.get("files")},
+    return content_digest(json.dumps({"point": record.get("point"), "files": record.get("files")},
                               sort_keys=True))
 
 
@@ -254,7 +255,7 @@ class PointStore:
                 if Path(name).name != name:
                     raise ValueError(f"{name!r} is not a file name of the point's folder")
                 data = read_regular(folder / name, "cycle")
-                if _digest(data) != digest:
+                if content_digest(data) != digest:
                     raise ValueError(f"{name} does not match the digest of its record")
                 texts[name] = data.decode("utf-8")
             names = sorted(files, key=lambda n: not n.endswith(".json"))
@@ -279,7 +280,7 @@ class PointStore:
         files = {}
         if cycle is not None:
             for stem, text in zip(("cycle-{}.json", "trajectory-{}.csv"), cycle_texts(cycle)):
-                digest = _digest(text)
+                digest = content_digest(text)
                 name = stem.format(digest[:16])
                 write_atomically(folder / name, text)
                 files[name] = digest

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from awesopt import __version__
 from awesopt.curve.cache import cache_folder
+from awesopt.curve.store import content_digest
 from awesopt.cycle.result import cycle_digest
 from awesopt.files import parse_json, read_regular, write_atomically
 
@@ -65,7 +66,7 @@ class FigureCache:
             figures = {}
             for name, digest in index.items():
                 data = read_regular(self.root / f"{digest}.png", "cycle")
-                if Path(name).name != name or hashlib.sha256(data).hexdigest() != digest:
+                if Path(name).name != name or content_digest(data) != digest:
                     return None
                 figures[name] = data
         except (OSError, ValueError, AttributeError, TypeError):
@@ -83,7 +84,7 @@ class FigureCache:
             index = {}
             for path in paths:
                 data = Path(path).read_bytes()
-                index[Path(path).name] = digest = hashlib.sha256(data).hexdigest()
+                index[Path(path).name] = digest = content_digest(data)
                 write_atomically(self.root / f"{digest}.png", data)
             write_atomically(self._index(cycle), json.dumps(index, sort_keys=True) + "\n")
         except OSError:
