@@ -581,6 +581,44 @@ def test_from_a_base_the_search_runs_beside_and_a_better_family_takes_over():
     assert sorted(w for w, tag in stub.calls if tag.startswith("cold")) == [10.0, 10.0]
 
 
+def test_from_a_base_with_its_families_the_search_carries_them_warm_and_starts_nothing_cold():
+    # issue 33: a site's profile searches from the first profile's optima, one warm solve a
+    # start: the base's curve is family B, its search found A at 10 m/s (its stroke start did
+    # not converge, so it is not made); here A is 0.6 % above B from 10 m/s up, and the carried
+    # A takes over there as the cold search's would (the test above), without a cold solve
+    better = lambda f, w: (1.006 if f == "A" else 1.0) if w >= 10 else (1.1 if f == "B" else 1.0)  # noqa: E731
+    speeds = [8, 9, 10, 11, 12]
+    families = {("lemniscate", 10.0): _base_cycles([10], family="A")[10.0]}
+    stub = FamilySolver(factor=better)
+    curve = sweep(CONFIG, speeds, solver=stub, base=_base_cycles(speeds),
+                  base_families=families)
+    assert not any(tag.startswith("cold") for _, tag in stub.calls)
+    assert stub.calls.count((10.0, "A")) >= 1
+    points = by_speed(curve)
+    for w in (10, 11, 12):
+        assert points[w].power == pytest.approx(1006 * w)
+    for w in (8, 9):
+        assert points[w].power == pytest.approx(1100 * w) and points[w].provenance.phase == "base"
+    (row,) = curve.meta.families
+    assert (row.family, row.status, row.curve_points) == ("lemniscate at 10 m/s", "verified", 3)
+    assert set(curve.search_cycles) == {("lemniscate", 10.0)}
+    # the carried optima are part of the store's key; without a base they are not used
+    plain = sweep(CONFIG, speeds, solver=FamilySolver(factor=better), base=_base_cycles(speeds))
+    assert plain.fingerprint != curve.fingerprint
+    cold = FamilySolver(factor=better)
+    sweep(CONFIG, speeds, solver=cold, base_families=families)
+    assert sorted(w for w, tag in cold.calls if tag.startswith("cold")) == [10.0, 10.0]
+
+
+def test_a_carried_start_takes_the_same_guess_at_the_nearest_anchor():
+    from awesopt.curve.search import carried_starts
+
+    optima = {("circle", 7.0): "c7", ("circle", 9.0): "c9", ("side", 16.0): "s16"}
+    starts = [("circle", 8.0), ("side", 15.0), ("stroke", 10.0)]
+    # 8 m/s is as near 7 as 9: the lower; no stroke optimum, no stroke start
+    assert carried_starts(starts, optima) == {("circle", 8.0): "c7", ("side", 15.0): "s16"}
+
+
 def test_the_continuation_begins_before_the_search_has_ended():
     # the cold starts at 16 and 7 m/s are held until a continuation step from the 4 m/s
     # anchor has been submitted: the passes take each anchor's optima when they reach it, so

@@ -198,12 +198,16 @@ class PowerCurve:
     ``cycles`` holds the cycle behind each point that has one (verified or not), by wind speed
     [m/s], in memory: :func:`awesopt.outputs.write.write_cycles` writes them to
     :func:`cycle_folder`, and ``power_curve.csv`` names that folder in its ``cycle`` column.
+    ``search_cycles`` holds the family search's converged optima by start (guess, anchor speed
+    [m/s]), in memory only: another system's sweep may carry them
+    (:class:`~awesopt.curve.sweep.Sweep`'s ``base_families``).
     """
 
     points: list[PowerCurvePoint]
     fingerprint: str = ""
     meta: CurveMeta | None = None
     cycles: dict = field(default_factory=dict, repr=False, compare=False)
+    search_cycles: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
         self.points = sorted(self.points, key=lambda p: p.wind_speed_reference)

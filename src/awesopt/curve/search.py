@@ -1,6 +1,11 @@
 """The family search of a sweep: a cold start from each (guess, anchor speed), all submitted at
 once, each optimum classified, stored and shown once; a continuation pass takes an anchor's
-optima when it reaches the anchor, waiting only for the starts there."""
+optima when it reaches the anchor, waiting only for the starts there.
+
+From another system's search (``carried``: a site's first profile's optima, by start), a start
+is instead one warm solve from that system's optimum of the same start: each family it found is
+carried to this system, and a start it did not converge is not made (a continuation in the
+system, as the base phase is, of every family instead of the curve's only)."""
 
 from __future__ import annotations
 
@@ -12,7 +17,7 @@ from awesopt.curve.candidates import Cost, Outcome, outcome_of
 from awesopt.curve.execution import Request
 from awesopt.curve.ledger import Ledger
 from awesopt.curve.power_curve import Provenance
-from awesopt.cycle.result import CycleResult
+from awesopt.cycle.result import CycleResult, cycle_digest
 
 #: A cold start of the search: (guess name, anchor speed [m/s]).
 Start = tuple[str, float]
@@ -34,10 +39,21 @@ class FamilySearch:
         The starts submitted and not read back.
     ends : list of float
         When each submitted start ended [``time.perf_counter`` s].
+    carried : dict of (str, float) -> CycleResult
+        Another system's optima by start, each start's warm start instead of its guess (the
+        module notes); empty: every start is cold.
+    carried_iterations : int, optional
+        The IPOPT iteration limit of a carried start (the base phase's; None: the numerics').
     """
 
-    def __init__(self, starts: list[Start], ledger: Ledger):
-        self.starts, self.ledger = list(starts), ledger
+    def __init__(self, starts: list[Start], ledger: Ledger,
+                 carried: dict[Start, CycleResult] | None = None,
+                 carried_iterations: int | None = None):
+        carried = dict(carried or {})
+        if carried:                              # only the starts the other system converged
+            starts = [s for s in starts if s in carried]
+        self.starts, self.ledger, self.carried = list(starts), ledger, carried
+        self.carried_iterations = carried_iterations
         self.found: dict[Start, Outcome] = {}
         self.running: dict[Start, futures.Future] = {}
         self.ends: list[float] = []
@@ -55,7 +71,10 @@ class FamilySearch:
                 self.found[(guess, anchor)] = saved
                 self.ledger.report(saved, saved.point.status, True, phase="search")
             else:
-                future = submit(Request(anchor, guess=guess))
+                carried = self.carried.get((guess, anchor))
+                future = submit(Request(anchor, guess=guess) if carried is None
+                                else Request(anchor, warm_start=carried,
+                                             max_iterations=self.carried_iterations))
                 future.add_done_callback(lambda _: self.ends.append(time.perf_counter()))
                 self.running[(guess, anchor)] = future
                 if future.done() and future.exception() is None:    # solved in this process
@@ -81,8 +100,12 @@ class FamilySearch:
         guess, anchor = start
         cost = Cost()
         cost.add(result)
-        outcome = outcome_of(anchor, result, Provenance(
-            "search", "cold", family=f"{guess} at {anchor:g} m/s"), cost)
+        carried = self.carried.get(start)
+        family = f"{guess} at {anchor:g} m/s"
+        outcome = outcome_of(anchor, result, Provenance("search", "cold", family=family)
+                             if carried is None else Provenance(
+                                 "search", "warm", carried.wind_speed_reference,
+                                 cycle_digest(carried), family=family), cost)
         self.ledger.save(search_section(guess), outcome)
         self.found[start] = outcome
         self.ledger.report(outcome, outcome.point.status, False, phase="search")
@@ -103,6 +126,19 @@ class FamilySearch:
     def seconds(self, since: float) -> float:
         """The search's seconds from ``since`` [perf_counter s] until its last start ended."""
         return max(0.0, max(self.ends, default=since) - since)
+
+
+def carried_starts(starts: list[Start], optima: dict[Start, CycleResult]) -> dict[Start, CycleResult]:
+    """The warm start of each of ``starts`` from another system's converged ``optima`` (by
+    start): the optimum of the same guess at the nearest anchor (the lower of two as near; the
+    two systems' grids may place their anchors apart, where their envelopes' wind limits
+    differ). A start whose guess has no converged optimum there is left out."""
+    carried = {}
+    for guess, anchor in starts:
+        same = sorted((abs(a - anchor), a) for g, a in optima if g == guess)
+        if same:
+            carried[(guess, anchor)] = optima[(guess, same[0][1])]
+    return carried
 
 
 def below_the_search(found: dict[Start, Outcome], curve: dict[float, Outcome],

@@ -96,8 +96,9 @@ from awesopt.curve.infill import IntervalErrors, SolvesAhead, infill_pass, midpo
 from awesopt.curve.ledger import Ledger, family_rows
 from awesopt.curve.policy import SweepPolicy, anchor_speeds, placed_starts
 from awesopt.curve.power_curve import CurveMeta, PowerCurve, PowerCurvePoint, Provenance
-from awesopt.curve.search import FamilySearch, below_the_search, search_optima_taken
-from awesopt.curve.stepping import Stepper
+from awesopt.curve.search import (FamilySearch, below_the_search, carried_starts,
+                                  search_optima_taken)
+from awesopt.curve.stepping import Stepper, iteration_limit
 from awesopt.curve.store import PointStore, fingerprint
 from awesopt.cycle.result import CycleResult, cycle_digest
 from awesopt.cycle.seeds import SEED
@@ -138,6 +139,11 @@ class Sweep:
     base : dict of float -> CycleResult, optional
         Verified cycles of another system's curve by wind speed, to start from (the module
         notes; part of the store key).
+    base_families : dict of (str, float) -> CycleResult, optional
+        With ``base``, that system's family search's converged optima by start (guess, anchor
+        speed [m/s]): the search beside the base phase carries each of them here by one warm
+        solve instead of its cold starts (:func:`~awesopt.curve.search.carried_starts`; part
+        of the store key).
 
     Attributes
     ----------
@@ -153,7 +159,8 @@ class Sweep:
 
     def __init__(self, configuration: Configuration, speeds, policy: SweepPolicy = SweepPolicy(),
                  setup: RunSetup = RunSetup(), interval_errors: IntervalErrors | None = None,
-                 base: dict[float, CycleResult] | None = None):
+                 base: dict[float, CycleResult] | None = None,
+                 base_families: dict[tuple[str, float], CycleResult] | None = None):
         self.configuration, self.policy, self.setup = configuration, policy, setup.checked()
         self.interval_errors = interval_errors
         self.base = {float(w): outcome_of(float(w), c, Provenance("base", "given",
@@ -167,11 +174,17 @@ class Sweep:
         if self.grid.feasible and not self.starts:
             raise ValueError(f"no start of the family search falls on the grid: starts "
                              f"{policy.starts!r}, anchors {policy.anchors!r}")
+        optima = {(str(g), float(a)): c for (g, a), c in (base_families or {}).items()
+                  if c is not None} if self.base else {}
+        #: the search's warm starts from the base's families, by start (empty: all cold)
+        self.carried = carried_starts(self.starts, optima)
         self.timings: dict[str, float] = {}
         self.ledger = Ledger(setup.progress)
         self.stepper = Stepper(policy, self.grid, self.ledger)
         self.the = passes.Passes(policy, self.stepper, self.ledger, tuple(self.base))
-        self.search = FamilySearch(self.starts, self.ledger)
+        self.search = FamilySearch(self.starts, self.ledger, self.carried,
+                                   iteration_limit(policy, "base"))
+        self.starts = self.search.starts          # with carried ones, those the base converged
         self.executor = None
 
     @property
@@ -190,6 +203,9 @@ class Sweep:
                 "policy": policy}
         if self.base:
             plan["base"] = {f"{w:g}": cycle_digest(o.cycle) for w, o in self.base.items()}
+        if self.carried:
+            plan["base_families"] = {f"{g} at {a:g}": cycle_digest(c)
+                                     for (g, a), c in self.carried.items()}
         return plan
 
     # ---- the phases --------------------------------------------------------------------------
@@ -205,6 +221,8 @@ class Sweep:
         numerics = self.configuration.numerics
         return PowerCurve(points, cycles={w: o.cycle for w, o in curve.items()
                                           if o.cycle is not None},
+                          search_cycles={s: o.cycle for s, o in self.search.found.items()
+                                         if o.cycle is not None},
                           meta=CurveMeta(Grid(numerics.intervals, numerics.degree),
                                          dict(self.timings), rounds,
                                          family_rows(self.search.found, points),
@@ -409,6 +427,7 @@ class Sweep:
 def sweep(configuration: Configuration, wind_speeds=None, policy: SweepPolicy = SweepPolicy(),
           interval_errors: IntervalErrors | None = None,
           base: dict[float, CycleResult] | None = None, setup: RunSetup | None = None,
+          base_families: dict[tuple[str, float], CycleResult] | None = None,
           **options) -> PowerCurve:
     """The power curve of ``configuration`` over ``wind_speeds`` [m/s].
 
@@ -430,6 +449,9 @@ def sweep(configuration: Configuration, wind_speeds=None, policy: SweepPolicy = 
     base : dict of float -> CycleResult, optional
         Another system's verified cycles by wind speed (a study's base case's curve) to start
         every speed from instead of the search (the module notes).
+    base_families : dict of (str, float) -> CycleResult, optional
+        With ``base``, that system's search optima by start, carried here warm instead of the
+        cold starts (:class:`Sweep`; a site's profiles, from its first).
     setup : RunSetup, optional
         Where and how it runs; or its fields as keywords (``store``, ``workers``,
         ``executor``, ``solver``, ``progress``, ``ahead``: :class:`RunSetup`).
@@ -444,4 +466,5 @@ def sweep(configuration: Configuration, wind_speeds=None, policy: SweepPolicy = 
     setup = setup.replace(workers=solving_workers(setup.workers))
     if wind_speeds is None:
         wind_speeds = default_wind_speeds() if interval_errors is None else coarse_wind_speeds()
-    return Sweep(configuration, wind_speeds, policy, setup, interval_errors, base).run()
+    return Sweep(configuration, wind_speeds, policy, setup, interval_errors, base,
+                 base_families).run()

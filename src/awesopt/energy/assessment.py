@@ -139,7 +139,8 @@ def power_curve(configuration: Configuration, wind_speeds=None, setup: RunSetup 
 def assess(configuration: Configuration, resources: list[WindResource] | None = None,
            wind_speeds=None, rated_power=None, household_energy: float = HOUSEHOLD_ENERGY,
            adaptive: bool | None = None, base: dict | None = None,
-           setup: RunSetup | None = None, **options) -> Assessment:
+           setup: RunSetup | None = None, base_families: dict | None = None,
+           **options) -> Assessment:
     """Run the whole study: the power curve, then the energy yield for each resource.
 
     Parameters
@@ -163,6 +164,9 @@ def assess(configuration: Configuration, resources: list[WindResource] | None = 
     base : dict of float -> CycleResult, optional
         Another system's verified cycles to start the sweep from (a study case from its base
         case's curve: :meth:`awesopt.curve.sweep.Sweep.from_base`).
+    base_families : dict of (str, float) -> CycleResult, optional
+        With ``base``, that system's search optima by start, carried warm instead of the cold
+        starts (a site's profiles from its first: :class:`awesopt.curve.sweep.Sweep`).
     setup : RunSetup, optional
         Where and how the sweep runs (:class:`~awesopt.curve.execution.RunSetup`), or its fields
         as keywords: ``store`` (the folder of the solved points; a rerun resumes),
@@ -179,7 +183,7 @@ def assess(configuration: Configuration, resources: list[WindResource] | None = 
     check_household_energy(household_energy)
     resources = default_resources(configuration) if resources is None else resources
     adaptive = wind_speeds is None if adaptive is None else adaptive
-    curve = sweep(configuration, wind_speeds, base=base,
+    curve = sweep(configuration, wind_speeds, base=base, base_families=base_families,
                   interval_errors=relative_interval_errors(resources) if adaptive else None,
                   setup=RunSetup.of(setup, **options))
     problem = _too_few_points(curve)

@@ -32,17 +32,20 @@ PROGRESS_TOPIC = "awesopt-study-progress"
 
 
 def run_case(case: Case, resources, wind_speeds, store: str,
-             household_energy: float = HOUSEHOLD_ENERGY, base: dict | None = None) -> CaseResult:
+             household_energy: float = HOUSEHOLD_ENERGY, base: dict | None = None,
+             families: dict | None = None) -> CaseResult:
     """One case, in a worker: its assessment, the sweep in this one process, every point saved
     in ``store`` as it is solved (a retried task resumes from there); ``base``: the base case's
-    verified cycles to start from (:func:`base_cycles`)."""
+    verified cycles to start from (:func:`base_cycles`), ``families`` its search's optima to
+    carry (:func:`base_families`)."""
     from awesopt.runtime import limit_blas_threads
 
     limit_blas_threads()                  # a worker started by hand may lack it
     report = _worker_progress(case.key)
     start = time.perf_counter()
     study = assess(case.configuration, list(resources), store=store, wind_speeds=wind_speeds,
-                   progress=report, household_energy=household_energy, workers=1, base=base)
+                   progress=report, household_energy=household_energy, workers=1, base=base,
+                   base_families=families)
     return CaseResult(case, study, time.perf_counter() - start)
 
 
@@ -52,6 +55,14 @@ def base_cycles(result: CaseResult | None) -> dict | None:
         return None
     cycles = {w: c for w, c in result.assessment.power_curve.cycles.items() if c.verified}
     return cycles or None
+
+
+def base_families(study: Study, result: CaseResult | None) -> dict | None:
+    """With the study's ``families_from_base``, a finished base case's search optima by start
+    (the other cases' searches carry them warm: a site's profiles), else None."""
+    if result is None or not study.families_from_base:
+        return None
+    return dict(result.assessment.power_curve.search_cycles) or None
 
 
 @dataclass(frozen=True)
@@ -115,7 +126,7 @@ CASE_RECORD = "case.json"
 
 
 def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str,
-               base: dict | None = None) -> CaseResult | None:
+               base: dict | None = None, families: dict | None = None) -> CaseResult | None:
     """A case finished by an earlier run, for the same configuration, rebuilt from the study's
     point store alone (no solve, no code from the folder: records are data), or None."""
     from awesopt.curve.execution import NotStored, StoredOnly
@@ -129,7 +140,8 @@ def _load_done(case: Case, folder: Path, resources, wind_speeds, store: str,
             return None                                     # another configuration's: re-run
         seconds = float(data["seconds"])
         assessment = assess(case.configuration, list(resources), store=store,
-                            wind_speeds=wind_speeds, executor=StoredOnly(), base=base)
+                            wind_speeds=wind_speeds, executor=StoredOnly(), base=base,
+                            base_families=families)
     except (OSError, ValueError, KeyError, TypeError, NotStored) as exc:
         warnings.warn(f"{record}: the finished case cannot be read back ({exc}); it is run "
                       "again", AwesoptWarning, stacklevel=2)
@@ -185,10 +197,12 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
     for number, case in enumerate(study.cases):
         if number and study.from_base and study.cases[0].key not in results:
             continue                          # its base is to be solved first: so is the case
-        base = (base_cycles(results.get(study.cases[0].key)) if number and study.from_base
+        based = number and study.from_base
+        base = (base_cycles(results.get(study.cases[0].key)) if based
                 else None if number else first)
+        families = base_families(study, results.get(study.cases[0].key)) if based else None
         done = _load_done(case, out / "cases" / case.key, study.resources, study.wind_speeds,
-                          store, base)
+                          store, base, families)
         if done is not None:
             results[case.key] = done
     pending = [c for c in study.cases if c.key not in results]
@@ -213,18 +227,20 @@ def run(study: Study, out: str | Path, scheduler: str | None = None, workers: in
 
 
 def run_on_cluster(case: Case, resources, wind_speeds, store: str, client, progress=None,
-                   base: dict | None = None) -> CaseResult:
+                   base: dict | None = None, families: dict | None = None) -> CaseResult:
     """One case's sweep in this process, its solves on the cluster's workers, as many at once
     as the sweep has independent solves (as ``awesopt assess --scheduler`` runs one curve):
     a study's base case when the others start from its cycles, so that they wait for a curve
     on the whole cluster, not on one worker, and a case that is left alone, so that the other
-    workers do not idle. ``base``: the base case's cycles (:func:`base_cycles`). The curve is
-    the one :func:`run_case` gives on one worker."""
+    workers do not idle. ``base``: the base case's cycles (:func:`base_cycles`), ``families``
+    its search's optima (:func:`base_families`). The curve is the one :func:`run_case` gives
+    on one worker."""
     start = time.perf_counter()
     workers = max(1, len(client.scheduler_info()["workers"]))
     assessment = assess(case.configuration, list(resources), store=store,
                         wind_speeds=wind_speeds, progress=progress, workers=workers,
-                        executor=client.get_executor(pure=False), base=base)
+                        executor=client.get_executor(pure=False), base=base,
+                        base_families=families)
     return CaseResult(case, assessment, time.perf_counter() - start)
 
 
@@ -267,9 +283,9 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
               f"({result.seconds:.0f} s; {points['n']} points so far, "
               f"{time.perf_counter() - start:.0f} s elapsed)", file=stream, flush=True)
 
-    def submit(case, base=None):
+    def submit(case, base=None, families=None):
         return client.submit(run_case, case, study.resources, study.wind_speeds, store,
-                             base=base, key=f"awesopt-case-{case.key}-{case.digest}"
+                             base=base, families=families, key=f"awesopt-case-{case.key}-{case.digest}"
                              + ("-from-base" if base else ""), pure=False, retries=1)
 
     try:
@@ -278,26 +294,29 @@ def _run_pending(study, pending, out, store, results, scheduler, workers, dashbo
         client.subscribe_topic(PROGRESS_TOPIC,
                                lambda event: shown(CaseProgress.from_event(event[1])))
 
-        def alone(case, base=None):          # a case on the whole cluster, in this process
+        def alone(case, base=None, families=None):   # a case on the whole cluster, here
             try:
                 finished(case, run_on_cluster(
                     case, study.resources, study.wind_speeds, store, client,
-                    lambda step: shown(CaseProgress.of(case.key, step)), base=base))
+                    lambda step: shown(CaseProgress.of(case.key, step)), base=base,
+                    families=families))
             except Exception as exc:         # its own error: the others go on (cold if the base)
                 failures[case.key] = f"{type(exc).__name__}: {exc}"
                 print(f"case failed: {case.name}: {failures[case.key]}", file=stream,
                       flush=True)
 
-        base_case, base = study.cases[0], None
+        base_case, base, families = study.cases[0], None, None
         if study.from_base and base_case in pending:
             alone(base_case, first)
         if study.from_base:
             base = base_cycles(results.get(base_case.key))
+            families = base_families(study, results.get(base_case.key))
         rest = [c for c in pending if c is not base_case or not study.from_base]
         if len(rest) == 1 and len(client.scheduler_info()["workers"]) > 1:
-            alone(rest[0], base if rest[0] is not base_case else first)
+            alone(rest[0], *((base, families) if rest[0] is not base_case else (first,)))
             rest = []
-        futures = {submit(c, base if c is not base_case else first): c for c in rest}
+        futures = {submit(c, *((base, families) if c is not base_case else (first,))): c
+                   for c in rest}
         for future in as_completed(futures):
             case = futures[future]
             try:

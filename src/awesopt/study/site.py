@@ -63,7 +63,7 @@ def site_study(configuration: Configuration, resource: ProfiledResource,
                   for i, p in enumerate(resource.profiles))
     return Study(f"site {resource.name}", KIND, ("profile",), cases,
                  (resource.speed_resource(),), wind_speeds, from_base=True,
-                 base_from_seeds=True)
+                 base_from_seeds=True, families_from_base=True)
 
 
 @dataclass(frozen=True)

@@ -113,6 +113,11 @@ class Study:
         The base case itself starts from the shipped seeds of the preset whose system it has
         but for its site, moved to its wind (:func:`awesopt.cycle.seeds.moved_seeds`), with
         its family search beside (a site's first profile; default false).
+    families_from_base : bool
+        With ``from_base``, the other cases' family searches carry the base case's optima, one
+        warm solve a start, instead of their cold starts (a site's profiles, whose wind shapes
+        differ by a few per cent; default false: a design change may make a family the base
+        lacks, and each case searches cold).
     """
 
     name: str
@@ -123,6 +128,7 @@ class Study:
     wind_speeds: np.ndarray | None
     from_base: bool = False
     base_from_seeds: bool = False
+    families_from_base: bool = False
 
 
 def _error(where: str, what: str) -> ConfigError:
