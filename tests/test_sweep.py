@@ -610,6 +610,52 @@ def test_from_a_base_with_its_families_the_search_carries_them_warm_and_starts_n
     assert sorted(w for w, tag in cold.calls if tag.startswith("cold")) == [10.0, 10.0]
 
 
+def test_from_a_base_each_solve_is_stored_as_it_ends_not_when_the_last_does(tmp_path):
+    # the base phase's solves are independent: one interrupted at 10 m/s loses only itself
+    # (before 0.16.0 the phase's solves were stored together, once all had ended)
+    class Interrupted(FamilySolver):
+        def warm(self, wind, start, **options):
+            if wind == 10.0:
+                raise KeyboardInterrupt
+            return super().warm(wind, start, **options)
+
+    speeds = [8, 9, 10, 11, 12]
+    with pytest.raises(KeyboardInterrupt):
+        sweep(CONFIG, speeds, solver=Interrupted(), store=tmp_path / "points",
+              base=_base_cycles(speeds), policy=NO_SEARCH)
+    again = FamilySolver()
+    curve = sweep(CONFIG, speeds, solver=again, store=tmp_path / "points",
+                  base=_base_cycles(speeds), policy=NO_SEARCH)
+    assert sorted(w for w, _ in again.calls) == [10.0, 11.0, 12.0]      # 8 and 9 were kept
+    assert all(p.verified for p in curve.points)
+
+
+def test_a_cold_start_that_has_ended_is_taken_when_the_sweep_notices_it():
+    # beside a base phase no pass waits for the search: a start is taken (and stored) the
+    # next time the driver wakes, not only when the search finishes
+    import concurrent.futures as futures
+
+    from awesopt.curve.ledger import Ledger
+    from awesopt.curve.search import FamilySearch
+
+    pending = []
+
+    def submit(request):
+        pending.append(futures.Future())
+        return pending[-1]
+
+    ledger = Ledger(None)
+    ledger.begin("search", 2)
+    search = FamilySearch([("lemniscate", 10.0), ("stroke", 10.0)], ledger)
+    search.start(submit)
+    search.collect()
+    assert search.found == {}
+    pending[1].set_result(FamilySolver().cold(10.0))
+    search.collect()
+    assert list(search.found) == [("stroke", 10.0)]
+    assert search.found[("stroke", 10.0)].point.provenance.start == "cold"
+
+
 def test_a_carried_start_takes_the_same_guess_at_the_nearest_anchor():
     from awesopt.curve.search import carried_starts
 

@@ -16,7 +16,8 @@ Ahead = Callable[[], "tuple[tuple, Request] | None"]
 
 def drive(passes: dict[str, Generator], submit: Callable[[Request], futures.Future],
           workers: int = 1, running: Callable[[], set] = set, ahead: Ahead | None = None,
-          solves: dict | None = None) -> dict[str, dict]:
+          solves: dict | None = None, woken: Callable[[], None] | None = None
+          ) -> dict[str, dict]:
     """Run the ``passes`` at once, each solve through ``submit``; their return values by name.
 
     A pass yields a list of solve requests (its independent solves, e.g. one per branch), or
@@ -33,6 +34,9 @@ def drive(passes: dict[str, Generator], submit: Callable[[Request], futures.Futu
         Where a worker would idle (the passes' solves and those of ``running`` fewer than
         ``workers``), names a solve to make ahead (:data:`Ahead`); its future joins
         ``solves`` under its key, where a pass's step takes it as the very solve it asks for.
+    woken : callable, optional
+        Called each time a solve has ended (the search's starts that have ended are then taken
+        and stored: :meth:`~awesopt.curve.search.FamilySearch.collect`).
     """
     results: dict[str, dict] = {}
     flight: dict[futures.Future, list[tuple[str, int]]] = {}
@@ -68,6 +72,8 @@ def drive(passes: dict[str, Generator], submit: Callable[[Request], futures.Futu
     while flight:
         done, _ = futures.wait([*flight, *made], return_when=futures.FIRST_COMPLETED)
         made -= done
+        if woken is not None:
+            woken()
         ready = sorted(((slot, future) for future in done if future in flight
                         for slot in flight.pop(future)), key=lambda entry: entry[0])
         for (name, i), future in ready:

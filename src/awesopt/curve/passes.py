@@ -116,16 +116,20 @@ def consistency_pass(the: Passes, order: list[float], curve: dict[float, Outcome
     return results
 
 
-def base_pass(the: Passes, feasible: list[float], base: dict[float, Outcome]) -> Pass:
-    """Every feasible speed from the base's cycle there or the nearest (ties: the lower), all at
-    once."""
+def base_passes(the: Passes, feasible: list[float], base: dict[float, Outcome]) -> dict[str, Pass]:
+    """Every feasible speed from the base's cycle there or the nearest (ties: the lower): one
+    pass a speed, by name, to be driven at once (:func:`~awesopt.curve.driver.drive`), so that
+    each solve is stored the moment it ends, not when the last of them does."""
     speeds = list(base)
-    starts = [base[min(speeds, key=lambda s: abs(s - w))] for w in feasible]
-    solved = yield from together([the.stepper.warm(o, w, "base")
-                                  for o, w in zip(starts, feasible)])
-    for outcome in solved:
-        the.ledger.report(outcome, outcome.point.status, outcome.resumed)
-    return dict(zip(feasible, solved))
+    return {f"base {i:04d}": _base_point(the, w, base[min(speeds, key=lambda s: abs(s - w))])
+            for i, w in enumerate(feasible)}
+
+
+def _base_point(the: Passes, w: float, start: Outcome) -> Pass:
+    """The base phase at ``w`` [m/s], from the base's ``start``: {w: outcome}."""
+    (outcome,) = yield from together([the.stepper.warm(start, w, "base")])
+    the.ledger.report(outcome, outcome.point.status, outcome.resumed)
+    return {w: outcome}
 
 
 def repair_pass(the: Passes, feasible: list[float], failed: list[float],

@@ -110,6 +110,15 @@ class FamilySearch:
         self.found[start] = outcome
         self.ledger.report(outcome, outcome.point.status, False, phase="search")
 
+    def collect(self) -> None:
+        """The starts that have ended (without an error: an interrupt is raised where the
+        start is read), taken: stored the moment the sweep notices, not when a pass reaches
+        their anchor or the search finishes. What each is does not depend on when."""
+        for start, future in list(self.running.items()):
+            if (start not in self.found and future.done() and not future.cancelled()
+                    and future.exception() is None):
+                self.take(start, future.result())
+
     def finish(self) -> None:
         """After the passes: the starts at an anchor no pass reached taken, and :attr:`found`
         in the order of :attr:`starts`."""

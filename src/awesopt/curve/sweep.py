@@ -53,7 +53,9 @@ phase (``SweepPolicy.base_search``), and where one of them lands more than
 ``SweepPolicy.base_margin`` above the curve at its anchor, or where a speed within the base's
 verified range has still failed (neither converged nor proved infeasible by IPOPT), the case's
 own continuation from the search runs, and the curve takes the better at each speed
-(:meth:`Sweep.from_base`).
+(:meth:`Sweep.from_base`). Given the base's own search optima too (``base_families``: a site's
+profiles from its first), the search beside carries each of them by one warm solve instead of
+its cold starts (:mod:`~awesopt.curve.search`).
 
 Determinism: the two passes of a phase never read each other's results (a pass's own
 independent solves run at once, and it decides only when all are back), every decision depends
@@ -256,7 +258,7 @@ class Sweep:
     def _drive(self, named: dict, ahead=None) -> dict[str, Curve]:
         """The passes ``named`` run at once on the executor (:func:`~awesopt.curve.driver.drive`)."""
         return drive(named, self._submit, self.setup.workers, self.search.in_flight, ahead,
-                     self.stepper.solves)
+                     self.stepper.solves, self.search.collect)
 
     def _submit(self, request: Request):
         return self.executor.submit(solve_request, self.configuration, request)
@@ -293,8 +295,9 @@ class Sweep:
             self.ledger.begin("search", len(self.starts))
             self.search.start(self._submit)
         self.ledger.begin("base", len(feasible))
-        solved = self._timed("base", self._drive,
-                             {"base": passes.base_pass(self.the, feasible, self.base)})["base"]
+        solved = {w: o for point in self._timed(
+            "base", self._drive, passes.base_passes(self.the, feasible, self.base)).values()
+            for w, o in point.items()}
         curve = {w: solved.get(w) or self._unattempted(w) for w in self.grid.speeds}
         # a speed only the base brought stays where it converged (else the infill decides)
         dropped = {w for w in feasible if w not in self.grid.asked and not curve[w].converged}

@@ -8,9 +8,11 @@ file's reference wind speed. The first profile's curve is found by the family se
 where the configuration's system is a preset's, from that preset's shipped curve beside it
 (its seeds moved to the profile's wind, :func:`awesopt.cycle.seeds.moved_seeds`); the
 others start from its verified cycles (the study's ``from_base``: a continuation in the wind's
-shape, :meth:`awesopt.curve.sweep.Sweep.from_base`), with their own family search beside it:
-where a point fails, or where a cold start lands more than 0.5 % above the curve at its anchor,
-the profile's own continuation runs too and the better is kept at each speed. The
+shape, :meth:`awesopt.curve.sweep.Sweep.from_base`), with a family search beside it that carries
+the first profile's optima, one warm solve a family (``families_from_base``: the shapes differ
+by a few per cent, and a cold search cost each profile as much as its curve): where a point
+fails, or where a carried family lands more than 0.5 % above the curve at its anchor, the
+profile's own continuation runs too and the better is kept at each speed. The
 adaptive grid is read for the site's wind-speed distribution over all profiles, within the
 file's wind-speed range."""
 
