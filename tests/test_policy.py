@@ -47,7 +47,7 @@ def test_the_policy_is_frozen_and_goes_into_the_store_key():
     # without a base the base's knobs decide nothing, and are left out of the key (a cold
     # sweep's store stays valid when they change); from a base every knob is in it
     mine = {k: v for k, v in dataclasses.asdict(policy).items() if not k.startswith("base_")}
-    assert plan["policy"] == mine and len(mine) == len(dataclasses.asdict(policy)) - 2
+    assert plan["policy"] == mine and len(mine) == len(dataclasses.asdict(policy)) - 3
     assert fingerprint(CONFIG, plan) == fingerprint(CONFIG, Sweep(
         CONFIG, speeds, dataclasses.replace(policy, base_margin=0.01)).plan)
     base = {10.0: FamilySolver().cold(10.0)}

@@ -656,6 +656,32 @@ def test_a_cold_start_that_has_ended_is_taken_when_the_sweep_notices_it():
     assert search.found[("stroke", 10.0)].point.provenance.start == "cold"
 
 
+def test_a_carried_family_far_below_the_bases_curve_is_solved_only_for_the_cases_own_sweep():
+    # the base's curve (B) is 10 % above its search's optimum A at 10 m/s: A is no contender
+    # (more than base_contenders, 3 %, below), so it is not solved beside the base phase ...
+    speeds = [8, 9, 10, 11, 12]
+    base = {}
+    for w in speeds:
+        base[float(w)] = FamilySolver(factor=lambda f, w: 1.1).cold(float(w))
+        base[float(w)].message = "B"
+    families = {("lemniscate", 10.0): _base_cycles([10], family="A")[10.0]}
+    stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0)
+    curve = sweep(CONFIG, speeds, solver=stub, base=base, base_families=families)
+    assert (10.0, "A") not in stub.calls and curve.meta.families == []
+    assert all(p.provenance.phase == "base" for p in curve.points)
+    # ... but where a speed fails and the case's own continuation runs, it is
+    stub = FamilySolver(factor=lambda f, w: 1.1 if f == "B" else 1.0,
+                        family_fails=lambda f, w: f == "B" and w == 11)
+    curve = sweep(CONFIG, speeds, solver=stub, base=base, base_families=families)
+    assert (10.0, "A") in stub.calls and "continuation" in curve.meta.phases_s
+    assert [r.family for r in curve.meta.families] == ["lemniscate at 10 m/s"]
+    # within the margin it is a contender, solved beside
+    from awesopt.curve.search import contenders
+    assert contenders(families, {10.0: 10300.0}, 0.03) == {("lemniscate", 10.0)}
+    assert contenders(families, {10.0: 10400.0}, 0.03) == set()
+    assert contenders(families, {}, 0.03) == {("lemniscate", 10.0)}
+
+
 def test_a_carried_start_takes_the_same_guess_at_the_nearest_anchor():
     from awesopt.curve.search import carried_starts
 

@@ -70,6 +70,12 @@ class SweepPolicy:
         ... it runs where a cold start's verified optimum lands more than this fraction above
         the curve from the base at its anchor [-] (0.5 %: above the from-base curve's own
         spread against a cold curve where both find the same family, 0.03 %, docs/tuning.md).
+    base_contenders : float
+        From a base with its search's optima (a site's later profiles), a family carried to
+        the case is solved beside the base phase only where it lay at most this fraction below
+        the base's curve at its anchor; the others only if the case's own continuation runs
+        [-] (3 %: across AWESPA's ERA5 profiles a family's place against the curve moved by at
+        most 1.5 points, docs/tuning.md).
     """
 
     anchors: tuple[float, ...] = (10.0, 4.0, 16.0, 7.0)
@@ -92,12 +98,14 @@ class SweepPolicy:
     infill_rounds: int = 3
     base_search: bool = True
     base_margin: float = 0.005
+    base_contenders: float = 0.03
 
     def __post_init__(self):
         object.__setattr__(self, "anchors", tuple(float(a) for a in self.anchors))
         object.__setattr__(self, "starts", tuple((str(g), int(i)) for g, i in self.starts))
-        if not 0.0 <= self.base_margin < 1.0:
-            raise ValueError(f"base_margin = {self.base_margin!r}: expected a fraction, 0 to 1")
+        for name in ("base_margin", "base_contenders"):
+            if not 0.0 <= getattr(self, name) < 1.0:
+                raise ValueError(f"{name} = {getattr(self, name)!r}: expected a fraction, 0 to 1")
         for guess, index in self.starts:
             if guess not in GUESSES:
                 raise ValueError(f"guess {guess!r}: expected one of {sorted(GUESSES)}")

@@ -44,28 +44,34 @@ class FamilySearch:
         module notes); empty: every start is cold.
     carried_iterations : int, optional
         The IPOPT iteration limit of a carried start (the base phase's; None: the numerics').
+    later : set of (str, float)
+        Starts that :meth:`start` makes only when asked for all (carried families that were
+        no contenders: :func:`contenders`).
     """
 
     def __init__(self, starts: list[Start], ledger: Ledger,
                  carried: dict[Start, CycleResult] | None = None,
-                 carried_iterations: int | None = None):
+                 carried_iterations: int | None = None, later=frozenset()):
         carried = dict(carried or {})
         if carried:                              # only the starts the other system converged
             starts = [s for s in starts if s in carried]
         self.starts, self.ledger, self.carried = list(starts), ledger, carried
-        self.carried_iterations = carried_iterations
+        self.carried_iterations, self.later = carried_iterations, frozenset(later)
         self.found: dict[Start, Outcome] = {}
         self.running: dict[Start, futures.Future] = {}
         self.ends: list[float] = []
 
-    def start(self, submit: Callable[[Request], futures.Future]) -> None:
+    def start(self, submit: Callable[[Request], futures.Future], everything: bool = True) -> None:
         """A cold start from each of :attr:`starts`, all submitted at once (those stored are read
-        back), but those started before. It does not wait for them (:meth:`at`). (In this
-        process, one worker, each start is solved as it is submitted, and shown.)"""
+        back), but those started before, and without ``everything`` those of :attr:`later`. It
+        does not wait for them (:meth:`at`). (In this process, one worker, each start is solved
+        as it is submitted, and shown.)"""
         self.running = {k: f for k, f in self.running.items() if k not in self.found}
         for guess, anchor in self.starts:
             if (guess, anchor) in self.found or (guess, anchor) in self.running:
                 continue                      # started before (a sweep from a base)
+            if not everything and (guess, anchor) in self.later:
+                continue
             saved = self.ledger.load(search_section(guess), anchor)
             if saved is not None:
                 self.found[(guess, anchor)] = saved
@@ -123,9 +129,9 @@ class FamilySearch:
         """After the passes: the starts at an anchor no pass reached taken, and :attr:`found`
         in the order of :attr:`starts`."""
         for start in self.starts:
-            if start not in self.found:
+            if start not in self.found and start in self.running:
                 self.take(start, self.running[start].result())
-        self.found = {start: self.found[start] for start in self.starts}
+        self.found = {start: self.found[start] for start in self.starts if start in self.found}
 
     def in_flight(self) -> set[futures.Future]:
         """The futures of the starts submitted (:func:`~awesopt.curve.driver.drive`'s
@@ -148,6 +154,20 @@ def carried_starts(starts: list[Start], optima: dict[Start, CycleResult]) -> dic
         if same:
             carried[(guess, anchor)] = optima[(guess, same[0][1])]
     return carried
+
+
+def contenders(carried: dict[Start, CycleResult], curve_power: dict[float, float],
+               margin: float) -> set[Start]:
+    """The carried starts whose optimum lay at most ``margin`` (a fraction) below the other
+    system's curve at its speed (``curve_power``: its verified power by speed [W]), or above
+    it, or where that curve has no point: those worth solving before the case's own
+    continuation is known to run."""
+    chosen = set()
+    for start, cycle in carried.items():
+        power = curve_power.get(cycle.wind_speed_reference)
+        if power is None or cycle.average_power >= power - margin * abs(power):
+            chosen.add(start)
+    return chosen
 
 
 def below_the_search(found: dict[Start, Outcome], curve: dict[float, Outcome],

@@ -61,7 +61,10 @@ Determinism: the two passes of a phase never read each other's results (a pass's
 independent solves run at once, and it decides only when all are back), every decision depends
 on iterations and powers only (no time limit decides: see ``Numerics.max_step_seconds``), and
 the merge is a fixed rule. So the curve is the same with one worker or two, loaded or idle, and
-after any interruption (every solve is stored the moment it ends, see :mod:`awesopt.curve.store`).
+after any interruption (:mod:`awesopt.curve.store`): a solve is stored when its pass has it
+back, which for a base phase's speed and a cold start is the moment it ends, and for a
+pass's solves made at once (a continuation's branches, a round of the infill's midpoints) the
+moment the last of them ends.
 
 Solves run on a :class:`concurrent.futures.Executor` (:mod:`awesopt.curve.execution`): by
 default, in this process for one worker and in a pool of forked processes for more (the built
@@ -98,7 +101,7 @@ from awesopt.curve.infill import IntervalErrors, SolvesAhead, infill_pass, midpo
 from awesopt.curve.ledger import Ledger, family_rows
 from awesopt.curve.policy import SweepPolicy, anchor_speeds, placed_starts
 from awesopt.curve.power_curve import CurveMeta, PowerCurve, PowerCurvePoint, Provenance
-from awesopt.curve.search import (FamilySearch, below_the_search, carried_starts,
+from awesopt.curve.search import (FamilySearch, below_the_search, carried_starts, contenders,
                                   search_optima_taken)
 from awesopt.curve.stepping import Stepper, iteration_limit
 from awesopt.curve.store import PointStore, fingerprint
@@ -184,8 +187,10 @@ class Sweep:
         self.ledger = Ledger(setup.progress)
         self.stepper = Stepper(policy, self.grid, self.ledger)
         self.the = passes.Passes(policy, self.stepper, self.ledger, tuple(self.base))
+        powers = {w: o.point.power for w, o in self.base.items()}
         self.search = FamilySearch(self.starts, self.ledger, self.carried,
-                                   iteration_limit(policy, "base"))
+                                   iteration_limit(policy, "base"), set(self.carried) - contenders(
+                                       self.carried, powers, policy.base_contenders))
         self.starts = self.search.starts          # with carried ones, those the base converged
         self.executor = None
 
@@ -291,9 +296,9 @@ class Sweep:
         feasible = self.feasible
         checked = self.policy.base_search and bool(self.starts)
         started = time.perf_counter()
-        if checked:                                  # the search's cold starts, beside the base
-            self.ledger.begin("search", len(self.starts))
-            self.search.start(self._submit)
+        if checked:                                  # the search's starts, beside the base
+            self.ledger.begin("search", len(self.starts) - len(self.search.later))
+            self.search.start(self._submit, everything=False)
         self.ledger.begin("base", len(feasible))
         solved = {w: o for point in self._timed(
             "base", self._drive, passes.base_passes(self.the, feasible, self.base)).values()
