@@ -16,7 +16,9 @@ from typing import Callable
 from awesopt.curve.candidates import Cost, Outcome, outcome_of
 from awesopt.curve.execution import Request
 from awesopt.curve.ledger import Ledger
+from awesopt.curve.policy import SweepPolicy
 from awesopt.curve.power_curve import Provenance
+from awesopt.curve.stepping import iteration_limit
 from awesopt.cycle.result import CycleResult, cycle_digest
 
 #: A cold start of the search: (guess name, anchor speed [m/s]).
@@ -60,6 +62,21 @@ class FamilySearch:
         self.found: dict[Start, Outcome] = {}
         self.running: dict[Start, futures.Future] = {}
         self.ends: list[float] = []
+
+    @classmethod
+    def of(cls, starts: list[Start], ledger: Ledger, policy: SweepPolicy,
+           base: dict[float, Outcome], base_families: dict[Start, CycleResult] | None
+           ) -> FamilySearch:
+        """The search of a sweep: cold from ``starts``, or, given another system's search optima
+        (``base_families``, by start; ``base``: its curve's outcomes by speed), carrying them
+        (:func:`carried_starts`) at the base phase's iteration limit, those that were no
+        :func:`contenders` made only when asked for all."""
+        optima = {(str(g), float(a)): c for (g, a), c in (base_families or {}).items()
+                  if c is not None}
+        carried = carried_starts(starts, optima)
+        powers = {w: o.point.power for w, o in base.items()}
+        return cls(starts, ledger, carried, iteration_limit(policy, "base"),
+                   set(carried) - contenders(carried, powers, policy.base_contenders))
 
     def start(self, submit: Callable[[Request], futures.Future], everything: bool = True) -> None:
         """A cold start from each of :attr:`starts`, all submitted at once (those stored are read

@@ -101,9 +101,8 @@ from awesopt.curve.infill import IntervalErrors, SolvesAhead, infill_pass, midpo
 from awesopt.curve.ledger import Ledger, family_rows
 from awesopt.curve.policy import SweepPolicy, anchor_speeds, placed_starts
 from awesopt.curve.power_curve import CurveMeta, PowerCurve, PowerCurvePoint, Provenance
-from awesopt.curve.search import (FamilySearch, below_the_search, carried_starts, contenders,
-                                  search_optima_taken)
-from awesopt.curve.stepping import Stepper, iteration_limit
+from awesopt.curve.search import FamilySearch, below_the_search, search_optima_taken
+from awesopt.curve.stepping import Stepper
 from awesopt.curve.store import PointStore, fingerprint
 from awesopt.cycle.result import CycleResult, cycle_digest
 from awesopt.cycle.seeds import SEED
@@ -179,18 +178,12 @@ class Sweep:
         if self.grid.feasible and not self.starts:
             raise ValueError(f"no start of the family search falls on the grid: starts "
                              f"{policy.starts!r}, anchors {policy.anchors!r}")
-        optima = {(str(g), float(a)): c for (g, a), c in (base_families or {}).items()
-                  if c is not None} if self.base else {}
-        #: the search's warm starts from the base's families, by start (empty: all cold)
-        self.carried = carried_starts(self.starts, optima)
         self.timings: dict[str, float] = {}
         self.ledger = Ledger(setup.progress)
         self.stepper = Stepper(policy, self.grid, self.ledger)
         self.the = passes.Passes(policy, self.stepper, self.ledger, tuple(self.base))
-        powers = {w: o.point.power for w, o in self.base.items()}
-        self.search = FamilySearch(self.starts, self.ledger, self.carried,
-                                   iteration_limit(policy, "base"), set(self.carried) - contenders(
-                                       self.carried, powers, policy.base_contenders))
+        self.search = FamilySearch.of(self.starts, self.ledger, policy, self.base,
+                                      base_families if self.base else None)
         self.starts = self.search.starts          # with carried ones, those the base converged
         self.executor = None
 
@@ -210,9 +203,9 @@ class Sweep:
                 "policy": policy}
         if self.base:
             plan["base"] = {f"{w:g}": cycle_digest(o.cycle) for w, o in self.base.items()}
-        if self.carried:
+        if self.search.carried:
             plan["base_families"] = {f"{g} at {a:g}": cycle_digest(c)
-                                     for (g, a), c in self.carried.items()}
+                                     for (g, a), c in self.search.carried.items()}
         return plan
 
     # ---- the phases --------------------------------------------------------------------------
