@@ -64,7 +64,8 @@ def stored_solves(store: Path) -> list[Solve]:
         point = record["point"]
         cycle = cycle_key(f.parent, record["files"])
         section = f.parent.parent.name
-        start = section[len("warm-from-"):].split("-")[0] if section.startswith("warm-from-") else ""
+        warm = section.startswith("warm-from-")
+        start = section[len("warm-from-"):].split("-")[0] if warm else ""
         power = (point["summary"]["average_power_electrical"] if point["status"] == "verified"
                  else math.nan)
         solves.append(Solve(point["wind_speed_reference"], point["provenance"]["phase"],

@@ -7,8 +7,8 @@ counted: it builds the warm step's instance), then the same warm steps from the 
 Prints, per worker and mode: the steps' IPOPT iterations and solver seconds, the seconds an
 iteration, the worker's minor page faults an iteration, and the ratio of the modes' medians.
 
-Run: python benchmarks/inherited_solver.py [--runs 2] [--targets 10.5 11 9.5] [--chain] [--limit 250]
-                                          [--modes own inherited]
+Run: python benchmarks/inherited_solver.py [--runs 2] [--targets 10.5 11 9.5] [--chain]
+                                          [--limit 250] [--modes own inherited]
 """
 
 import argparse
@@ -52,7 +52,8 @@ def run(mode: str, targets: list[float], chain: bool = False, limit=None) -> lis
     with contextlib.ExitStack() as stack:
         if mode == "inherited":                      # built here, for the block only
             stack.enter_context(SOLVERS.lent(config))
-        workers = [context.Process(target=work, args=(config, targets, chain, limit, queue)) for _ in range(2)]
+        workers = [context.Process(target=work, args=(config, targets, chain, limit, queue))
+                   for _ in range(2)]
         for p in workers:
             p.start()
     rows = [queue.get() for _ in workers]
@@ -69,7 +70,8 @@ def main():
                         help="each step from the one before (a sweep's chain), not the seed")
     parser.add_argument("--limit", type=int, default=None,
                         help="each step's iteration limit, as a sweep's warm steps have")
-    parser.add_argument("--modes", nargs="+", default=["own", "inherited"])
+    parser.add_argument("--modes", nargs="+", default=["own", "inherited"],
+                        choices=["own", "inherited"])
     args = parser.parse_args()
     per_iteration = {"own": [], "inherited": []}
     for number in range(args.runs):
