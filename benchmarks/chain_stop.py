@@ -34,7 +34,8 @@ from awesopt.cycle.serialization import cycle_from_texts
 @dataclass(frozen=True)
 class Solve:
     """One stored solve: its speed [m/s], phase, family, verified power [W] (nan otherwise),
-    iterations, solver seconds, its cycle's digest prefix and its start's."""
+    iterations, solver seconds, and the digests (:func:`~awesopt.cycle.result.cycle_digest`) of
+    its cycle and of the cycle it was warm-started from ("" for none)."""
 
     wind: float
     phase: str

@@ -28,15 +28,12 @@ def run(pool, configuration, requests):
 
 
 def describe(result) -> str:
+    """A result's status, power [W], iterations, solver seconds and family features."""
     if result.status not in ("verified", "unverified"):
         return f"{result.status:10s} {'':>9s} {result.iterations:4d} it {result.solve_time:6.1f} s"
     f = features(result)
     return (f"{result.status:10s} {result.average_power:9.1f} {result.iterations:4d} it "
             f"{result.solve_time:6.1f} s  strokes {f.strokes} winding {f.winding}")
-
-
-def usable(result) -> bool:
-    return result.status in ("verified", "unverified")
 
 
 def order_at(starts, results) -> dict[float, list[str]]:
