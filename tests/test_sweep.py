@@ -656,6 +656,31 @@ def test_a_cold_start_that_has_ended_is_taken_when_the_sweep_notices_it():
     assert search.found[("stroke", 10.0)].point.provenance.start == "cold"
 
 
+def test_the_driver_wakes_when_a_search_start_no_pass_waits_for_ends():
+    # a start that ends while every pass waits on something else is stored (woken) and its
+    # worker refilled at once, not when the next awaited solve ends (before 0.17.0: up to 60 s
+    # later in the main job)
+    import concurrent.futures as futures
+    import threading
+
+    from awesopt.curve.driver import drive
+
+    start, gate, woken = futures.Future(), threading.Event(), []
+    start.set_result("a search start's optimum")
+
+    def wake():
+        woken.append(start.done())
+        gate.set()                          # the awaited solve ends only once the driver woke
+
+    def one_pass():
+        (opened,) = yield [pool.submit(gate.wait, 5.0)]
+        return opened
+
+    with futures.ThreadPoolExecutor(1) as pool:
+        results = drive({"pass": one_pass()}, pool.submit, running=lambda: {start}, woken=wake)
+    assert results == {"pass": True} and woken[0] is True
+
+
 def test_a_carried_family_far_below_the_bases_curve_is_solved_only_for_the_cases_own_sweep():
     # the base's curve (B) is 10 % above its search's optimum A at 10 m/s: A is no contender
     # (more than base_contenders, 3 %, below), so it is not solved beside the base phase ...

@@ -29,7 +29,9 @@ def drive(passes: dict[str, Generator], submit: Callable[[Request], futures.Futu
     workers : int
         The executor's workers.
     running : callable
-        The futures of other solves in flight (the search's cold starts).
+        The futures of other solves in flight (the search's cold starts): the driver wakes when
+        each ends, waited for by a pass or not, so that ``woken`` stores it then and ``ahead``
+        fills the worker it frees.
     ahead : callable, optional
         Where a worker would idle (the passes' solves and those of ``running`` fewer than
         ``workers``), names a solve to make ahead (:data:`Ahead`); its future joins
@@ -42,6 +44,7 @@ def drive(passes: dict[str, Generator], submit: Callable[[Request], futures.Futu
     flight: dict[futures.Future, list[tuple[str, int]]] = {}
     waiting: dict[str, list] = {}
     made: set[futures.Future] = set()
+    noticed: set[futures.Future] = set()       # of ``running``, those seen to have ended
 
     def top_up():
         while ahead is not None and workers > 1:
@@ -70,8 +73,10 @@ def drive(passes: dict[str, Generator], submit: Callable[[Request], futures.Futu
         advance(name, None)
     top_up()
     while flight:
-        done, _ = futures.wait([*flight, *made], return_when=futures.FIRST_COMPLETED)
+        loose = set(running()) - noticed
+        done, _ = futures.wait({*flight, *made, *loose}, return_when=futures.FIRST_COMPLETED)
         made -= done
+        noticed |= done & loose
         if woken is not None:
             woken()
         ready = sorted(((slot, future) for future in done if future in flight
