@@ -33,7 +33,8 @@ def describe(result) -> str:
         return f"{result.status:10s} {'':>9s} {result.iterations:4d} it {result.solve_time:6.1f} s"
     f = features(result)
     return (f"{result.status:10s} {result.average_power:9.1f} {result.iterations:4d} it "
-            f"{result.solve_time:6.1f} s  strokes {f.strokes} winding {f.winding}")
+            f"{result.solve_time:6.1f} s  strokes {f.strokes} winding {f.winding} "
+            f"tether {f.tether_length_min:.0f}-{f.tether_length_max:.0f} m period {f.period:.1f} s")
 
 
 def order_at(starts, results) -> dict[float, list[str]]:
