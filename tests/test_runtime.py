@@ -69,3 +69,25 @@ def test_a_solver_build_keeps_freed_memory(monkeypatch):
     with pytest.raises(LookupError, match="stopped"):
         CycleSolver(load_preset("ap2"))
     assert calls == [1]
+
+
+def test_under_pythons_own_handler_a_ctrl_c_in_a_solver_call_is_raised_when_the_call_ends():
+    # a KeyboardInterrupt raised inside CasADi's calls back into Python can be lost there (the
+    # suite's test of an interrupted cold solve ran it to its end twice, under load): inside
+    # the call Ctrl-C is only remembered, so IPOPT's callback can stop the solve, then raised
+    import signal
+    import time
+
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    reached_the_end = False
+    with pytest.raises(KeyboardInterrupt) as info:
+        with runtime.interrupts_deferred():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.2)                                   # not raised in here
+            assert runtime.interrupted().signum == signal.SIGINT   # what the callback reads
+            reached_the_end = True
+    assert reached_the_end and isinstance(info.value, runtime.Interrupted)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # given back
+    assert runtime.interrupted() is None                                   # and forgotten
+    with runtime.interrupts_deferred():                       # the next call starts clean
+        pass

@@ -658,7 +658,7 @@ def test_a_cold_start_that_has_ended_is_taken_when_the_sweep_notices_it():
 
 def test_the_driver_wakes_when_a_search_start_no_pass_waits_for_ends():
     # a start that ends while every pass waits on something else is stored (woken) and its
-    # worker refilled at once, not when the next awaited solve ends (before 0.17.0: up to 60 s
+    # worker refilled at once, not when the next awaited solve ends (before 0.16.1: up to 60 s
     # later in the main job)
     import concurrent.futures as futures
     import threading

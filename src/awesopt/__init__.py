@@ -31,7 +31,7 @@ from awesopt.errors import AwesoptWarning, DataError, InputError
 
 #: The version, bumped whenever results or the API change (CHANGELOG.md); the store key
 #: includes it.
-__version__ = "0.16.0"
+__version__ = "0.16.1"
 
 #: The public names of the layers above the configuration -> the module that defines each.
 _LAZY = {

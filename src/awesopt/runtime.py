@@ -137,12 +137,29 @@ def interrupts_deferred():
     """Around a call into a solver: an interrupt under :func:`interrupts_raise` is only
     remembered, not raised, inside it. IPOPT's iteration callback then stops the solve at the
     next iteration (:class:`awesopt.ocp.solver.IterationLimit`), and the caller raises
-    :func:`interrupted` after it, once the solver has returned cleanly."""
+    :func:`interrupted` after it, once the solver has returned cleanly.
+
+    Under Python's own SIGINT handler (a library's caller, a notebook), Ctrl-C is remembered in
+    the same way for the block's duration, in the main thread, and raised as :class:`Interrupted`
+    (a KeyboardInterrupt) when it ends: a KeyboardInterrupt raised inside CasADi's calls back
+    into Python can be lost there, and the solve then runs to its end as if nothing happened
+    (seen in the test suite under load, 2026-12-25)."""
+    claimed, caught = False, None
     _deferring[0] += 1
     try:
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
+            signal.signal(signal.SIGINT, _raise)
+            claimed = True
         yield
     finally:
+        if claimed:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            caught = _received[0] if _received else None
+            _received.clear()
         _deferring[0] -= 1
+    if caught is not None:
+        raise Interrupted(caught)
 
 
 #: The signals that stop a command: Ctrl-C, a kill, and a closed terminal (SIGHUP, POSIX only).

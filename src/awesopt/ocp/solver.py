@@ -229,7 +229,8 @@ class IpoptSolver:
             self.limit.limit = None
         stats = solver.stats()
         # an interrupt stopped the solve: it did not fail, and nothing of it is kept. Under
-        # interrupts_raise the callback stopped it; under Python's own handler, CasADi caught the
+        # interrupts_raise the callback stopped it (under Python's own handler in the main
+        # thread too: interrupts_deferred raised it above); elsewhere CasADi caught the
         # KeyboardInterrupt, in a function evaluation (NonIpopt_Exception_Thrown) or in the
         # callback itself (a User_Requested_Stop that the callback did not ask for)
         stop = interrupted()
