@@ -141,9 +141,9 @@ def interrupts_deferred():
 
     Under Python's own SIGINT handler (a library's caller, a notebook), Ctrl-C is remembered in
     the same way for the block's duration, in the main thread, and raised as :class:`Interrupted`
-    (a KeyboardInterrupt) when it ends: a KeyboardInterrupt raised inside CasADi's calls back
-    into Python can be lost there, and the solve then runs to its end as if nothing happened
-    (seen in the test suite under load, 2026-12-25)."""
+    (a KeyboardInterrupt) when it ends: no KeyboardInterrupt is then raised inside CasADi's
+    calls back into Python, where one has been lost (the solve ran to its end, CHANGELOG
+    0.16.1)."""
     claimed, caught = False, None
     _deferring[0] += 1
     try:
