@@ -54,17 +54,18 @@ def seed(configuration, wind: float, shape: str):
     if not qsm.feasible:
         return None, qsm
     env = system.envelope
-    base = dataclasses.replace(numerics, guess_shape=shape, guess_elevation=qsm.elevation,
-                               guess_airspeed=qsm.reel_out.airspeed, guess_stroke=0.0,
-                               guess_tether_length=qsm.tether_length)
-    period = generate(system, base, wind, np.array([0.0])).period
+    values = {"guess_shape": shape, "guess_elevation": qsm.elevation,
+              "guess_airspeed": qsm.reel_out.airspeed, "guess_stroke": 0.0,
+              "guess_tether_length": qsm.tether_length}
+    period = generate(system, Seeded(tuple(values.items())).applied_to(numerics), wind,
+                      np.array([0.0])).period
     stroke = min(qsm.reel_out.reel_speed * period / 2.0,
                  env.tether_length_max - env.tether_length_min)
-    low = min(max(qsm.tether_length - stroke / 2.0, env.tether_length_min),
-              env.tether_length_max - stroke)
-    return Seeded((("guess_shape", shape), ("guess_elevation", qsm.elevation),
-                   ("guess_airspeed", qsm.reel_out.airspeed), ("guess_stroke", float(stroke)),
-                   ("guess_tether_length", float(low)))), qsm
+    values["guess_stroke"] = float(stroke)
+    values["guess_tether_length"] = float(min(max(qsm.tether_length - stroke / 2.0,
+                                                  env.tether_length_min),
+                                              env.tether_length_max - stroke))
+    return Seeded(tuple(values.items())), qsm
 
 
 def solve_seeded(configuration, wind, variant):
