@@ -11,11 +11,11 @@ power as a ratio to the curve's point (the baseline, read from the folder).
 """
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 
 from awesopt import load
+from awesopt.curve.csv_reader import read_power_curve
 from awesopt.cycle.solver import CycleSolver
 from awesopt.runtime import limit_blas_threads
 
@@ -24,13 +24,6 @@ from warm_steps import stored  # noqa: E402
 
 #: Stored optima this far below a speed are tried as its starts with --neighbours [m/s].
 NEIGHBOURHOOD = 1.5
-
-
-def curve_points(folder: Path) -> dict[float, float]:
-    """The folder's verified curve: speed [m/s] -> power [W]."""
-    with open(folder / "power_curve.csv", newline="") as f:
-        return {float(r["wind_speed_reference_m_s"]): float(r["average_power_electrical_W"])
-                for r in csv.DictReader(f) if r["status"] == "verified"}
 
 
 def line(label: str, result, baseline: float) -> str:
@@ -49,7 +42,8 @@ def main():
     args = parser.parse_args()
     configuration = load(args.folder / "config.toml")
     solver = CycleSolver(configuration.system, configuration.numerics)
-    curve = curve_points(args.folder)
+    curve = {float(w): float(p)                      # its verified points: speed -> power
+             for w, p in zip(*read_power_curve(args.folder / "power_curve.csv"))}
     records = stored(args.folder / "points")
     for w in args.speeds:
         if w not in curve:
